@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(flyloc VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Moving-object localization from a single flying camera")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(FLYLOC_BUILD_TESTS "Build the tests" ON)
+option(FLYLOC_BUILD_BENCHMARKS "Build the benchmarks" ON)
+set(FLYLOC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined (empty: none)")
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
+include(FlylocWarnings)
+include(FlylocModule)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d)
+find_package(GeographicLib REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+
+if(FLYLOC_SANITIZE)
+  add_compile_options(-fsanitize=${FLYLOC_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FLYLOC_SANITIZE})
+endif()
+
+# Modules, dependencies pointing one way (docs/architecture in README).
+add_subdirectory(src/core)
+add_subdirectory(src/geometry)
+add_subdirectory(src/geodesy)
+add_subdirectory(src/estimation)
+add_subdirectory(src/sim)
+add_subdirectory(src/pipeline)
+add_subdirectory(src/io)
+add_subdirectory(src/eval)
+add_subdirectory(apps/flyloc)
+
+if(FLYLOC_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+
+if(FLYLOC_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

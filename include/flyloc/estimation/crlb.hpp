@@ -1,0 +1,25 @@
+#pragma once
+/// Fisher information and the Cramer-Rao bound of the constant-velocity bearing model
+/// (docs/method.md, "Likelihood"). The residual of frame n is the predicted unit direction
+/// projected on the tangent plane of the measured bearing; its noise comes from cov_b_cam.
+#include <span>
+
+#include "flyloc/core/types.hpp"
+#include "flyloc/estimation/estimate.hpp"
+#include "flyloc/estimation/observation.hpp"
+
+namespace flyloc {
+
+/// Fisher information of (position, velocity) at state.time_s, evaluated at `state`,
+/// using the poses, times and noise of `observations` (their measured bearings are not used:
+/// the tangent planes are those of the predicted bearings).
+[[nodiscard]] Mat6 fisher_information(const TargetState& state,
+                                      std::span<const Observation> observations);
+
+/// CRLB = inverse Fisher information; empty if the information is singular
+/// (Jacobi-scaled reciprocal condition number below min_rcond).
+[[nodiscard]] std::optional<Mat6> crlb(const TargetState& truth,
+                                       std::span<const Observation> observations,
+                                       double min_rcond = 1e-12);
+
+}  // namespace flyloc

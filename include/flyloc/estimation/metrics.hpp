@@ -1,0 +1,15 @@
+#pragma once
+/// Error metrics used by eval and the tests.
+#include "flyloc/core/types.hpp"
+
+namespace flyloc {
+
+/// The paper's "depth error" of Tables 2-6 (paper-math.md, section 0 item 9):
+/// | |p_est - c1| - |p_true - c1| | / |p_true - c1|, distances in the horizontal plane from the
+/// camera position at the first image, c1. A fraction (multiply by 100 for %).
+[[nodiscard]] double paper_depth_error(const Vec3& p_est, const Vec3& p_true, const Vec3& c1);
+
+/// Horizontal position error (the paper's eq. 24), m.
+[[nodiscard]] double horizontal_error(const Vec3& p_est, const Vec3& p_true);
+
+}  // namespace flyloc

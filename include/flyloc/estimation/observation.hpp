@@ -1,0 +1,40 @@
+#pragma once
+/// The one observation type every estimator consumes: a bearing of one target from a known camera
+/// pose at a known time, with its noise and the detection box it came from (for size cues).
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "flyloc/core/types.hpp"
+#include "flyloc/geometry/camera.hpp"
+
+namespace flyloc {
+
+struct Observation {
+  int frame = 0;        ///< frame number (telemetry/detections)
+  double time_s = 0;    ///< capture time, s
+  Pose3 T_world_cam;    ///< camera pose at time_s
+  Vec3 b_cam = Vec3::UnitZ();          ///< unit bearing of the target, camera frame
+  Mat3 cov_b_cam = Mat3::Zero();       ///< covariance of b_cam (rank 2, rad^2 on its tangent plane)
+  Vec2 pixel = Vec2::Zero();           ///< image point the bearing came from (box centre), px
+  std::optional<Box> box;              ///< detection box, px
+  double confidence = 1.0;
+
+  [[nodiscard]] Vec3 b_world() const { return T_world_cam.R * b_cam; }
+  [[nodiscard]] const Vec3& camera_position() const { return T_world_cam.t; }
+};
+
+/// Builds an observation from a pixel: bearing and its covariance for isotropic pixel noise.
+/// Empty if the pixel cannot be undistorted.
+[[nodiscard]] std::optional<Observation> make_observation(const CameraModel& camera,
+                                                          const Pose3& T_world_cam, int frame,
+                                                          double time_s, const Vec2& pixel,
+                                                          double sigma_px);
+
+/// Same, from a detection box (its centre is the image point; the box is kept).
+[[nodiscard]] std::optional<Observation> make_observation(const CameraModel& camera,
+                                                          const Pose3& T_world_cam, int frame,
+                                                          double time_s, const Box& box,
+                                                          double sigma_px);
+
+}  // namespace flyloc

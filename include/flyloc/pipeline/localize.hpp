@@ -1,0 +1,53 @@
+#pragma once
+/// The main job without the files: detections + telemetry + camera -> one Estimate per target.
+/// No file I/O, no printing; bad input throws flyloc::InputError naming `detections_source`.
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "flyloc/core/records.hpp"
+#include "flyloc/estimation/estimators.hpp"
+#include "flyloc/geometry/camera.hpp"
+
+namespace flyloc {
+
+struct LocalizeOptions {
+  Method method = Method::kMle;
+  EstimateOptions estimate;     ///< frames, robust loss, observability thresholds
+  double pixel_sigma = 3.0;     ///< pixel noise the covariance assumes, px
+  std::optional<int> at_frame;  ///< report the state at this frame (default: last frame used)
+  std::optional<int> target;    ///< only this id (default: every id)
+
+  [[nodiscard]] std::string validate() const;
+};
+
+struct TargetResult {
+  int id = -1;
+  Estimate estimate;
+  std::optional<Geodetic> geodetic;  ///< estimate's position in WGS84, when the origin is known
+  int detections = 0;                ///< detections of this id that had telemetry
+};
+
+struct LocalizeResult {
+  std::vector<TargetResult> targets;  ///< ordered by id
+  std::optional<Geodetic> origin;
+};
+
+struct LocalizeInput {
+  const CameraModel& camera;
+  const Telemetry& telemetry;
+  std::span<const Detection> detections;
+  std::string detections_source = "detections";  ///< file name for messages
+};
+
+/// Groups detections by id, turns them into observations and runs the method on each target.
+/// Throws InputError for a detection whose frame has no telemetry, or invalid options.
+[[nodiscard]] LocalizeResult localize(const LocalizeInput& input, const LocalizeOptions& options);
+
+/// Observations of one target id from its detections (several detections of id -1 in one frame:
+/// the most confident is kept). Throws InputError as localize().
+[[nodiscard]] std::vector<Observation> observations_for(const LocalizeInput& input, int id,
+                                                        double pixel_sigma);
+
+}  // namespace flyloc

@@ -1,0 +1,124 @@
+#pragma once
+/// Measurement-level simulator: a quadrotor flight pattern, target motions, and the detections a
+/// camera would report (pixel noise, dropouts, field of view, optional pose noise).
+/// Conventions: docs/notation.md; model and presets: docs/simulator.md.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flyloc/core/records.hpp"
+#include "flyloc/geometry/camera.hpp"
+
+namespace flyloc::sim {
+
+enum class FlightPattern {
+  kAccelerate,  ///< from hover: v(t) = v_max (1 - exp(-t / tau)) (the paper's pattern)
+  kConstant,    ///< constant speed v_max from the first image (depth-ambiguous on purpose)
+  kSine,        ///< speed v_max/2 (1 - cos(2 pi t / period)): always accelerating (paper sec. 7.1)
+  kHover,       ///< no motion
+};
+
+enum class Side { kLeft, kRight };  ///< flight direction as seen from the camera
+
+struct FlightOptions {
+  FlightPattern pattern = FlightPattern::kAccelerate;
+  int num_frames = 40;
+  int first_frame = 1;
+  double frame_interval_s = 0.2;
+  /// Paper profile: tau = 2 s and v_max scaled so that 40 frames cover 15.5 m (v_max = 2.654 m/s).
+  double max_speed_mps = 2.6537;
+  double time_constant_s = 2.0;   ///< tau of kAccelerate; also the linear-drag time constant
+  double sine_period_s = 4.0;
+  Side direction = Side::kLeft;
+  Vec3 start_position = Vec3(0, 0, 1.5);  ///< camera centre at the first image, ENU m
+  double camera_yaw_deg = 0.0;    ///< heading of the optical axis, clockwise from north
+  double camera_pitch_deg = 0.0;  ///< elevation of the optical axis
+  /// false: the camera rolls with the airframe (bank angle atan((a + v / tau) / g)).
+  bool stabilised = false;
+
+  [[nodiscard]] std::string validate() const;
+};
+
+/// True camera poses of the flight, one per frame (frames first_frame.., times 0, dt, ...).
+[[nodiscard]] std::vector<CameraSample> simulate_flight(const FlightOptions& flight);
+
+enum class TargetMotion {
+  kStationary,
+  kLinear,   ///< constant velocity
+  kCurved,   ///< constant speed, constant turn rate (horizontal)
+  kErratic,  ///< velocity follows a seeded random walk (Ornstein-Uhlenbeck) around `velocity`
+};
+
+struct TargetOptions {
+  int id = 1;
+  TargetMotion motion = TargetMotion::kLinear;
+  Vec3 position = Vec3::Zero();   ///< target centre (the point the box centre images) at reference_time_s
+  Vec3 velocity = Vec3::Zero();   ///< at reference_time_s
+  double reference_time_s = 0.0;
+  double turn_rate_deg_s = 0.0;   ///< kCurved
+  double erratic_accel_mps2 = 0.5;///< kErratic: std dev of the random acceleration
+  double height_m = 1.7;          ///< physical size, for the box
+  double width_m = 0.6;
+
+  [[nodiscard]] std::string validate() const;
+};
+
+struct MeasurementOptions {
+  double pixel_sigma = 3.0;          ///< std dev of the box-centre noise, px (each axis)
+  double box_size_sigma = 0.0;       ///< relative std dev of box width/height
+  double dropout_probability = 0.0;  ///< chance that a visible target is not detected
+  bool field_of_view = true;         ///< drop detections whose box is not entirely in the image
+  double position_noise_m = 0.0;     ///< std dev added to the reported camera positions
+  double attitude_noise_deg = 0.0;   ///< std dev of a random rotation added to reported attitude
+
+  [[nodiscard]] std::string validate() const;
+};
+
+struct Scenario {
+  std::string name = "custom";
+  CameraModel camera = CameraModel::paper(1280, 720, 516.49);
+  FlightOptions flight;
+  std::vector<TargetOptions> targets;
+  MeasurementOptions measurement;
+  std::uint64_t seed = 1;
+  std::optional<Geodetic> origin;  ///< ties the ENU world to WGS84 (telemetry gets lat/lon too)
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid; else names the field
+};
+
+struct SimulationOutput {
+  CameraModel camera;
+  Telemetry telemetry;       ///< reported poses (with pose noise, if any)
+  Telemetry true_telemetry;  ///< true poses
+  std::vector<Detection> detections;  ///< sorted by frame then id
+  std::vector<TruthRow> truth;        ///< every target at every frame (visible or not)
+};
+
+/// Deterministic for a given scenario (seed included).
+[[nodiscard]] SimulationOutput simulate(const Scenario& scenario);
+
+/// The paper's geometry (paper-math.md sec. 1 and 5): camera looks north, flies left (west);
+/// the target moves at `direction_deg` from the flight line, left and away (or toward), and is
+/// straight ahead of the camera at `depth_m` at frame `ahead_frame`.
+struct PaperPreset {
+  double direction_deg = 45.0;
+  double depth_m = 10.0;
+  double speed_mps = 1.4;
+  bool toward = false;
+  int ahead_frame = 21;
+  bool brief_profile = false;  ///< true: the AR.Drone's 11.11 m/s with tau = 2 s
+  double target_height_m = 1.5;  ///< height of the target centre (1.5 m = camera height: level)
+};
+[[nodiscard]] Scenario paper_scenario(const PaperPreset& preset);
+
+/// A stationary target straight ahead at `depth_m` at the first image (Tables 7-8).
+[[nodiscard]] Scenario stationary_scenario(double depth_m);
+
+/// Named presets: "paper" (45 deg, 10 m, 1.4 m/s), "paper-0", "paper-30", "paper-45", "paper-60",
+/// "paper-90", "stationary", "constant-speed" (depth-ambiguous), "sine", "curved", "erratic",
+/// "two-targets". Empty if the name is unknown.
+[[nodiscard]] std::optional<Scenario> preset(const std::string& name);
+[[nodiscard]] std::vector<std::string> preset_names();
+
+}  // namespace flyloc::sim

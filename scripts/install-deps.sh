@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# The one place that knows flyloc's Debian package list. Installs only what is missing.
+# Usage: scripts/install-deps.sh [--check]   (--check: exit 1 if something is missing, install nothing)
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  libeigen3-dev          # linear algebra
+  libopencv-dev          # camera model (distortion), FileStorage YAML; later: images, video, HOG, DNN
+  libgeographiclib-dev   # WGS84 <-> local ENU
+  libcli11-dev           # command line
+  nlohmann-json3-dev     # JSON in and out
+  libfmt-dev             # formatting
+  libgtest-dev libgmock-dev googletest  # tests
+  libbenchmark-dev       # make bench
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+if [ "${1:-}" = "--check" ]; then
+  echo "missing Debian packages: ${missing[*]}" >&2
+  exit 1
+fi
+
+echo "install-deps: installing ${missing[*]}" >&2
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,1 @@
+flyloc_module(NAME core PUBLIC_DEPS Eigen3::Eigen)

@@ -1,0 +1,1 @@
+flyloc_module(NAME estimation PUBLIC_DEPS flyloc::geometry)

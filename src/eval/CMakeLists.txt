@@ -1,0 +1,1 @@
+flyloc_module(NAME eval PUBLIC_DEPS flyloc::pipeline flyloc::sim PRIVATE_DEPS fmt::fmt)

@@ -1,0 +1,1 @@
+#include "flyloc/core/records.hpp"

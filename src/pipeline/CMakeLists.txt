@@ -1,0 +1,1 @@
+flyloc_module(NAME pipeline PUBLIC_DEPS flyloc::estimation flyloc::geodesy)

@@ -1,0 +1,1 @@
+flyloc_module(NAME sim PUBLIC_DEPS flyloc::geometry)

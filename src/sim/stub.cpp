@@ -1,0 +1,1 @@
+#include "flyloc/sim/scenario.hpp"

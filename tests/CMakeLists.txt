@@ -1,0 +1,32 @@
+# One test executable per module folder; labels select what `make test` runs (all but `slow`).
+set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation flyloc::sim
+    flyloc::pipeline flyloc::io flyloc::eval)
+
+# Each module's tests link only that module (and what it depends on), so one module's
+# half-finished change never blocks another's tests.
+foreach(_dir core geometry geodesy estimation sim pipeline io eval)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/*_test.cpp)
+  file(GLOB _support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+  if(_srcs)
+    flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
+  endif()
+endforeach()
+
+file(GLOB _stat CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/statistical/*_test.cpp)
+if(_stat)
+  flyloc_test(NAME statistical_test LABELS statistical SOURCES ${_stat} DEPS ${_all_libs})
+endif()
+
+file(GLOB _slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/slow/*_test.cpp)
+if(_slow)
+  flyloc_test(NAME slow_test LABELS slow SOURCES ${_slow} DEPS ${_all_libs})
+endif()
+
+# End-to-end: the real binary, run by gtest through std::system.
+file(GLOB _e2e CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
+if(_e2e)
+  flyloc_test(NAME e2e_test LABELS e2e SOURCES ${_e2e} DEPS ${_all_libs})
+  target_compile_definitions(e2e_test PRIVATE FLYLOC_BINARY="$<TARGET_FILE:flyloc>"
+                             FLYLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(e2e_test flyloc)
+endif()
