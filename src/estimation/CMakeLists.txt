@@ -1,1 +1,1 @@
-flyloc_module(NAME estimation PUBLIC_DEPS flyloc::geometry)
+flyloc_module(NAME estimation PUBLIC_DEPS flyloc::geometry PRIVATE_DEPS fmt::fmt)

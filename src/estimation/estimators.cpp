@@ -1,0 +1,256 @@
+// Dispatch: frame selection, the reference frame, and the checks every method's answer must pass
+// before it is reported as a number (observability, range uncertainty, in front of the camera).
+#include "flyloc/estimation/estimators.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "solvers.hpp"
+
+namespace flyloc {
+
+std::string_view to_string(Status s) {
+  switch (s) {
+    case Status::kOk: return "ok";
+    case Status::kUnobservable: return "unobservable";
+    case Status::kInsufficient: return "insufficient";
+    case Status::kFailed: return "failed";
+  }
+  return "failed";
+}
+
+namespace {
+constexpr std::array<std::string_view, 5> kMethodNames{"paper", "stereo", "parallel", "linear",
+                                                       "mle"};
+}
+
+std::string_view to_string(Method m) { return kMethodNames[static_cast<std::size_t>(m)]; }
+
+std::optional<Method> parse_method(std::string_view name) {
+  for (std::size_t i = 0; i < kMethodNames.size(); ++i) {
+    if (kMethodNames[i] == name) return static_cast<Method>(i);
+  }
+  return std::nullopt;
+}
+
+std::vector<std::string> method_names() { return {kMethodNames.begin(), kMethodNames.end()}; }
+
+int min_frames(Method m) {
+  switch (m) {
+    case Method::kPaper: return 4;
+    case Method::kStereo: return 2;
+    case Method::kParallel: return 3;
+    case Method::kLinear:
+    case Method::kMle: return 4;
+  }
+  return 4;
+}
+
+std::string EstimateOptions::validate() const {
+  if (max_iterations < 1) return "max_iterations must be at least 1";
+  if (!(loss_scale > 0)) return "loss_scale must be positive";
+  if (!(min_rcond >= 0 && min_rcond < 1)) return "min_rcond must be in [0, 1)";
+  if (!(max_range_sigma_ratio > 0)) return "max_range_sigma_ratio must be positive";
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    for (std::size_t j = i + 1; j < frames.size(); ++j) {
+      if (frames[i] == frames[j]) return fmt::format("frames lists frame {} twice", frames[i]);
+    }
+  }
+  return {};
+}
+
+namespace {
+
+using detail::Problem;
+using detail::Solution;
+
+// Exactly this many frames for the closed forms; at least this many for the others.
+bool exact_count(Method m) { return m == Method::kPaper || m == Method::kStereo || m == Method::kParallel; }
+
+std::vector<std::size_t> default_selection(Method m, std::size_t n) {
+  switch (m) {
+    case Method::kPaper: return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
+    case Method::kStereo: return {0, n - 1};           // the longest baseline
+    case Method::kParallel: return {0, (n - 1) / 2, n - 1};
+    case Method::kLinear:
+    case Method::kMle: break;
+  }
+  std::vector<std::size_t> all(n);
+  for (std::size_t i = 0; i < n; ++i) all[i] = i;
+  return all;
+}
+
+// True if the camera centres of the frames lie on one constant-velocity line, to `tol` times the
+// distance flown (plus 1e-9 m).
+bool constant_camera_velocity(std::span<const Observation> obs, double tol = 1e-3) {
+  if (obs.size() < 3) return true;
+  Eigen::MatrixXd A(obs.size(), 2);
+  Eigen::MatrixXd C(obs.size(), 3);
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    A(i, 0) = 1.0;
+    A(i, 1) = obs[i].time_s;
+    C.row(i) = obs[i].camera_position().transpose();
+  }
+  const Eigen::MatrixXd coef = A.colPivHouseholderQr().solve(C);
+  const double extent = (C.row(C.rows() - 1) - C.row(0)).norm();
+  return (A * coef - C).cwiseAbs().maxCoeff() <= tol * extent + 1e-9;
+}
+
+Estimate finalize(Method method, const Problem& p, Solution sol) {
+  Estimate e;
+  e.method = std::string(to_string(method));
+  for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+  e.state.frame = p.ref.frame;
+  e.state.time_s = p.ref.time_s;
+  e.iterations = sol.iterations;
+  e.cost = sol.cost;
+  e.status = sol.status;
+  e.message = sol.message;
+  if (sol.status != Status::kOk) {
+    if (sol.status == Status::kUnobservable && constant_camera_velocity(p.obs)) {
+      e.message += "; the camera moved at constant velocity over these frames, which leaves the "
+                   "depth ambiguous (paper sec. 3.4): the drone must accelerate";
+    }
+    return e;
+  }
+  if (!sol.s.allFinite()) {
+    e.status = Status::kFailed;
+    e.message = "the solution is not finite";
+    return e;
+  }
+  const auto& opt = *p.options;
+  const detail::MatX info = detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights);
+  const double rc = detail::scaled_rcond(info);
+  if (rc < opt.min_rcond) {
+    e.status = Status::kUnobservable;
+    e.message = fmt::format("the bearings do not determine the state (information matrix "
+                            "reciprocal condition {:.1e})",
+                            rc);
+    if (constant_camera_velocity(p.obs)) {
+      e.message += ": the camera moved at constant velocity over these frames, which leaves the "
+                   "depth ambiguous (paper sec. 3.4); the drone must accelerate";
+    }
+    return e;
+  }
+  std::optional<detail::MatX> cov_theta = sol.cov_theta;
+  if (!cov_theta) cov_theta = detail::inverse_spd(info);
+  if (!cov_theta) {
+    e.status = Status::kUnobservable;
+    e.message = "the information matrix cannot be inverted";
+    return e;
+  }
+  const Mat6 cov = sol.model.G * *cov_theta * sol.model.G.transpose();
+  e.state.position = sol.s.head<3>();
+  e.state.velocity = sol.s.tail<3>();
+  e.state.covariance = 0.5 * (cov + cov.transpose());
+  const Vec3 los = e.state.position - p.ref.camera_position;
+  e.range_m = los.norm();
+  const double range_sigma =
+      std::sqrt(std::max(0.0, double(los.normalized().transpose() *
+                                     e.state.covariance.topLeftCorner<3, 3>() * los.normalized())));
+  if (!(range_sigma <= opt.max_range_sigma_ratio * e.range_m)) {
+    e.status = Status::kUnobservable;
+    e.message = fmt::format("the range is not determined: 1-sigma {:.3g} m at {:.3g} m", range_sigma,
+                            e.range_m);
+    return e;
+  }
+  for (const auto& o : p.obs) {
+    const Vec3 d = e.state.position_at(o.time_s) - o.camera_position();
+    if (!(o.b_world().dot(d) > 0)) {
+      e.status = Status::kFailed;
+      e.message = fmt::format("the solution lies behind the camera at frame {}", o.frame);
+      return e;
+    }
+  }
+  e.message = fmt::format("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}", p.obs.size(),
+                          e.range_m, range_sigma, sol.message);
+  return e;
+}
+
+}  // namespace
+
+Estimate estimate(Method method, std::span<const Observation> observations,
+                  const EstimateOptions& options) {
+  Estimate e;
+  e.method = std::string(to_string(method));
+  if (const auto bad = options.validate(); !bad.empty()) {
+    e.status = Status::kFailed;
+    e.message = "invalid options: " + bad;
+    return e;
+  }
+  std::vector<Observation> all(observations.begin(), observations.end());
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+  for (std::size_t i = 1; i < all.size(); ++i) {
+    if (all[i].frame == all[i - 1].frame || !(all[i].time_s > all[i - 1].time_s)) {
+      e.status = Status::kFailed;
+      e.message = fmt::format("frames {} and {} have the same time or number", all[i - 1].frame,
+                              all[i].frame);
+      return e;
+    }
+  }
+
+  Problem p;
+  p.options = &options;
+  const auto need = static_cast<std::size_t>(min_frames(method));
+  if (!options.frames.empty()) {
+    for (int f : options.frames) {
+      auto it = std::find_if(all.begin(), all.end(), [f](const Observation& o) { return o.frame == f; });
+      if (it == all.end()) {
+        e.status = Status::kInsufficient;
+        e.message = fmt::format("frame {} was asked for but the target was not seen in it", f);
+        return e;
+      }
+      p.obs.push_back(*it);
+    }
+    std::sort(p.obs.begin(), p.obs.end(),
+              [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+    if (exact_count(method) && p.obs.size() != need) {
+      e.status = Status::kInsufficient;
+      e.message = fmt::format("{} uses exactly {} frames; {} were given", to_string(method), need,
+                              p.obs.size());
+      return e;
+    }
+  } else if (all.size() >= need) {
+    for (std::size_t i : default_selection(method, all.size())) p.obs.push_back(all[i]);
+  }
+  if (p.obs.size() < need) {
+    e.status = Status::kInsufficient;
+    e.message = fmt::format("{} needs at least {} frames; the target was seen in {}",
+                            to_string(method), need, options.frames.empty() ? all.size() : p.obs.size());
+    for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+    return e;
+  }
+  if (options.reference) {
+    p.ref = *options.reference;
+  } else {
+    p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
+  }
+
+  // Paper sec. 3.4: a camera at constant velocity sees a moving target's whole family of scaled
+  // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (paper-math.md sec. 2.4).
+  if (method != Method::kStereo && constant_camera_velocity(p.obs, 1e-9)) {
+    e.status = Status::kUnobservable;
+    e.message = "the camera moved at constant velocity over these frames, which leaves the depth "
+                "of a moving target ambiguous (paper sec. 3.4): the drone must accelerate";
+    for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+    e.state.frame = p.ref.frame;
+    e.state.time_s = p.ref.time_s;
+    return e;
+  }
+
+  Solution sol;
+  switch (method) {
+    case Method::kPaper: sol = detail::solve_paper(p); break;
+    case Method::kStereo: sol = detail::solve_stereo(p); break;
+    case Method::kParallel: sol = detail::solve_parallel(p); break;
+    case Method::kLinear: sol = detail::solve_linear(p, detail::MotionModel::full()); break;
+    case Method::kMle: sol = detail::solve_mle(p); break;
+  }
+  return finalize(method, p, std::move(sol));
+}
+
+}  // namespace flyloc

@@ -1,0 +1,207 @@
+// The all-frames estimators: pseudo-linear least squares and maximum likelihood (docs/method.md).
+#include <cmath>
+#include <fmt/format.h>
+
+#include "solvers.hpp"
+
+namespace flyloc::detail {
+namespace {
+
+bool in_front(const Problem& p, const Vec6& s, int* bad_frame) {
+  for (const auto& o : p.obs) {
+    const Vec3 d = s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position();
+    if (!(o.b_world().dot(d) > 0)) {
+      if (bad_frame) *bad_frame = o.frame;
+      return false;
+    }
+  }
+  return true;
+}
+
+// rho(s2) for a whitened residual of squared norm s2, and the IRLS weight rho'(s2).
+double robust_cost(RobustLoss loss, double k, double s2) {
+  switch (loss) {
+    case RobustLoss::kNone: return s2;
+    case RobustLoss::kHuber: {
+      const double s = std::sqrt(s2);
+      return s <= k ? s2 : 2 * k * s - k * k;
+    }
+    case RobustLoss::kCauchy: return k * k * std::log1p(s2 / (k * k));
+  }
+  return s2;
+}
+double robust_weight(RobustLoss loss, double k, double s2) {
+  switch (loss) {
+    case RobustLoss::kNone: return 1.0;
+    case RobustLoss::kHuber: {
+      const double s = std::sqrt(s2);
+      return s <= k ? 1.0 : k / s;
+    }
+    case RobustLoss::kCauchy: return 1.0 / (1.0 + s2 / (k * k));
+  }
+  return 1.0;
+}
+
+}  // namespace
+
+Solution solve_linear(const Problem& p, const MotionModel& model) {
+  Solution sol;
+  sol.model = model;
+  const int n = static_cast<int>(p.obs.size());
+  const int k = model.dof();
+  MatX A(2 * n, k);
+  VecX y(2 * n);
+  for (int i = 0; i < n; ++i) {
+    const Observation& o = p.obs[i];
+    // Each bearing says: the target minus the camera is perpendicular to both tangent vectors,
+    // E^T (p + v tau - c) = 0, which is linear in the state (paper-math.md sec. 2.3, in 3D).
+    const Mat32 E = tangent_basis(o.b_world());
+    const Mat2 W = whitening(o, E);
+    Eigen::Matrix<double, 3, 6> H;
+    H << Mat3::Identity(), (o.time_s - p.ref.time_s) * Mat3::Identity();
+    A.middleRows(2 * i, 2) = W * E.transpose() * H * model.G;
+    y.segment(2 * i, 2) = W * E.transpose() * o.camera_position();
+  }
+  // Column scaling so that metres and metres per second weigh alike in the rank decision.
+  VecX scale = A.colwise().norm().transpose();
+  if ((scale.array() <= 0).any()) {
+    sol.status = Status::kUnobservable;
+    sol.message = "the linear system has an all-zero column";
+    return sol;
+  }
+  const MatX As = A * scale.cwiseInverse().asDiagonal();
+  const Eigen::JacobiSVD<MatX> svd(As, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const VecX sv = svd.singularValues();
+  const double rc = sv(sv.size() - 1) / sv(0);
+  if (!(rc > 1e-13)) {
+    sol.status = Status::kUnobservable;
+    sol.message = fmt::format("the linear system is singular (scaled condition number {:.1e})",
+                              1.0 / rc);
+    return sol;
+  }
+  const VecX theta = svd.solve(y).cwiseQuotient(scale);
+  sol.s = model.G * theta;
+
+  // First-order covariance of a least-squares fit whose row noise is range * angular noise
+  // (the rows are whitened angles times |d|): (A^T A)^-1 (sum |d|^2 A_i^T A_i) (A^T A)^-1.
+  const MatX M = A.transpose() * A;
+  MatX S = MatX::Zero(k, k);
+  for (int i = 0; i < n; ++i) {
+    const Observation& o = p.obs[i];
+    const Vec3 d = sol.s.head<3>() + (o.time_s - p.ref.time_s) * sol.s.tail<3>() - o.camera_position();
+    const auto Ai = A.middleRows(2 * i, 2);
+    S += d.squaredNorm() * Ai.transpose() * Ai;
+  }
+  const auto Minv = inverse_spd(M);
+  if (Minv) sol.cov_theta = MatX(*Minv * S * *Minv);
+  sol.status = Status::kOk;
+  return sol;
+}
+
+Solution solve_mle(const Problem& p) {
+  Solution start = solve_linear(p, MotionModel::full());
+  if (start.status != Status::kOk) return start;
+  Solution sol;
+  sol.model = MotionModel::full();
+  const EstimateOptions& opt = *p.options;
+  int bad = 0;
+  if (!in_front(p, start.s, &bad)) {
+    sol.status = Status::kFailed;
+    sol.message = fmt::format(
+        "the linear starting point puts the target behind the camera at frame {}", bad);
+    return sol;
+  }
+
+  const int n = static_cast<int>(p.obs.size());
+  std::vector<Mat32> E(n);
+  std::vector<Mat2> W(n);
+  for (int i = 0; i < n; ++i) {
+    E[i] = tangent_basis(p.obs[i].b_world());
+    W[i] = whitening(p.obs[i], E[i]);
+  }
+  std::vector<double> weights(n, 1.0);
+  const double kscale = opt.loss_scale;
+
+  // Residuals, Jacobian and robust cost at s; false if a point coincides with a camera.
+  auto evaluate = [&](const Vec6& s, VecX* r, MatX* J, double* cost) {
+    if (r) r->resize(2 * n);
+    if (J) J->resize(2 * n, 6);
+    double c = 0;
+    for (int i = 0; i < n; ++i) {
+      Vec2 ri;
+      Mat26 Ji;
+      if (!residual(p.obs[i], E[i], W[i], s, p.ref.time_s, &ri, J ? &Ji : nullptr)) return false;
+      c += robust_cost(opt.loss, kscale, ri.squaredNorm());
+      if (r) r->segment<2>(2 * i) = ri;
+      if (J) J->middleRows<2>(2 * i) = Ji;
+    }
+    *cost = 0.5 * c;
+    return true;
+  };
+
+  Vec6 s = start.s;
+  VecX r;
+  MatX J;
+  double cost = 0;
+  evaluate(s, &r, &J, &cost);
+  double lambda = 1e-4;
+  bool converged = false;
+  int it = 0;
+  for (; it < opt.max_iterations && !converged; ++it) {
+    for (int i = 0; i < n; ++i) {
+      weights[i] = robust_weight(opt.loss, kscale, r.segment<2>(2 * i).squaredNorm());
+    }
+    Mat6 H = Mat6::Zero();
+    Vec6 g = Vec6::Zero();
+    for (int i = 0; i < n; ++i) {
+      const auto Ji = J.middleRows<2>(2 * i);
+      H += weights[i] * Ji.transpose() * Ji;
+      g += weights[i] * Ji.transpose() * r.segment<2>(2 * i);
+    }
+    // Levenberg-Marquardt: retry with more damping until the cost goes down.
+    bool accepted = false;
+    while (!accepted && lambda < 1e12) {
+      Mat6 Hd = H;
+      Hd.diagonal() *= (1.0 + lambda);
+      const Vec6 delta = Hd.ldlt().solve(-g);
+      const Vec6 s_new = s + delta;
+      double cost_new = 0;
+      VecX r_new;
+      MatX J_new;
+      if (delta.allFinite() && in_front(p, s_new, nullptr) &&
+          evaluate(s_new, &r_new, &J_new, &cost_new) && cost_new <= cost) {
+        const double decrease = cost - cost_new;
+        converged = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff()) ||
+                    decrease <= 1e-14 * cost;
+        s = s_new;
+        r = r_new;
+        J = J_new;
+        cost = cost_new;
+        lambda = std::max(lambda / 10, 1e-12);
+        accepted = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) converged = true;  // no descent direction left: at a minimum
+  }
+  sol.iterations = it;
+  sol.cost = cost;
+  sol.s = s;
+  if (opt.loss != RobustLoss::kNone) {
+    for (int i = 0; i < n; ++i) {
+      weights[i] = robust_weight(opt.loss, kscale, r.segment<2>(2 * i).squaredNorm());
+    }
+    sol.weights = weights;
+  }
+  if (!converged) {
+    sol.status = Status::kFailed;
+    sol.message = fmt::format("maximum likelihood did not converge in {} iterations", it);
+    return sol;
+  }
+  sol.status = Status::kOk;
+  sol.message = fmt::format("converged in {} iterations", it);
+  return sol;
+}
+
+}  // namespace flyloc::detail

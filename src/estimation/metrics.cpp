@@ -1,0 +1,17 @@
+#include "flyloc/estimation/metrics.hpp"
+
+#include <cmath>
+
+namespace flyloc {
+
+double paper_depth_error(const Vec3& p_est, const Vec3& p_true, const Vec3& c1) {
+  const double d_est = (p_est - c1).head<2>().norm();
+  const double d_true = (p_true - c1).head<2>().norm();
+  return std::abs(d_est - d_true) / d_true;
+}
+
+double horizontal_error(const Vec3& p_est, const Vec3& p_true) {
+  return (p_est - p_true).head<2>().norm();
+}
+
+}  // namespace flyloc

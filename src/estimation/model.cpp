@@ -1,0 +1,99 @@
+#include "model.hpp"
+
+#include <cmath>
+
+namespace flyloc::detail {
+
+MotionModel MotionModel::stationary() {
+  MotionModel m;
+  m.G = MatX::Zero(6, 3);
+  m.G.topRows(3).setIdentity();
+  return m;
+}
+
+MotionModel MotionModel::along(const Vec3& dir) {
+  MotionModel m;
+  m.G = MatX::Zero(6, 4);
+  m.G.topLeftCorner(3, 3).setIdentity();
+  m.G.block<3, 1>(3, 3) = dir.normalized();
+  return m;
+}
+
+Mat32 tangent_basis(const Vec3& b) {
+  Vec3 e1 = b.cross(Vec3::UnitZ());
+  if (e1.norm() < 1e-9) e1 = b.cross(Vec3::UnitX());  // looking straight up or down
+  e1.normalize();
+  Mat32 E;
+  E.col(0) = e1;
+  E.col(1) = b.cross(e1).normalized();
+  return E;
+}
+
+Mat2 whitening(const Observation& obs, const Mat32& E) {
+  const Mat3 cov_world = obs.T_world_cam.R * obs.cov_b_cam * obs.T_world_cam.R.transpose();
+  Mat2 S = E.transpose() * cov_world * E;
+  // A zero covariance (noise-free input) would give infinite weights: floor it at 1 nrad.
+  const double floor = 1e-18;
+  if (!(S.determinant() > floor * floor) || !(S.trace() > 0)) S = Mat2::Identity() * floor;
+  const Eigen::LLT<Mat2> llt(S);
+  return llt.matrixL().solve(Mat2::Identity());
+}
+
+bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
+              Vec2* r, Mat26* J) {
+  const double tau = obs.time_s - t_ref;
+  const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs.camera_position();
+  const double n = d.norm();
+  if (!(n > 1e-12)) return false;
+  const Vec3 u = d / n;
+  if (r) *r = W * (E.transpose() * u);
+  if (J) {
+    const Mat23 J_r_d = W * E.transpose() * (Mat3::Identity() - u * u.transpose()) / n;
+    J->leftCols<3>() = J_r_d;
+    J->rightCols<3>() = tau * J_r_d;
+  }
+  return true;
+}
+
+MatX information(std::span<const Observation> obs, const Vec6& s, double t_ref,
+                 const MotionModel& model, std::span<const double> weights) {
+  Mat6 info = Mat6::Zero();
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const double tau = obs[i].time_s - t_ref;
+    const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs[i].camera_position();
+    if (!(d.norm() > 1e-12)) continue;
+    const Mat32 E = tangent_basis(d.normalized());
+    const Mat2 W = whitening(obs[i], E);
+    Mat26 J;
+    residual(obs[i], E, W, s, t_ref, nullptr, &J);
+    const double w = weights.empty() ? 1.0 : weights[i];
+    info += w * J.transpose() * J;
+  }
+  return model.G.transpose() * info * model.G;
+}
+
+double scaled_rcond(const MatX& info) {
+  const VecX d = info.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return 0.0;
+  const VecX inv_sqrt = d.array().rsqrt();
+  const MatX S = inv_sqrt.asDiagonal() * info * inv_sqrt.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<MatX> eig(S, Eigen::EigenvaluesOnly);
+  const VecX ev = eig.eigenvalues();
+  if (!(ev(ev.size() - 1) > 0)) return 0.0;
+  return std::max(0.0, ev(0)) / ev(ev.size() - 1);
+}
+
+std::optional<MatX> inverse_spd(const MatX& A) {
+  // Jacobi scaling first: the state mixes metres and metres per second.
+  const VecX d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const VecX s = d.array().rsqrt();
+  const MatX S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::LDLT<MatX> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
+  const MatX inv = ldlt.solve(MatX::Identity(A.rows(), A.cols()));
+  if (!inv.allFinite()) return std::nullopt;
+  return MatX(s.asDiagonal() * inv * s.asDiagonal());
+}
+
+}  // namespace flyloc::detail

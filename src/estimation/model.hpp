@@ -1,0 +1,49 @@
+#pragma once
+// Internal: the bearing likelihood shared by mle, the CRLB and the observability checks, and the
+// motion models (full constant velocity, stationary, velocity along one direction).
+#include <Eigen/Dense>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "flyloc/estimation/estimate.hpp"
+#include "flyloc/estimation/observation.hpp"
+
+namespace flyloc::detail {
+
+using MatX = Eigen::MatrixXd;
+using VecX = Eigen::VectorXd;
+using Mat26 = Eigen::Matrix<double, 2, 6>;
+
+/// state (p, v) at t_ref = G * theta. Full: G = I6; stationary: v = 0; along: v = w * dir.
+struct MotionModel {
+  MatX G = MatX::Identity(6, 6);
+  [[nodiscard]] int dof() const { return static_cast<int>(G.cols()); }
+  static MotionModel full() { return {}; }
+  static MotionModel stationary();
+  static MotionModel along(const Vec3& dir);
+};
+
+/// Orthonormal basis (3x2) of the plane perpendicular to the unit vector b. The first column is
+/// horizontal (b x up) unless b is vertical, so the first residual is the azimuth error.
+[[nodiscard]] Mat32 tangent_basis(const Vec3& b_world);
+
+/// W (2x2) with W^T W = inverse noise covariance of E^T b for this observation.
+[[nodiscard]] Mat2 whitening(const Observation& obs, const Mat32& E_world);
+
+/// Whitened residual W E^T u(s) (u = predicted unit direction) and its Jacobian w.r.t. the state.
+/// Returns false if the predicted point coincides with the camera.
+bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
+              Vec2* r, Mat26* J_r_s);
+
+/// Fisher information in theta space at state s, tangent planes of the predicted directions.
+[[nodiscard]] MatX information(std::span<const Observation> obs, const Vec6& s, double t_ref,
+                               const MotionModel& model, std::span<const double> weights = {});
+
+/// Reciprocal condition number of the Jacobi-scaled symmetric matrix (0 if not positive).
+[[nodiscard]] double scaled_rcond(const MatX& info);
+
+/// Inverse of a symmetric positive definite matrix via LDLT; empty if singular.
+[[nodiscard]] std::optional<MatX> inverse_spd(const MatX& A);
+
+}  // namespace flyloc::detail

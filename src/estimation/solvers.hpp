@@ -1,0 +1,35 @@
+#pragma once
+// Internal: the selected problem handed to each solver, and what a solver returns.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "flyloc/estimation/estimators.hpp"
+#include "model.hpp"
+
+namespace flyloc::detail {
+
+struct Problem {
+  std::vector<Observation> obs;  ///< the frames the method uses, sorted by time
+  ReferenceFrame ref;            ///< where the state is reported
+  const EstimateOptions* options = nullptr;
+};
+
+struct Solution {
+  Status status = Status::kFailed;
+  std::string message;               ///< why, when not ok; a note on the path taken when ok
+  Vec6 s = Vec6::Zero();             ///< (position, velocity) at ref.time_s
+  MotionModel model;                 ///< what the method assumed (for the covariance)
+  std::optional<MatX> cov_theta;     ///< the method's own covariance, if not inverse information
+  std::vector<double> weights;       ///< robust weights per observation (empty: all 1)
+  int iterations = 0;
+  double cost = 0;
+};
+
+[[nodiscard]] Solution solve_linear(const Problem& p, const MotionModel& model);
+[[nodiscard]] Solution solve_mle(const Problem& p);
+[[nodiscard]] Solution solve_paper(const Problem& p);
+[[nodiscard]] Solution solve_stereo(const Problem& p);
+[[nodiscard]] Solution solve_parallel(const Problem& p);
+
+}  // namespace flyloc::detail

@@ -1,0 +1,325 @@
+#include <gtest/gtest.h>
+
+#include <random>
+#include <unsupported/Eigen/Polynomials>
+
+#include "../../src/estimation/model.hpp"
+#include "flyloc/estimation/crlb.hpp"
+#include "flyloc/estimation/estimators.hpp"
+#include "support/paper_geometry.hpp"
+
+namespace flyloc {
+namespace {
+
+using testing::Geometry;
+using testing::Profile;
+
+const CameraModel kCam = CameraModel::paper(1280, 720, 516.49);
+
+// --- An independent implementation of the corrected 4-image equations (paper-math.md sec. 2.1):
+// b(a) = N(a)/D(a) per frame triple, P(a) = N1 D2 - N2 D1, real roots by a companion matrix,
+// the spurious roots a = J and a = K discarded. Horizontal plane, camera n at (-s_n, 0).
+struct PaperInput {
+  std::array<double, 4> s, m, t;
+};
+std::optional<Vec2> independent_paper(const PaperInput& in) {
+  auto triple = [&](int p, int q, int r, Eigen::Vector3d* N, Eigen::Vector2d* D) {
+    const double al = in.t[q] - in.t[p], be = in.t[r] - in.t[q], ga = al + be;
+    const double mp = in.m[p], mq = in.m[q], mr = in.m[r];
+    const double sp = in.s[p], sq = in.s[q], sr = in.s[r];
+    // coefficients of a^0, a^1, a^2
+    (*N)(2) = be * mp * sp - ga * mq * sq + al * mr * sr;
+    (*N)(1) = -(be * mp * sp * (mq + mr) - ga * mq * sq * (mp + mr) + al * mr * sr * (mp + mq));
+    (*N)(0) = mp * mq * mr * (be * sp - ga * sq + al * sr);
+    (*D)(1) = be * mp - ga * mq + al * mr;
+    (*D)(0) = al * mp * mq - ga * mp * mr + be * mq * mr;
+  };
+  Eigen::Vector3d N1, N2;
+  Eigen::Vector2d D1, D2;
+  triple(0, 1, 2, &N1, &D1);
+  triple(1, 2, 3, &N2, &D2);
+  Eigen::Vector4d P = Eigen::Vector4d::Zero();  // N1*D2 - N2*D1
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 2; ++j) P(i + j) += N1(i) * D2(j) - N2(i) * D1(j);
+  Eigen::PolynomialSolver<double, 3> solver(P);
+  std::vector<double> roots;
+  solver.realRoots(roots);
+  const double J = in.m[1], K = in.m[2];
+  for (double a : roots) {
+    if (std::abs(a - J) < 1e-6 * (1 + std::abs(J)) || std::abs(a - K) < 1e-6 * (1 + std::abs(K)))
+      continue;
+    const double b = (N1(2) * a * a + N1(1) * a + N1(0)) / (D1(1) * a + D1(0));
+    const double x4 = (b - in.m[3] * in.s[3]) / (in.m[3] - a);
+    return Vec2(x4, a * x4 + b);
+  }
+  return std::nullopt;
+}
+
+PaperInput paper_input(const std::vector<Observation>& obs, std::array<int, 4> frames) {
+  PaperInput in;
+  for (int k = 0; k < 4; ++k) {
+    const Observation& o = obs[frames[k]];
+    const Vec3 b = o.b_world();
+    in.m[k] = b.y() / b.x();  // cot(theta): theta from +y (north), positive to +x (east)
+    in.s[k] = -(o.camera_position().x() - obs[frames[0]].camera_position().x());
+    in.t[k] = o.time_s;
+  }
+  return in;
+}
+
+double max_error(const Estimate& e, const TargetState& truth) {
+  return std::max((e.state.position - truth.position).cwiseAbs().maxCoeff(),
+                  (e.state.velocity - truth.velocity).cwiseAbs().maxCoeff());
+}
+
+// Noiseless grid (paper-math.md sec. 3, extended): every direction 0-90 incl. 90, toward and away,
+// depths 5-20 m, speeds 0.5-2 m/s, the target dead centre (p = 0) at one of the frames used.
+TEST(Estimators, NoiselessGridRecoversTruth) {
+  Geometry g;
+  int cases = 0, singular = 0;
+  for (double phi : {0.0, 30.0, 45.0, 60.0, 90.0})
+    for (bool toward : {false, true})
+      for (double depth : {5.0, 10.0, 20.0})
+        for (double speed : {0.5, 1.0, 1.4, 2.0})
+          for (int ahead : {1, 2, 21, 39, 40}) {
+            const auto truth = testing::paper_target(g, phi, depth, speed, toward, ahead, 40);
+            const auto obs = testing::observe(g, truth, kCam, 3.0, nullptr);
+            if (obs.size() != 40) continue;  // the target passed behind the camera
+            bool near = false;  // keep the target more than 1 m in front throughout
+            for (const auto& o : obs) {
+              near |= (truth.position_at(o.time_s) - o.camera_position()).y() < 1.0;
+            }
+            if (near) continue;
+            ++cases;
+            EstimateOptions exact;  // exactness here; the plausibility check is tested apart
+            exact.max_range_sigma_ratio = 1e9;
+            for (Method m : {Method::kPaper, Method::kLinear, Method::kMle}) {
+              const Estimate e = estimate(m, obs, exact);
+              ASSERT_TRUE(e.ok()) << to_string(m) << " phi " << phi << " depth " << depth
+                                  << " ahead " << ahead << ": " << e.message;
+              EXPECT_LT(max_error(e, truth), 1e-6)
+                  << to_string(m) << " phi " << phi << " toward " << toward << " depth " << depth
+                  << " speed " << speed << " ahead " << ahead << ": " << e.message;
+            }
+            // Paper's method on the 1,2,18,19 subset too (ref frame 19 -> report at 40).
+            EstimateOptions o;
+            o.frames = {1, 2, 18, 19};
+            o.reference = ReferenceFrame{40, obs.back().time_s, obs.back().camera_position()};
+            o.max_range_sigma_ratio = 1e9;  // exactness here; plausibility is tested elsewhere
+            const Estimate e = estimate(Method::kPaper, obs, o);
+            if (e.status == Status::kUnobservable) {
+              // Only where the bound itself says these four frames cannot determine the state
+              // (the unobservable surfaces of paper-math.md sec. 2.4).
+              std::vector<Observation> sub{obs[0], obs[1], obs[17], obs[18]};
+              EXPECT_FALSE(crlb(truth, sub).has_value()) << e.message;
+              ++singular;
+              continue;
+            }
+            ASSERT_TRUE(e.ok()) << e.message << " phi " << phi << " toward " << toward << " depth "
+                                << depth << " speed " << speed << " ahead " << ahead;
+            EXPECT_LT(max_error(e, truth), 1e-6) << "1,2,18,19 phi " << phi << " ahead " << ahead;
+          }
+  EXPECT_GT(cases, 300);
+  EXPECT_LT(singular, cases / 50);
+}
+
+TEST(Estimators, StereoAndParallelNoiseless) {
+  Geometry g;
+  for (double depth : {2.75, 5.5, 7.25, 9.0, 20.0}) {
+    for (int ahead : {1, 20, 40}) {
+      const auto still = testing::paper_target(g, 0, depth, 0.0, false, ahead, 40);
+      const auto obs = testing::observe(g, still, kCam, 3.0, nullptr);
+      const Estimate e = estimate(Method::kStereo, obs);
+      ASSERT_TRUE(e.ok()) << e.message;
+      EXPECT_LT(max_error(e, still), 1e-6) << depth;
+      // Classical formula, done by hand: y = R (s_b - s_a) / (p_b - p_a).
+      const Vec3 ca = obs.front().camera_position(), cb = obs.back().camera_position();
+      const double pa = obs.front().pixel.x() - kCam.cx(), pb = obs.back().pixel.x() - kCam.cx();
+      const double y = 516.49 * ((-cb.x()) - (-ca.x())) / (pb - pa);
+      EXPECT_NEAR(e.state.position.y(), y, 1e-9 * depth);
+    }
+    for (double speed : {0.5, 1.4, 2.0}) {
+      for (bool same_way : {true, false}) {
+        const auto par = testing::paper_target(g, same_way ? 0.0 : 180.0, depth, speed, false, 21, 40);
+        const auto obs = testing::observe(g, par, kCam, 3.0, nullptr);
+        if (obs.size() < 3) continue;
+        const Estimate e = estimate(Method::kParallel, obs);
+        ASSERT_TRUE(e.ok()) << e.message;
+        EXPECT_LT(max_error(e, par), 1e-6) << depth << " " << speed;
+      }
+    }
+  }
+}
+
+TEST(Estimators, PaperAgreesWithIndependentCubic) {
+  Geometry g;
+  std::mt19937_64 rng(7);
+  int compared = 0;
+  for (double phi : {0.0, 30.0, 45.0, 60.0, 80.0}) {
+    for (double depth : {5.0, 10.0, 20.0}) {
+      for (int trial = 0; trial < 5; ++trial) {
+        const auto truth = testing::paper_target(g, phi, depth, 1.4, false, 21, 40);
+        // First noiseless, then noisy: the two implementations must agree on the same input.
+        const auto obs = testing::observe(g, truth, kCam, 3.0, trial == 0 ? nullptr : &rng);
+        if (obs.size() != 40) continue;
+        const auto ref = independent_paper(paper_input(obs, {0, 1, 38, 39}));
+        const Estimate e = estimate(Method::kPaper, obs);
+        if (!ref || !e.ok()) continue;  // noise may push a root behind the camera
+        EXPECT_LT((e.state.position.head<2>() - *ref).norm(), 1e-7 * (1 + ref->norm()))
+            << "phi " << phi << " depth " << depth << " trial " << trial;
+        if (trial == 0) EXPECT_LT((*ref - truth.position.head<2>()).norm(), 1e-6);
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 45);
+}
+
+TEST(Estimators, GeneralPosesAnyDirection) {
+  // Camera heading 37 deg, pitched down 10 deg, rolled 5 deg, climbing; target climbing too.
+  Geometry g;
+  g.yaw_deg = 37;
+  g.pitch_deg = -10;
+  g.roll_deg = 5;
+  g.climb_mps = 0.3;
+  g.height = 8.0;
+  auto truth = testing::paper_target(g, 45, 12, 1.4, false, 21, 40);
+  truth.velocity.z() = 0.2;
+  truth.position.z() = 3.0;
+  const auto obs = testing::observe(g, truth, kCam, 3.0, nullptr);
+  ASSERT_EQ(obs.size(), 40u);
+  for (Method m : {Method::kPaper, Method::kLinear, Method::kMle}) {
+    const Estimate e = estimate(m, obs);
+    ASSERT_TRUE(e.ok()) << to_string(m) << ": " << e.message;
+    EXPECT_LT(max_error(e, truth), 1e-6) << to_string(m);
+  }
+}
+
+TEST(Estimators, ConstantDroneVelocityIsUnobservable) {
+  Geometry g;
+  g.profile = Profile::kConstant;
+  const auto truth = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
+  std::mt19937_64 rng(3);
+  for (bool noisy : {false, true}) {
+    const auto obs = testing::observe(g, truth, kCam, 3.0, noisy ? &rng : nullptr);
+    for (Method m : {Method::kPaper, Method::kLinear, Method::kMle, Method::kParallel}) {
+      const Estimate e = estimate(m, obs);
+      EXPECT_EQ(e.status, Status::kUnobservable)
+          << to_string(m) << (noisy ? " noisy" : " noiseless") << ": " << e.message;
+      EXPECT_NE(e.message.find("constant velocity"), std::string::npos) << e.message;
+    }
+  }
+  // A stationary target is fine at constant speed: that is plain stereo.
+  const auto still = testing::paper_target(g, 0, 9, 0.0, false, 21, 40);
+  const Estimate e = estimate(Method::kStereo, testing::observe(g, still, kCam, 3.0, nullptr));
+  EXPECT_TRUE(e.ok()) << e.message;
+  EXPECT_LT(max_error(e, still), 1e-6);
+}
+
+TEST(Estimators, TooFewFramesIsInsufficient) {
+  Geometry g;
+  g.frames = 3;
+  const auto truth = testing::paper_target(g, 45, 10, 1.4, false, 2, 3);
+  const auto obs = testing::observe(g, truth, kCam, 3.0, nullptr);
+  ASSERT_EQ(obs.size(), 3u);
+  for (Method m : {Method::kPaper, Method::kLinear, Method::kMle}) {
+    EXPECT_EQ(estimate(m, obs).status, Status::kInsufficient) << to_string(m);
+  }
+  EXPECT_EQ(estimate(Method::kStereo, std::span(obs).first(1)).status, Status::kInsufficient);
+  EXPECT_EQ(estimate(Method::kParallel, std::span(obs).first(2)).status, Status::kInsufficient);
+  EXPECT_EQ(estimate(Method::kMle, std::span<const Observation>()).status, Status::kInsufficient);
+}
+
+TEST(Estimators, FramesAndReferenceOptions) {
+  Geometry g;
+  const auto truth = testing::paper_target(g, 30, 10, 1.4, false, 21, 40);
+  const auto obs = testing::observe(g, truth, kCam, 3.0, nullptr);
+  EstimateOptions o;
+  o.frames = {5, 41};
+  EXPECT_EQ(estimate(Method::kStereo, obs, o).status, Status::kInsufficient);
+  o.frames = {1, 2, 3};
+  EXPECT_EQ(estimate(Method::kPaper, obs, o).status, Status::kInsufficient);
+  o.frames = {1, 2, 2, 3};
+  EXPECT_EQ(estimate(Method::kPaper, obs, o).status, Status::kFailed);  // invalid options
+  o.frames = {1, 10, 20, 30};
+  o.reference = ReferenceFrame{21, obs[20].time_s, obs[20].camera_position()};
+  for (Method m : {Method::kPaper, Method::kLinear, Method::kMle}) {
+    const Estimate e = estimate(m, obs, o);
+    ASSERT_TRUE(e.ok()) << e.message;
+    EXPECT_EQ(e.state.frame, 21);
+    EXPECT_EQ(e.frames_used, (std::vector<int>{1, 10, 20, 30}));
+    EXPECT_LT((e.state.position - truth.position_at(obs[20].time_s)).norm(), 1e-6);
+    EXPECT_NEAR(e.range_m, (truth.position_at(obs[20].time_s) - obs[20].camera_position()).norm(), 1e-6);
+  }
+}
+
+TEST(Model, ResidualJacobianMatchesNumeric) {
+  Geometry g;
+  g.yaw_deg = 20;
+  g.roll_deg = 7;
+  const auto truth = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
+  std::mt19937_64 rng(11);
+  const auto obs = testing::observe(g, truth, kCam, 3.0, &rng);
+  Vec6 s = truth.vector();
+  s += Vec6(0.3, -0.2, 0.1, 0.05, 0.02, -0.03);
+  for (const auto& o : obs) {
+    const Mat32 E = detail::tangent_basis(o.b_world());
+    const Mat2 W = detail::whitening(o, E);
+    detail::Mat26 J;
+    Vec2 r;
+    ASSERT_TRUE(detail::residual(o, E, W, s, truth.time_s, &r, &J));
+    for (int k = 0; k < 6; ++k) {
+      const double h = 1e-6;
+      Vec6 sp = s, sm = s;
+      sp(k) += h;
+      sm(k) -= h;
+      Vec2 rp, rm;
+      detail::residual(o, E, W, sp, truth.time_s, &rp, nullptr);
+      detail::residual(o, E, W, sm, truth.time_s, &rm, nullptr);
+      const Vec2 num = (rp - rm) / (2 * h);
+      EXPECT_LT((num - J.col(k)).norm(), 1e-6 * (1 + J.col(k).norm())) << "column " << k;
+    }
+  }
+}
+
+TEST(Model, TangentBasisIsOrthonormalAndHorizontalFirst) {
+  for (const Vec3& b : {Vec3(0, 1, 0), Vec3(0.3, 0.9, -0.2).normalized(), Vec3(0, 0, -1),
+                        Vec3(1e-12, 0, 1).normalized()}) {
+    const Mat32 E = detail::tangent_basis(b);
+    EXPECT_LT((E.transpose() * E - Mat2::Identity()).norm(), 1e-12);
+    EXPECT_LT((E.transpose() * b).norm(), 1e-12);
+    if (std::abs(b.z()) < 0.99) EXPECT_NEAR(E(2, 0), 0.0, 1e-12);
+  }
+}
+
+// The CRLB of paper-math.md sec. 5 (angle noise 5 px / 516.49 px, isotropic), paper profile.
+TEST(Crlb, MatchesPaperMathTable) {
+  Geometry g;
+  const auto truth40 = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
+  auto obs = testing::observe(g, truth40, kCam, 5.0, nullptr);
+  ASSERT_EQ(obs.size(), 40u);
+  const double sigma = 5.0 / 516.49;
+  for (auto& o : obs) o.cov_b_cam = sigma * sigma * (Mat3::Identity() - o.b_cam * o.b_cam.transpose());
+  auto bound = [&](std::vector<int> frames, int at) {
+    std::vector<Observation> sub;
+    for (int f : frames) sub.push_back(obs[f - 1]);
+    TargetState s = truth40;
+    s.time_s = obs[at - 1].time_s;
+    s.position = truth40.position_at(s.time_s);
+    const auto c = crlb(s, sub);
+    EXPECT_TRUE(c.has_value());
+    return c ? std::sqrt((*c)(0, 0) + (*c)(1, 1)) : 0.0;
+  };
+  std::vector<int> all(40), first19(19);
+  for (int i = 0; i < 40; ++i) all[i] = i + 1;
+  for (int i = 0; i < 19; ++i) first19[i] = i + 1;
+  // Published to 2-3 significant figures: 1% tolerance (plus half a unit in the last digit).
+  EXPECT_NEAR(bound(all, 40), 0.47, 0.006);
+  EXPECT_NEAR(bound({1, 2, 39, 40}, 40), 6.54, 0.07);
+  EXPECT_NEAR(bound(all, 19), 0.48, 0.006);
+  EXPECT_NEAR(bound(first19, 19), 0.59, 0.007);
+  EXPECT_NEAR(bound({1, 2, 18, 19}, 19), 3.85, 0.04);
+}
+
+}  // namespace
+}  // namespace flyloc
