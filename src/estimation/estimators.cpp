@@ -158,6 +158,7 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     return e;
   }
   for (const auto& o : p.obs) {
+    if (!sol.require_in_front_everywhere && o.frame != p.obs.back().frame) continue;
     const Vec3 d = e.state.position_at(o.time_s) - o.camera_position();
     if (!(o.b_world().dot(d) > 0)) {
       e.status = Status::kFailed;
@@ -247,7 +248,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     case Method::kPaper: sol = detail::solve_paper(p); break;
     case Method::kStereo: sol = detail::solve_stereo(p); break;
     case Method::kParallel: sol = detail::solve_parallel(p); break;
-    case Method::kLinear: sol = detail::solve_linear(p, detail::MotionModel::full()); break;
+    case Method::kLinear: sol = detail::solve_linear(p); break;
     case Method::kMle: sol = detail::solve_mle(p); break;
   }
   return finalize(method, p, std::move(sol));

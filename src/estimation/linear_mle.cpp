@@ -44,62 +44,95 @@ double robust_weight(RobustLoss loss, double k, double s2) {
 
 }  // namespace
 
-Solution solve_linear(const Problem& p, const MotionModel& model) {
-  Solution sol;
-  sol.model = model;
-  const int n = static_cast<int>(p.obs.size());
-  const int k = model.dof();
-  MatX A(2 * n, k);
-  VecX y(2 * n);
-  for (int i = 0; i < n; ++i) {
-    const Observation& o = p.obs[i];
-    // Each bearing says: the target minus the camera is perpendicular to both tangent vectors,
-    // E^T (p + v tau - c) = 0, which is linear in the state (paper-math.md sec. 2.3, in 3D).
-    const Mat32 E = tangent_basis(o.b_world());
-    const Mat2 W = whitening(o, E);
-    Eigen::Matrix<double, 3, 6> H;
-    H << Mat3::Identity(), (o.time_s - p.ref.time_s) * Mat3::Identity();
-    A.middleRows(2 * i, 2) = W * E.transpose() * H * model.G;
-    y.segment(2 * i, 2) = W * E.transpose() * o.camera_position();
-  }
-  // Column scaling so that metres and metres per second weigh alike in the rank decision.
-  VecX scale = A.colwise().norm().transpose();
+namespace {
+
+// Least squares with column scaling; empty when the scaled system is (numerically) singular.
+std::optional<VecX> scaled_lstsq(const MatX& A, const VecX& y, double* rcond) {
+  const VecX scale = A.colwise().norm().transpose();
   if ((scale.array() <= 0).any()) {
-    sol.status = Status::kUnobservable;
-    sol.message = "the linear system has an all-zero column";
-    return sol;
+    *rcond = 0;
+    return std::nullopt;
   }
   const MatX As = A * scale.cwiseInverse().asDiagonal();
   const Eigen::JacobiSVD<MatX> svd(As, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const VecX sv = svd.singularValues();
-  const double rc = sv(sv.size() - 1) / sv(0);
-  if (!(rc > 1e-13)) {
+  *rcond = sv(sv.size() - 1) / sv(0);
+  if (!(*rcond > 1e-13)) return std::nullopt;
+  return VecX(svd.solve(y).cwiseQuotient(scale));
+}
+
+}  // namespace
+
+// Pseudo-linear least squares (paper-math.md sec. 2.3, in 3D). Each bearing says the target minus
+// the camera is perpendicular to the bearing's tangent vectors e1 (horizontal) and e2:
+// e^T (p + v tau - c) = 0, linear in the state. The e1 rows involve only the horizontal state, so
+// the horizontal problem is solved first, exactly as the paper's plane problem, then the height
+// from the e2 rows. Rows are scaled by their angular noise; the row noise is then |d| x N(0, 1).
+Solution solve_linear(const Problem& p) {
+  Solution sol;
+  const int n = static_cast<int>(p.obs.size());
+  MatX Ah(n, 4), Av(n, 2), Bv(n, 4);
+  VecX yh(n), yv(n);
+  for (int i = 0; i < n; ++i) {
+    const Observation& o = p.obs[i];
+    const Mat32 E = tangent_basis(o.b_world());
+    const Mat2 W = whitening(o, E);
+    const Mat2 S = (W.transpose() * W).inverse();  // tangent-plane noise covariance
+    const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
+    const double tau = o.time_s - p.ref.time_s;
+    const Vec3 e1 = E.col(0), e2 = E.col(1);
+    const Vec3& c = o.camera_position();
+    Ah.row(i) << w1 * e1.x(), w1 * e1.y(), w1 * tau * e1.x(), w1 * tau * e1.y();
+    yh(i) = w1 * e1.dot(c);
+    Bv.row(i) << w2 * e2.x(), w2 * e2.y(), w2 * tau * e2.x(), w2 * tau * e2.y();
+    Av.row(i) << w2 * e2.z(), w2 * tau * e2.z();
+    yv(i) = w2 * e2.dot(c);
+  }
+  double rc = 0;
+  const auto h = scaled_lstsq(Ah, yh, &rc);
+  if (!h) {
     sol.status = Status::kUnobservable;
     sol.message = fmt::format("the linear system is singular (scaled condition number {:.1e})",
                               1.0 / rc);
     return sol;
   }
-  const VecX theta = svd.solve(y).cwiseQuotient(scale);
-  sol.s = model.G * theta;
+  const auto v = scaled_lstsq(Av, yv - Bv * *h, &rc);
+  if (!v) {
+    sol.status = Status::kUnobservable;
+    sol.message = "the bearings' elevations do not determine the height";
+    return sol;
+  }
+  Vec6 s;
+  s << (*h)(0), (*h)(1), (*v)(0), (*h)(2), (*h)(3), (*v)(1);
+  sol.s = s;
 
-  // First-order covariance of a least-squares fit whose row noise is range * angular noise
-  // (the rows are whitened angles times |d|): (A^T A)^-1 (sum |d|^2 A_i^T A_i) (A^T A)^-1.
-  const MatX M = A.transpose() * A;
-  MatX S = MatX::Zero(k, k);
+  // First-order covariance: theta_h = K_h n_h, theta_v = K_v (n_v - B_v theta_h), with row noises
+  // of variance |d_i|^2 (regressor noise neglected, as usual for this estimator).
+  const MatX Kh = (Ah.transpose() * Ah).ldlt().solve(Ah.transpose());
+  const MatX Kv = (Av.transpose() * Av).ldlt().solve(Av.transpose());
+  MatX K = MatX::Zero(6, 2 * n);  // rows: x y z vx vy vz; columns: n_h then n_v
+  const MatX Kvh = -Kv * Bv * Kh;
+  const int hi[4] = {0, 1, 3, 4}, vi[2] = {2, 5};
+  for (int r = 0; r < 4; ++r) K.row(hi[r]).head(n) = Kh.row(r);
+  for (int r = 0; r < 2; ++r) {
+    K.row(vi[r]).head(n) = Kvh.row(r);
+    K.row(vi[r]).tail(n) = Kv.row(r);
+  }
+  VecX var(2 * n);
   for (int i = 0; i < n; ++i) {
     const Observation& o = p.obs[i];
-    const Vec3 d = sol.s.head<3>() + (o.time_s - p.ref.time_s) * sol.s.tail<3>() - o.camera_position();
-    const auto Ai = A.middleRows(2 * i, 2);
-    S += d.squaredNorm() * Ai.transpose() * Ai;
+    const double d2 =
+        (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position()).squaredNorm();
+    var(i) = var(n + i) = d2;
   }
-  const auto Minv = inverse_spd(M);
-  if (Minv) sol.cov_theta = MatX(*Minv * S * *Minv);
+  sol.cov_theta = MatX(K * var.asDiagonal() * K.transpose());
+  sol.model = MotionModel::full();
   sol.status = Status::kOk;
   return sol;
 }
 
 Solution solve_mle(const Problem& p) {
-  Solution start = solve_linear(p, MotionModel::full());
+  Solution start = solve_linear(p);
   if (start.status != Status::kOk) return start;
   Solution sol;
   sol.model = MotionModel::full();

@@ -202,6 +202,7 @@ Solution solve_paper(const Problem& p) {
   sol.model = MotionModel::full();
   sol.status = Status::kOk;
   sol.message = path + offset_note(*f);
+  sol.require_in_front_everywhere = false;
   return sol;
 }
 
@@ -263,6 +264,7 @@ Solution solve_parallel(const Problem& p) {
   sol.model = MotionModel::along(f->x);
   sol.status = Status::kOk;
   sol.message = "object moving parallel to the flight line" + offset_note(*f);
+  sol.require_in_front_everywhere = false;
   return sol;
 }
 

@@ -24,9 +24,12 @@ struct Solution {
   std::vector<double> weights;       ///< robust weights per observation (empty: all 1)
   int iterations = 0;
   double cost = 0;
+  /// false: the method has its own validity test (the paper's: in front at the last frame), so
+  /// the back-extrapolated track is not required to be in front at every frame.
+  bool require_in_front_everywhere = true;
 };
 
-[[nodiscard]] Solution solve_linear(const Problem& p, const MotionModel& model);
+[[nodiscard]] Solution solve_linear(const Problem& p);
 [[nodiscard]] Solution solve_mle(const Problem& p);
 [[nodiscard]] Solution solve_paper(const Problem& p);
 [[nodiscard]] Solution solve_stereo(const Problem& p);
