@@ -11,6 +11,7 @@ foreach(_dir core geometry geodesy estimation sim pipeline io eval)
     flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
   endif()
 endforeach()
+target_compile_definitions(io_test PRIVATE FLYLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 file(GLOB _stat CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/statistical/*_test.cpp)
 if(_stat)

@@ -1,1 +1,32 @@
-int main() { return 0; }
+// flyloc: localize a moving target from one flying camera. Thin: parse, call the library, map
+// errors to exit codes (2: bad input, 1: internal error).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "common.hpp"
+#include "flyloc/core/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"flyloc: position, velocity and an honest error bar for a moving target seen by "
+               "one flying camera (Yow & Kim 2020, corrected and extended)."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "flyloc 0.1.0");
+  flyloc::cli::add_localize(app);
+  flyloc::cli::add_simulate(app);
+  flyloc::cli::add_eval(app);
+  flyloc::cli::add_demo(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  } catch (const flyloc::InputError& e) {
+    std::fprintf(stderr, "flyloc: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "flyloc: internal error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

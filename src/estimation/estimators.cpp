@@ -87,16 +87,28 @@ std::vector<std::size_t> default_selection(Method m, std::size_t n) {
 // distance flown (plus 1e-9 m).
 bool constant_camera_velocity(std::span<const Observation> obs, double tol = 1e-3) {
   if (obs.size() < 3) return true;
-  Eigen::MatrixXd A(obs.size(), 2);
-  Eigen::MatrixXd C(obs.size(), 3);
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    A(i, 0) = 1.0;
-    A(i, 1) = obs[i].time_s;
-    C.row(i) = obs[i].camera_position().transpose();
+  // Least-squares line c0 + v (t - tm) through the camera centres, by sums.
+  double tm = 0;
+  Vec3 cm = Vec3::Zero();
+  for (const auto& o : obs) {
+    tm += o.time_s;
+    cm += o.camera_position();
   }
-  const Eigen::MatrixXd coef = A.colPivHouseholderQr().solve(C);
-  const double extent = (C.row(C.rows() - 1) - C.row(0)).norm();
-  return (A * coef - C).cwiseAbs().maxCoeff() <= tol * extent + 1e-9;
+  tm /= static_cast<double>(obs.size());
+  cm /= static_cast<double>(obs.size());
+  double stt = 0;
+  Vec3 stc = Vec3::Zero();
+  for (const auto& o : obs) {
+    stt += (o.time_s - tm) * (o.time_s - tm);
+    stc += (o.time_s - tm) * (o.camera_position() - cm);
+  }
+  const Vec3 v = stc / stt;
+  const double extent = (obs.back().camera_position() - obs.front().camera_position()).norm();
+  double worst = 0;
+  for (const auto& o : obs) {
+    worst = std::max(worst, (cm + v * (o.time_s - tm) - o.camera_position()).cwiseAbs().maxCoeff());
+  }
+  return worst <= tol * extent + 1e-9;
 }
 
 Estimate finalize(Method method, const Problem& p, Solution sol) {
@@ -122,7 +134,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     return e;
   }
   const auto& opt = *p.options;
-  const detail::MatX info = detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights);
+  const detail::MatS info =
+      detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
   const double rc = detail::scaled_rcond(info);
   if (rc < opt.min_rcond) {
     e.status = Status::kUnobservable;
@@ -135,7 +148,7 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     }
     return e;
   }
-  std::optional<detail::MatX> cov_theta = sol.cov_theta;
+  std::optional<detail::MatS> cov_theta = sol.cov_theta;
   if (!cov_theta) cov_theta = detail::inverse_spd(info);
   if (!cov_theta) {
     e.status = Status::kUnobservable;
@@ -182,14 +195,15 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     e.message = "invalid options: " + bad;
     return e;
   }
-  std::vector<Observation> all(observations.begin(), observations.end());
+  std::vector<const Observation*> all(observations.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = &observations[i];
   std::stable_sort(all.begin(), all.end(),
-                   [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+                   [](const Observation* a, const Observation* b) { return a->time_s < b->time_s; });
   for (std::size_t i = 1; i < all.size(); ++i) {
-    if (all[i].frame == all[i - 1].frame || !(all[i].time_s > all[i - 1].time_s)) {
+    if (all[i]->frame == all[i - 1]->frame || !(all[i]->time_s > all[i - 1]->time_s)) {
       e.status = Status::kFailed;
-      e.message = fmt::format("frames {} and {} have the same time or number", all[i - 1].frame,
-                              all[i].frame);
+      e.message = fmt::format("frames {} and {} have the same time or number", all[i - 1]->frame,
+                              all[i]->frame);
       return e;
     }
   }
@@ -199,13 +213,13 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   const auto need = static_cast<std::size_t>(min_frames(method));
   if (!options.frames.empty()) {
     for (int f : options.frames) {
-      auto it = std::find_if(all.begin(), all.end(), [f](const Observation& o) { return o.frame == f; });
+      auto it = std::find_if(all.begin(), all.end(), [f](const Observation* o) { return o->frame == f; });
       if (it == all.end()) {
         e.status = Status::kInsufficient;
         e.message = fmt::format("frame {} was asked for but the target was not seen in it", f);
         return e;
       }
-      p.obs.push_back(*it);
+      p.obs.push_back(**it);
     }
     std::sort(p.obs.begin(), p.obs.end(),
               [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
@@ -216,7 +230,8 @@ Estimate estimate(Method method, std::span<const Observation> observations,
       return e;
     }
   } else if (all.size() >= need) {
-    for (std::size_t i : default_selection(method, all.size())) p.obs.push_back(all[i]);
+    p.obs.reserve(all.size());
+    for (std::size_t i : default_selection(method, all.size())) p.obs.push_back(*all[i]);
   }
   if (p.obs.size() < need) {
     e.status = Status::kInsufficient;
@@ -231,6 +246,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
   }
 
+  p.prep = detail::prepare(p.obs);
   // Paper sec. 3.4: a camera at constant velocity sees a moving target's whole family of scaled
   // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (paper-math.md sec. 2.4).
   if (method != Method::kStereo && constant_camera_velocity(p.obs, 1e-9)) {

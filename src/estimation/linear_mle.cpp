@@ -46,19 +46,25 @@ double robust_weight(RobustLoss loss, double k, double s2) {
 
 namespace {
 
-// Least squares with column scaling; empty when the scaled system is (numerically) singular.
-std::optional<VecX> scaled_lstsq(const MatX& A, const VecX& y, double* rcond) {
-  const VecX scale = A.colwise().norm().transpose();
-  if ((scale.array() <= 0).any()) {
-    *rcond = 0;
-    return std::nullopt;
-  }
-  const MatX As = A * scale.cwiseInverse().asDiagonal();
-  const Eigen::JacobiSVD<MatX> svd(As, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const VecX sv = svd.singularValues();
-  *rcond = sv(sv.size() - 1) / sv(0);
+// Least squares by Jacobi-scaled normal equations (the systems are small and moderately
+// conditioned, so this is accurate and far cheaper than an SVD); empty when singular.
+template <int K>
+std::optional<Eigen::Matrix<double, K, 1>> scaled_lstsq(const Eigen::Matrix<double, Eigen::Dynamic, K>& A,
+                                                        const VecX& y, double* rcond) {
+  using MatK = Eigen::Matrix<double, K, K>;
+  using VecK = Eigen::Matrix<double, K, 1>;
+  const MatK M = A.transpose() * A;
+  const VecK d = M.diagonal();
+  *rcond = 0;
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const VecK s = d.array().rsqrt();
+  const MatK Ms = s.asDiagonal() * M * s.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
+  // rcond of A = sqrt(rcond of A^T A)
+  *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
   if (!(*rcond > 1e-13)) return std::nullopt;
-  return VecX(svd.solve(y).cwiseQuotient(scale));
+  const VecK rhs = s.asDiagonal() * (A.transpose() * y);
+  return VecK(s.asDiagonal() * Ms.ldlt().solve(rhs));
 }
 
 }  // namespace
@@ -71,12 +77,13 @@ std::optional<VecX> scaled_lstsq(const MatX& A, const VecX& y, double* rcond) {
 Solution solve_linear(const Problem& p) {
   Solution sol;
   const int n = static_cast<int>(p.obs.size());
-  MatX Ah(n, 4), Av(n, 2), Bv(n, 4);
+  Eigen::Matrix<double, Eigen::Dynamic, 4> Ah(n, 4), Bv(n, 4);
+  Eigen::Matrix<double, Eigen::Dynamic, 2> Av(n, 2);
   VecX yh(n), yv(n);
   for (int i = 0; i < n; ++i) {
     const Observation& o = p.obs[i];
-    const Mat32 E = tangent_basis(o.b_world());
-    const Mat2 W = whitening(o, E);
+    const Mat32& E = p.prep[i].E;
+    const Mat2& W = p.prep[i].W;
     const Mat2 S = (W.transpose() * W).inverse();  // tangent-plane noise covariance
     const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
     const double tau = o.time_s - p.ref.time_s;
@@ -89,14 +96,14 @@ Solution solve_linear(const Problem& p) {
     yv(i) = w2 * e2.dot(c);
   }
   double rc = 0;
-  const auto h = scaled_lstsq(Ah, yh, &rc);
+  const auto h = scaled_lstsq<4>(Ah, yh, &rc);
   if (!h) {
     sol.status = Status::kUnobservable;
     sol.message = fmt::format("the linear system is singular (scaled condition number {:.1e})",
                               1.0 / rc);
     return sol;
   }
-  const auto v = scaled_lstsq(Av, yv - Bv * *h, &rc);
+  const auto v = scaled_lstsq<2>(Av, yv - Bv * *h, &rc);
   if (!v) {
     sol.status = Status::kUnobservable;
     sol.message = "the bearings' elevations do not determine the height";
@@ -108,8 +115,8 @@ Solution solve_linear(const Problem& p) {
 
   // First-order covariance: theta_h = K_h n_h, theta_v = K_v (n_v - B_v theta_h), with row noises
   // of variance |d_i|^2 (regressor noise neglected, as usual for this estimator).
-  const MatX Kh = (Ah.transpose() * Ah).ldlt().solve(Ah.transpose());
-  const MatX Kv = (Av.transpose() * Av).ldlt().solve(Av.transpose());
+  const MatX Kh = (Ah.transpose() * Ah).inverse() * Ah.transpose();
+  const MatX Kv = (Av.transpose() * Av).inverse() * Av.transpose();
   MatX K = MatX::Zero(6, 2 * n);  // rows: x y z vx vy vz; columns: n_h then n_v
   const MatX Kvh = -Kv * Bv * Kh;
   const int hi[4] = {0, 1, 3, 4}, vi[2] = {2, 5};
@@ -125,9 +132,10 @@ Solution solve_linear(const Problem& p) {
         (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position()).squaredNorm();
     var(i) = var(n + i) = d2;
   }
-  sol.cov_theta = MatX(K * var.asDiagonal() * K.transpose());
+  sol.cov_theta = MatS(K * var.asDiagonal() * K.transpose());
   sol.model = MotionModel::full();
   sol.status = Status::kOk;
+  sol.message = "pseudo-linear least squares";
   return sol;
 }
 
@@ -146,51 +154,44 @@ Solution solve_mle(const Problem& p) {
   }
 
   const int n = static_cast<int>(p.obs.size());
-  std::vector<Mat32> E(n);
-  std::vector<Mat2> W(n);
-  for (int i = 0; i < n; ++i) {
-    E[i] = tangent_basis(p.obs[i].b_world());
-    W[i] = whitening(p.obs[i], E[i]);
-  }
-  std::vector<double> weights(n, 1.0);
   const double kscale = opt.loss_scale;
+  std::vector<double> weights(n, 1.0), sq(n, 0.0);
 
-  // Residuals, Jacobian and robust cost at s; false if a point coincides with a camera.
-  auto evaluate = [&](const Vec6& s, VecX* r, MatX* J, double* cost) {
-    if (r) r->resize(2 * n);
-    if (J) J->resize(2 * n, 6);
+  // Gauss-Newton normal equations (weighted by the robust weights of the previous iterate) and
+  // the robust cost at s. False if a point coincides with a camera.
+  auto evaluate = [&](const Vec6& s, Mat6* H, Vec6* g, double* cost) {
+    H->setZero();
+    g->setZero();
     double c = 0;
     for (int i = 0; i < n; ++i) {
-      Vec2 ri;
-      Mat26 Ji;
-      if (!residual(p.obs[i], E[i], W[i], s, p.ref.time_s, &ri, J ? &Ji : nullptr)) return false;
-      c += robust_cost(opt.loss, kscale, ri.squaredNorm());
-      if (r) r->segment<2>(2 * i) = ri;
-      if (J) J->middleRows<2>(2 * i) = Ji;
+      Vec2 r;
+      Mat26 J;
+      if (!residual(p.obs[i], p.prep[i].E, p.prep[i].W, s, p.ref.time_s, &r, &J)) return false;
+      sq[i] = r.squaredNorm();
+      c += robust_cost(opt.loss, kscale, sq[i]);
+      H->noalias() += weights[i] * J.transpose() * J;
+      g->noalias() += weights[i] * J.transpose() * r;
     }
     *cost = 0.5 * c;
     return true;
   };
+  auto reweight = [&] {
+    for (int i = 0; i < n; ++i) weights[i] = robust_weight(opt.loss, kscale, sq[i]);
+  };
 
   Vec6 s = start.s;
-  VecX r;
-  MatX J;
+  Mat6 H;
+  Vec6 g;
   double cost = 0;
-  evaluate(s, &r, &J, &cost);
+  evaluate(s, &H, &g, &cost);
+  if (opt.loss != RobustLoss::kNone) {
+    reweight();
+    evaluate(s, &H, &g, &cost);
+  }
   double lambda = 1e-4;
   bool converged = false;
   int it = 0;
   for (; it < opt.max_iterations && !converged; ++it) {
-    for (int i = 0; i < n; ++i) {
-      weights[i] = robust_weight(opt.loss, kscale, r.segment<2>(2 * i).squaredNorm());
-    }
-    Mat6 H = Mat6::Zero();
-    Vec6 g = Vec6::Zero();
-    for (int i = 0; i < n; ++i) {
-      const auto Ji = J.middleRows<2>(2 * i);
-      H += weights[i] * Ji.transpose() * Ji;
-      g += weights[i] * Ji.transpose() * r.segment<2>(2 * i);
-    }
     // Levenberg-Marquardt: retry with more damping until the cost goes down.
     bool accepted = false;
     while (!accepted && lambda < 1e12) {
@@ -198,17 +199,16 @@ Solution solve_mle(const Problem& p) {
       Hd.diagonal() *= (1.0 + lambda);
       const Vec6 delta = Hd.ldlt().solve(-g);
       const Vec6 s_new = s + delta;
+      Mat6 H_new;
+      Vec6 g_new;
       double cost_new = 0;
-      VecX r_new;
-      MatX J_new;
       if (delta.allFinite() && in_front(p, s_new, nullptr) &&
-          evaluate(s_new, &r_new, &J_new, &cost_new) && cost_new <= cost) {
-        const double decrease = cost - cost_new;
+          evaluate(s_new, &H_new, &g_new, &cost_new) && cost_new <= cost) {
         converged = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff()) ||
-                    decrease <= 1e-14 * cost;
+                    cost - cost_new <= 1e-14 * cost;
         s = s_new;
-        r = r_new;
-        J = J_new;
+        H = H_new;
+        g = g_new;
         cost = cost_new;
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
@@ -217,14 +217,16 @@ Solution solve_mle(const Problem& p) {
       }
     }
     if (!accepted) converged = true;  // no descent direction left: at a minimum
+    if (opt.loss != RobustLoss::kNone && !converged) {
+      reweight();
+      evaluate(s, &H, &g, &cost);
+    }
   }
   sol.iterations = it;
   sol.cost = cost;
   sol.s = s;
   if (opt.loss != RobustLoss::kNone) {
-    for (int i = 0; i < n; ++i) {
-      weights[i] = robust_weight(opt.loss, kscale, r.segment<2>(2 * i).squaredNorm());
-    }
+    reweight();
     sol.weights = weights;
   }
   if (!converged) {
@@ -233,7 +235,7 @@ Solution solve_mle(const Problem& p) {
     return sol;
   }
   sol.status = Status::kOk;
-  sol.message = fmt::format("converged in {} iterations", it);
+  sol.message = fmt::format("maximum likelihood, converged in {} iterations", it);
   return sol;
 }
 

@@ -6,14 +6,14 @@ namespace flyloc::detail {
 
 MotionModel MotionModel::stationary() {
   MotionModel m;
-  m.G = MatX::Zero(6, 3);
+  m.G.setZero(6, 3);
   m.G.topRows(3).setIdentity();
   return m;
 }
 
 MotionModel MotionModel::along(const Vec3& dir) {
   MotionModel m;
-  m.G = MatX::Zero(6, 4);
+  m.G.setZero(6, 4);
   m.G.topLeftCorner(3, 3).setIdentity();
   m.G.block<3, 1>(3, 3) = dir.normalized();
   return m;
@@ -30,8 +30,8 @@ Mat32 tangent_basis(const Vec3& b) {
 }
 
 Mat2 whitening(const Observation& obs, const Mat32& E) {
-  const Mat3 cov_world = obs.T_world_cam.R * obs.cov_b_cam * obs.T_world_cam.R.transpose();
-  Mat2 S = E.transpose() * cov_world * E;
+  const Mat32 E_cam = obs.T_world_cam.R.transpose() * E;
+  Mat2 S = E_cam.transpose() * obs.cov_b_cam * E_cam;
   // A zero covariance (noise-free input) would give infinite weights: floor it at 1 nrad.
   const double floor = 1e-18;
   if (!(S.determinant() > floor * floor) || !(S.trace() > 0)) S = Mat2::Identity() * floor;
@@ -55,45 +55,58 @@ bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6&
   return true;
 }
 
-MatX information(std::span<const Observation> obs, const Vec6& s, double t_ref,
-                 const MotionModel& model, std::span<const double> weights) {
+std::vector<Prepared> prepare(std::span<const Observation> obs) {
+  std::vector<Prepared> out(obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    out[i].E = tangent_basis(obs[i].b_world());
+    out[i].W = whitening(obs[i], out[i].E);
+  }
+  return out;
+}
+
+MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
+                 const MotionModel& model, std::span<const double> weights,
+                 std::span<const Prepared> prepared) {
   Mat6 info = Mat6::Zero();
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    const double tau = obs[i].time_s - t_ref;
-    const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs[i].camera_position();
-    if (!(d.norm() > 1e-12)) continue;
-    const Mat32 E = tangent_basis(d.normalized());
-    const Mat2 W = whitening(obs[i], E);
     Mat26 J;
-    residual(obs[i], E, W, s, t_ref, nullptr, &J);
+    if (prepared.empty()) {
+      const double tau = obs[i].time_s - t_ref;
+      const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs[i].camera_position();
+      if (!(d.norm() > 1e-12)) continue;
+      const Mat32 E = tangent_basis(d.normalized());
+      if (!residual(obs[i], E, whitening(obs[i], E), s, t_ref, nullptr, &J)) continue;
+    } else if (!residual(obs[i], prepared[i].E, prepared[i].W, s, t_ref, nullptr, &J)) {
+      continue;
+    }
     const double w = weights.empty() ? 1.0 : weights[i];
     info += w * J.transpose() * J;
   }
   return model.G.transpose() * info * model.G;
 }
 
-double scaled_rcond(const MatX& info) {
-  const VecX d = info.diagonal();
+double scaled_rcond(const MatS& info) {
+  const VecS d = info.diagonal();
   if ((d.array() <= 0).any() || !d.allFinite()) return 0.0;
-  const VecX inv_sqrt = d.array().rsqrt();
-  const MatX S = inv_sqrt.asDiagonal() * info * inv_sqrt.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<MatX> eig(S, Eigen::EigenvaluesOnly);
-  const VecX ev = eig.eigenvalues();
+  const VecS inv_sqrt = d.array().rsqrt();
+  const MatS S = inv_sqrt.asDiagonal() * info * inv_sqrt.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<MatS> eig(S, Eigen::EigenvaluesOnly);
+  const VecS ev = eig.eigenvalues();
   if (!(ev(ev.size() - 1) > 0)) return 0.0;
   return std::max(0.0, ev(0)) / ev(ev.size() - 1);
 }
 
-std::optional<MatX> inverse_spd(const MatX& A) {
+std::optional<MatS> inverse_spd(const MatS& A) {
   // Jacobi scaling first: the state mixes metres and metres per second.
-  const VecX d = A.diagonal();
+  const VecS d = A.diagonal();
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
-  const VecX s = d.array().rsqrt();
-  const MatX S = s.asDiagonal() * A * s.asDiagonal();
-  const Eigen::LDLT<MatX> ldlt(S);
+  const VecS s = d.array().rsqrt();
+  const MatS S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::LDLT<MatS> ldlt(S);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  const MatX inv = ldlt.solve(MatX::Identity(A.rows(), A.cols()));
+  const MatS inv = ldlt.solve(MatS::Identity(A.rows(), A.cols()));
   if (!inv.allFinite()) return std::nullopt;
-  return MatX(s.asDiagonal() * inv * s.asDiagonal());
+  return MatS(s.asDiagonal() * inv * s.asDiagonal());
 }
 
 }  // namespace flyloc::detail

@@ -13,11 +13,14 @@ namespace flyloc::detail {
 
 using MatX = Eigen::MatrixXd;
 using VecX = Eigen::VectorXd;
+/// Matrices in the state space of a motion model: at most 6x6, kept off the heap.
+using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
+using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 
 /// state (p, v) at t_ref = G * theta. Full: G = I6; stationary: v = 0; along: v = w * dir.
 struct MotionModel {
-  MatX G = MatX::Identity(6, 6);
+  Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> G = Mat6::Identity();
   [[nodiscard]] int dof() const { return static_cast<int>(G.cols()); }
   static MotionModel full() { return {}; }
   static MotionModel stationary();
@@ -36,14 +39,25 @@ struct MotionModel {
 bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
               Vec2* r, Mat26* J_r_s);
 
-/// Fisher information in theta space at state s, tangent planes of the predicted directions.
-[[nodiscard]] MatX information(std::span<const Observation> obs, const Vec6& s, double t_ref,
-                               const MotionModel& model, std::span<const double> weights = {});
+/// Per-observation quantities computed once per solve: the measured bearing's tangent basis and
+/// the whitening of its noise there.
+struct Prepared {
+  Mat32 E;
+  Mat2 W;
+};
+[[nodiscard]] std::vector<Prepared> prepare(std::span<const Observation> obs);
+
+/// Fisher information in theta space at state s. With `prepared`, the tangent planes of the
+/// measured bearings (cheap, for estimates); without, those of the predicted directions (exact,
+/// for the CRLB at a given truth).
+[[nodiscard]] MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
+                               const MotionModel& model, std::span<const double> weights = {},
+                               std::span<const Prepared> prepared = {});
 
 /// Reciprocal condition number of the Jacobi-scaled symmetric matrix (0 if not positive).
-[[nodiscard]] double scaled_rcond(const MatX& info);
+[[nodiscard]] double scaled_rcond(const MatS& info);
 
 /// Inverse of a symmetric positive definite matrix via LDLT; empty if singular.
-[[nodiscard]] std::optional<MatX> inverse_spd(const MatX& A);
+[[nodiscard]] std::optional<MatS> inverse_spd(const MatS& A);
 
 }  // namespace flyloc::detail

@@ -11,6 +11,7 @@ namespace flyloc::detail {
 
 struct Problem {
   std::vector<Observation> obs;  ///< the frames the method uses, sorted by time
+  std::vector<Prepared> prep;    ///< prepare(obs)
   ReferenceFrame ref;            ///< where the state is reported
   const EstimateOptions* options = nullptr;
 };
@@ -20,7 +21,7 @@ struct Solution {
   std::string message;               ///< why, when not ok; a note on the path taken when ok
   Vec6 s = Vec6::Zero();             ///< (position, velocity) at ref.time_s
   MotionModel model;                 ///< what the method assumed (for the covariance)
-  std::optional<MatX> cov_theta;     ///< the method's own covariance, if not inverse information
+  std::optional<MatS> cov_theta;     ///< the method's own covariance, if not inverse information
   std::vector<double> weights;       ///< robust weights per observation (empty: all 1)
   int iterations = 0;
   double cost = 0;

@@ -37,11 +37,31 @@ struct FlightOptions {
   /// false: the camera rolls with the airframe (bank angle atan((a + v / tau) / g)).
   bool stabilised = false;
 
+  /// Empty when valid; else a sentence that starts with the field's scenario-JSON key, relative
+  /// to this struct ("num_frames must be at least 2"). Scenario::validate adds the path.
   [[nodiscard]] std::string validate() const;
 };
 
 /// True camera poses of the flight, one per frame (frames first_frame.., times 0, dt, ...).
 [[nodiscard]] std::vector<CameraSample> simulate_flight(const FlightOptions& flight);
+
+// The pieces of the flight model (docs/simulator.md sec. 2), exposed for presets and tests.
+
+inline constexpr double kGravity = 9.80665;  ///< standard gravity, m/s^2
+inline constexpr int kMaxFrames = 1'000'000;  ///< FlightOptions::validate's cap on num_frames
+
+/// Time of a frame: (frame - first_frame) * frame_interval_s.
+[[nodiscard]] double frame_time(const FlightOptions& flight, int frame);
+/// Distance s(t) flown along the flight line since the first image, m (>= 0).
+[[nodiscard]] double flight_distance(const FlightOptions& flight, double t_s);
+/// Speed ds/dt, m/s.
+[[nodiscard]] double flight_speed(const FlightOptions& flight, double t_s);
+/// Unit flight direction in ENU: horizontal, -r0 (kLeft) or +r0 (kRight), where
+/// r0 = (cos yaw, -sin yaw, 0) is the camera's right vector at zero roll.
+[[nodiscard]] Vec3 flight_direction(const FlightOptions& flight);
+/// Signed airframe bank phi = atan((a + v / tau) / g), rad: positive banks toward the flight
+/// direction. The camera roll is -phi for kLeft, +phi for kRight (0 when stabilised).
+[[nodiscard]] double bank_angle(const FlightOptions& flight, double t_s);
 
 enum class TargetMotion {
   kStationary,
@@ -50,18 +70,23 @@ enum class TargetMotion {
   kErratic,  ///< velocity follows a seeded random walk (Ornstein-Uhlenbeck) around `velocity`
 };
 
+/// Correlation time T_c of a kErratic target's velocity deviation, s.
+inline constexpr double kErraticCorrelationTime = 2.0;
+
 struct TargetOptions {
   int id = 1;
   TargetMotion motion = TargetMotion::kLinear;
   Vec3 position = Vec3::Zero();   ///< target centre (the point the box centre images) at reference_time_s
   Vec3 velocity = Vec3::Zero();   ///< at reference_time_s
   double reference_time_s = 0.0;
-  double turn_rate_deg_s = 0.0;   ///< kCurved
-  double erratic_accel_mps2 = 0.5;///< kErratic: std dev of the random acceleration
+  double turn_rate_deg_s = 0.0;   ///< kCurved; positive turns counter-clockwise seen from above
+  /// kErratic: std dev of the random (mean-reverting) acceleration; the horizontal velocity
+  /// deviation then has std dev erratic_accel_mps2 * kErraticCorrelationTime per axis.
+  double erratic_accel_mps2 = 0.5;
   double height_m = 1.7;          ///< physical size, for the box
   double width_m = 0.6;
 
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  ///< like FlightOptions::validate
 };
 
 struct MeasurementOptions {
@@ -72,7 +97,7 @@ struct MeasurementOptions {
   double position_noise_m = 0.0;     ///< std dev added to the reported camera positions
   double attitude_noise_deg = 0.0;   ///< std dev of a random rotation added to reported attitude
 
-  [[nodiscard]] std::string validate() const;
+  [[nodiscard]] std::string validate() const;  ///< like FlightOptions::validate
 };
 
 struct Scenario {
@@ -84,7 +109,10 @@ struct Scenario {
   std::uint64_t seed = 1;
   std::optional<Geodetic> origin;  ///< ties the ENU world to WGS84 (telemetry gets lat/lon too)
 
-  [[nodiscard]] std::string validate() const;  ///< empty when valid; else names the field
+  /// Empty when valid; else a sentence that starts with the field's path in the scenario JSON,
+  /// then a space: "flight.num_frames must be at least 2", "targets[1].id must be unique ...",
+  /// "camera.image_width must be ...". Also checks ids >= 1 and unique, and the origin's range.
+  [[nodiscard]] std::string validate() const;
 };
 
 struct SimulationOutput {
@@ -95,8 +123,12 @@ struct SimulationOutput {
   std::vector<TruthRow> truth;        ///< every target at every frame (visible or not)
 };
 
-/// Deterministic for a given scenario (seed included).
+/// Deterministic for a given scenario (seed included); the random draws and their order are in
+/// docs/simulator.md sec. 5. Requires scenario.validate() to be empty (checked: aborts otherwise).
 [[nodiscard]] SimulationOutput simulate(const Scenario& scenario);
+
+/// Truth of every target at every frame (what simulate() puts in `truth`), sorted by frame then id.
+[[nodiscard]] std::vector<TruthRow> simulate_truth(const Scenario& scenario);
 
 /// The paper's geometry (paper-math.md sec. 1 and 5): camera looks north, flies left (west);
 /// the target moves at `direction_deg` from the flight line, left and away (or toward), and is

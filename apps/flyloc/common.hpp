@@ -1,0 +1,42 @@
+#pragma once
+// Shared helpers of the CLI: parsing list flags, the progress bar, the output table.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "flyloc/core/records.hpp"
+#include "flyloc/pipeline/localize.hpp"
+
+namespace CLI {
+class App;
+}
+
+namespace flyloc::cli {
+
+/// "1,2,18,19" -> {1,2,18,19}; throws InputError naming `flag` on a malformed list.
+std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
+/// "lat,lon,alt" -> Geodetic; throws InputError naming `flag`.
+Geodetic parse_origin(const std::string& text, const std::string& flag);
+
+/// A one-line progress bar on stderr, only when stderr is a terminal.
+class Progress {
+ public:
+  explicit Progress(std::string label);
+  ~Progress();
+  void update(int done, int total);
+
+ private:
+  std::string label_;
+  bool tty_ = false;
+  int last_percent_ = -1;
+};
+
+/// Human-readable table of a result (id, status, position, range +- 1 sigma).
+std::string result_table(const LocalizeResult& result);
+
+void add_localize(CLI::App& app);
+void add_simulate(CLI::App& app);
+void add_eval(CLI::App& app);
+void add_demo(CLI::App& app);
+
+}  // namespace flyloc::cli

@@ -1,0 +1,20 @@
+#pragma once
+/// The localization result file, schema "flyloc.localization/1" (docs/formats.md).
+#include <string>
+
+#include "flyloc/pipeline/localize.hpp"
+
+namespace flyloc::io {
+
+inline constexpr const char* kResultSchema = "flyloc.localization/1";
+
+/// The result as JSON text (deterministic: no version, no timestamps). A target whose status is
+/// not ok has null position, velocity, covariances and range, and no lat/lon/alt.
+[[nodiscard]] std::string result_to_json(const LocalizeResult& result);
+
+void write_result_file(const std::string& path, const LocalizeResult& result);
+
+/// Reads a result file back (for later tools). Throws InputError naming the file and key.
+[[nodiscard]] LocalizeResult read_result_file(const std::string& path);
+
+}  // namespace flyloc::io

@@ -1,0 +1,338 @@
+#include "flyloc/eval/paper_eval.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <random>
+#include <nlohmann/json.hpp>
+
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/estimation/crlb.hpp"
+#include "flyloc/estimation/estimators.hpp"
+#include "flyloc/estimation/metrics.hpp"
+#include "flyloc/pipeline/localize.hpp"
+#include "flyloc/sim/scenario.hpp"
+
+namespace flyloc::eval {
+
+std::string PaperEvalOptions::validate() const {
+  if (trials < 1) return "--trials must be at least 1";
+  if (!(pixel_sigma > 0)) return "--pixel-sigma must be positive";
+  if (!(depth_m > 0)) return "depth must be positive";
+  if (!(speed_mps >= 0)) return "speed must not be negative";
+  return {};
+}
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto i = static_cast<std::size_t>(std::floor(pos));
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
+}
+
+// Published medians of Tables 2, 4 and 5 (shared/docs/paper-tables.md); 30 and 90 deg are lost.
+std::optional<Published> published_for(double direction_deg) {
+  const std::map<int, Published> table{{0, {0.016, 0.750}}, {45, {0.213, 3.708}},
+                                       {60, {0.019, 0.405}}};
+  const auto it = table.find(static_cast<int>(std::lround(direction_deg)));
+  if (it == table.end() || std::abs(direction_deg - it->first) > 1e-9) return std::nullopt;
+  return it->second;
+}
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
+  // splitmix64 step: well-spread per-trial seeds from (seed, case, trial).
+  std::uint64_t z = a + 0x9e3779b97f4a7c15ULL * (b + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+struct Sample {
+  std::vector<Observation> obs;
+  TruthRow truth_at_last;  // truth at the last frame the target was seen
+  Vec3 c1;                 // camera at the first image
+};
+
+// Observations of the scenario's first target; their covariance assumes `sigma_px`.
+Sample sample(const sim::Scenario& sc, double sigma_px) {
+  const sim::SimulationOutput out = sim::simulate(sc);
+  Sample s;
+  const LocalizeInput in{out.camera, out.telemetry, out.detections, "simulated"};
+  s.obs = observations_for(in, sc.targets.front().id, sigma_px);
+  s.c1 = out.telemetry.samples.front().T_world_cam.t;
+  if (!s.obs.empty()) {
+    for (const auto& t : out.truth) {
+      if (t.frame == s.obs.back().frame && t.id == sc.targets.front().id) s.truth_at_last = t;
+    }
+  }
+  return s;
+}
+
+struct Tally {
+  std::vector<double> depth, pos;
+  int trials = 0, returned = 0, flagged = 0;
+  ErrorStats stats(const std::string& name) const {
+    ErrorStats e;
+    e.method = name;
+    e.trials = trials;
+    e.returned = returned;
+    e.flagged = flagged;
+    e.depth_err_median = quantile(depth, 0.5);
+    e.depth_err_p90 = quantile(depth, 0.9);
+    e.pos_err_median = quantile(pos, 0.5);
+    e.pos_err_p90 = quantile(pos, 0.9);
+    return e;
+  }
+};
+
+// sqrt(trace) of the horizontal position CRLB at the noise-free geometry of `sc`, for the
+// frames given (all frames in view when empty).
+double horizontal_crlb(sim::Scenario sc, double sigma_px, std::vector<int> frames) {
+  sc.measurement.pixel_sigma = 0.0;
+  const Sample s = sample(sc, sigma_px);
+  std::vector<Observation> sub;
+  for (const auto& o : s.obs) {
+    if (frames.empty() || std::find(frames.begin(), frames.end(), o.frame) != frames.end()) {
+      sub.push_back(o);
+    }
+  }
+  TargetState truth;
+  truth.time_s = s.truth_at_last.time_s;
+  truth.position = s.truth_at_last.p_world;
+  truth.velocity = s.truth_at_last.v_world;
+  const auto c = crlb(truth, sub);
+  return c ? std::sqrt((*c)(0, 0) + (*c)(1, 1)) : std::nan("");
+}
+
+}  // namespace
+
+PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
+  PaperEvalResult result;
+  result.options = opt;
+  const int total = opt.trials * static_cast<int>(opt.directions_deg.size() + opt.stationary_depths_m.size());
+  int done = 0;
+  const std::vector<Method> methods{Method::kPaper, Method::kLinear, Method::kMle};
+  EstimateOptions raw;
+  raw.max_range_sigma_ratio = 1e12;  // evaluate the estimators themselves; the gate is counted
+
+  for (std::size_t di = 0; di < opt.directions_deg.size(); ++di) {
+    sim::PaperPreset preset;
+    preset.direction_deg = opt.directions_deg[di];
+    preset.depth_m = opt.depth_m;
+    preset.speed_mps = opt.speed_mps;
+    preset.brief_profile = opt.brief_profile;
+    sim::Scenario sc = sim::paper_scenario(preset);
+    sc.measurement.pixel_sigma = opt.pixel_sigma;
+
+    DirectionRow row;
+    row.direction_deg = preset.direction_deg;
+    row.published = published_for(preset.direction_deg);
+    std::vector<Tally> tally(methods.size());
+    std::vector<int> paper_frames;
+    for (int t = 0; t < opt.trials; ++t) {
+      sc.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
+      const Sample s = sample(sc, opt.pixel_sigma);
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        ++tally[m].trials;
+        const Estimate e = estimate(methods[m], s.obs, raw);
+        if (!e.ok()) continue;
+        if (methods[m] == Method::kPaper && paper_frames.empty()) paper_frames = e.frames_used;
+        ++tally[m].returned;
+        const Vec3 los = e.state.position - s.obs.back().camera_position();
+        const double sr = std::sqrt(double(los.normalized().transpose() *
+                                           e.state.covariance.topLeftCorner<3, 3>() * los.normalized()));
+        if (sr > e.range_m) ++tally[m].flagged;
+        tally[m].depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
+        tally[m].pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
+      }
+      if (opt.progress) opt.progress(++done, total);
+    }
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      row.methods.push_back(tally[m].stats(std::string(to_string(methods[m]))));
+    }
+    row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, {});
+    row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, paper_frames);
+    result.directions.push_back(row);
+  }
+
+  // Stationary (Tables 7-8): classical stereo 1 m, the marker method's 15 m two-image baseline,
+  // and ours over the 40-image flight.
+  const std::map<double, std::array<double, 6>> published{
+      {2.75, {2.45, 0.110, 2.41, 0.124, 2.35, 0.145}},
+      {5.50, {7.18, 0.314, 4.93, 0.104, 6.01, 0.093}},
+      {7.25, {8.79, 0.212, 7.84, 0.081, 7.51, 0.036}},
+      {9.00, {10.01, 0.112, 9.35, 0.039, 8.96, 0.004}}};
+  for (std::size_t zi = 0; zi < opt.stationary_depths_m.size(); ++zi) {
+    const double Z = opt.stationary_depths_m[zi];
+    StationaryRow row;
+    row.depth_m = Z;
+    const CameraModel cam = CameraModel::paper(1280, 720, 516.49);
+    std::vector<std::vector<double>> depth(4), err(4);
+    std::mt19937_64 rng(mix(opt.seed, 900000 + zi));
+    std::normal_distribution<double> n01;
+    sim::Scenario flight = sim::stationary_scenario(Z);
+    flight.measurement.pixel_sigma = opt.pixel_sigma;
+    const Vec3 target = flight.targets.front().position;
+    for (int t = 0; t < opt.trials; ++t) {
+      // Two-image baselines, centred on the target (the marker's cameras must see it: the
+      // field of view is not enforced for these two).
+      for (int k = 0; k < 2; ++k) {
+        const double B = k == 0 ? 1.0 : 15.0;
+        std::vector<Observation> two;
+        for (int j = 0; j < 2; ++j) {
+          Pose3 T;
+          T.R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
+          T.t = target + Vec3(B / 2 - j * B, -Z, 0);
+          const auto px = cam.project(T.inverse() * target);
+          const Vec2 m = *px + opt.pixel_sigma * Vec2(n01(rng), n01(rng));
+          two.push_back(*make_observation(cam, T, j + 1, j * 1.0, m, opt.pixel_sigma));
+        }
+        const Estimate e = estimate(Method::kStereo, two, raw);
+        if (!e.ok()) continue;
+        const double zhat = e.state.position.y() - two.front().camera_position().y();
+        depth[k].push_back(zhat);
+        err[k].push_back(std::abs(zhat - Z) / Z);
+      }
+      flight.seed = mix(opt.seed, 800000 + zi * 10000 + static_cast<std::uint64_t>(t));
+      const Sample s = sample(flight, opt.pixel_sigma);
+      for (int k = 0; k < 2; ++k) {
+        const Estimate e = estimate(k == 0 ? Method::kStereo : Method::kMle, s.obs, raw);
+        if (!e.ok()) continue;
+        const double zhat = e.state.position.y() - s.c1.y();
+        depth[2 + k].push_back(zhat);
+        err[2 + k].push_back(std::abs(zhat - Z) / Z);
+      }
+      if (opt.progress) opt.progress(++done, total);
+    }
+    const char* names[4] = {"classical stereo, 1 m", "marker method, 15 m", "ours: stereo over the flight",
+                            "ours: mle over the flight"};
+    const auto pub = published.find(Z);
+    for (int k = 0; k < 4; ++k) {
+      StationaryCell c;
+      c.method = names[k];
+      c.depth_median_m = quantile(depth[k], 0.5);
+      c.error_median = quantile(err[k], 0.5);
+      c.returned = static_cast<int>(depth[k].size());
+      if (pub != published.end() && k < 3) {
+        c.published_depth_m = pub->second[2 * k];
+        c.published_error = pub->second[2 * k + 1];
+      }
+      row.cells.push_back(c);
+    }
+    result.stationary.push_back(row);
+  }
+  return result;
+}
+
+}  // namespace flyloc::eval
+
+namespace flyloc::eval {
+namespace {
+
+std::string pct(double f) { return std::isfinite(f) ? fmt::format("{:.1f}", 100 * f) : "-"; }
+std::string num(double v, int digits = 2) {
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "-";
+}
+
+}  // namespace
+
+std::string to_markdown(const PaperEvalResult& r) {
+  const auto& o = r.options;
+  std::string s;
+  s += fmt::format(
+      "## Moving target ({} trials, {} px noise, {:.1f} m ahead at frame 21, {:.1f} m/s, {} "
+      "profile, seed {})\n\n",
+      o.trials, o.pixel_sigma, o.depth_m, o.speed_mps, o.brief_profile ? "brief" : "paper", o.seed);
+  s += "Depth error: the paper's metric (relative error of the distance from the first camera "
+       "position, %). Position error: horizontal, m. CRLB: sqrt(trace) of the horizontal "
+       "position bound for the frames the method uses. ok: trials with a number; wide: of "
+       "those, 1-sigma range uncertainty above the range (flyloc reports these as unobservable "
+       "by default).\n\n";
+  s += "| direction | method | ok % | wide % | depth err median % | depth err p90 % | pos err "
+       "median m | pos err p90 m | CRLB m | paper's published (median of 3): depth % / pos m |\n";
+  s += "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& d : r.directions) {
+    for (const auto& m : d.methods) {
+      const double bound = m.method == "paper" ? d.crlb_paper_m : d.crlb_all_m;
+      std::string pub = "-";
+      if (d.published && m.method == "paper") {
+        pub = fmt::format("{} / {}", pct(d.published->depth_err_median),
+                          num(d.published->pos_err_median));
+      }
+      s += fmt::format("| {:.0f}° | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", d.direction_deg,
+                       m.method, pct(double(m.returned) / m.trials),
+                       pct(m.returned ? double(m.flagged) / m.returned : 0.0),
+                       pct(m.depth_err_median), pct(m.depth_err_p90), num(m.pos_err_median),
+                       num(m.pos_err_p90), num(bound), pub);
+    }
+  }
+  s += fmt::format("\n## Stationary target (Tables 7-8; {} trials, {} px noise)\n\n", o.trials,
+                   o.pixel_sigma);
+  s += "| depth Z m | method | measured Z' m (median) | error % (median) | paper's Z' m | paper's "
+       "error % |\n|---|---|---|---|---|---|\n";
+  for (const auto& row : r.stationary) {
+    for (const auto& c : row.cells) {
+      s += fmt::format("| {:.2f} | {} | {} | {} | {} | {} |\n", row.depth_m, c.method,
+                       c.returned ? num(c.depth_median_m) : "-",
+                       c.returned ? pct(c.error_median) : "-",
+                       c.published_depth_m ? num(*c.published_depth_m) : "-",
+                       c.published_error ? pct(*c.published_error) : "-");
+    }
+  }
+  return s;
+}
+
+std::string to_json(const PaperEvalResult& r) {
+  using nlohmann::json;
+  auto fin = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j;
+  j["schema"] = "flyloc.eval.paper/1";
+  const auto& o = r.options;
+  j["options"] = {{"trials", o.trials},         {"seed", o.seed},
+                  {"pixel_sigma", o.pixel_sigma}, {"depth_m", o.depth_m},
+                  {"speed_mps", o.speed_mps},   {"profile", o.brief_profile ? "brief" : "paper"}};
+  j["directions"] = json::array();
+  for (const auto& d : r.directions) {
+    json jd{{"direction_deg", d.direction_deg},
+            {"crlb_all_m", fin(d.crlb_all_m)},
+            {"crlb_paper_m", fin(d.crlb_paper_m)},
+            {"methods", json::array()}};
+    for (const auto& m : d.methods) {
+      jd["methods"].push_back({{"method", m.method},
+                               {"trials", m.trials},
+                               {"returned", m.returned},
+                               {"wide", m.flagged},
+                               {"depth_err_median", fin(m.depth_err_median)},
+                               {"depth_err_p90", fin(m.depth_err_p90)},
+                               {"pos_err_median_m", fin(m.pos_err_median)},
+                               {"pos_err_p90_m", fin(m.pos_err_p90)}});
+    }
+    if (d.published) {
+      jd["published"] = {{"depth_err_median", d.published->depth_err_median},
+                         {"pos_err_median_m", d.published->pos_err_median}};
+    }
+    j["directions"].push_back(jd);
+  }
+  j["stationary"] = json::array();
+  for (const auto& row : r.stationary) {
+    json jr{{"depth_m", row.depth_m}, {"methods", json::array()}};
+    for (const auto& c : row.cells) {
+      json jc{{"method", c.method},
+              {"returned", c.returned},
+              {"depth_median_m", fin(c.depth_median_m)},
+              {"error_median", fin(c.error_median)}};
+      if (c.published_depth_m) jc["published_depth_m"] = *c.published_depth_m;
+      if (c.published_error) jc["published_error"] = *c.published_error;
+      jr["methods"].push_back(jc);
+    }
+    j["stationary"].push_back(jr);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace flyloc::eval

@@ -1,1 +1,0 @@
-#include "flyloc/core/records.hpp"

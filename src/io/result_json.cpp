@@ -1,0 +1,211 @@
+#include "flyloc/io/result_json.hpp"
+
+#include <algorithm>
+#include <array>
+#include <nlohmann/json.hpp>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/io/atomic_file.hpp"
+#include "text_file.hpp"
+
+namespace flyloc::io {
+namespace {
+
+using Json = nlohmann::ordered_json;  // keys in the documented order, not sorted
+
+constexpr std::array kStatuses{Status::kOk, Status::kUnobservable, Status::kInsufficient,
+                               Status::kFailed};
+
+template <typename M>
+Json rows_of(const M& m) {
+  Json rows = Json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) {
+    Json row = Json::array();
+    for (Eigen::Index c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+Json target_json(const TargetResult& t) {
+  const Estimate& e = t.estimate;
+  // A state that is not ok is not a number anyone should use: null, never a confident value.
+  const auto if_ok = [&](Json value) { return e.ok() ? std::move(value) : Json(nullptr); };
+  const TargetState& s = e.state;
+  Json j;
+  j["id"] = t.id;
+  j["status"] = std::string(to_string(e.status));
+  j["message"] = e.message;
+  j["method"] = e.method;
+  j["frame"] = s.frame;
+  j["time_s"] = s.time_s;
+  j["position_m"] = if_ok(rows_of(s.position.transpose())[0]);
+  j["velocity_mps"] = if_ok(rows_of(s.velocity.transpose())[0]);
+  j["position_cov_m2"] = if_ok(rows_of(s.covariance.topLeftCorner<3, 3>()));
+  j["range_m"] = if_ok(e.range_m);
+  j["frames_used"] = e.frames_used;
+  if (e.ok() && t.geodetic) {
+    j["lat_deg"] = t.geodetic->lat_deg;
+    j["lon_deg"] = t.geodetic->lon_deg;
+    j["alt_m"] = t.geodetic->alt_m;
+  }
+  j["state_cov"] = if_ok(rows_of(s.covariance));
+  j["iterations"] = e.iterations;
+  j["cost"] = e.cost;
+  j["detections"] = t.detections;
+  return j;
+}
+
+// Typed access to a parsed result file; errors name the key's path ("targets[1].range_m").
+class Reader {
+ public:
+  explicit Reader(const std::string& path) : path_(path) {}
+
+  [[nodiscard]] const Json& at(const Json& obj, const std::string& key,
+                               const std::string& where) const {
+    const auto it = obj.find(key);
+    if (it == obj.end()) throw InputError(path_, 0, where + key, "missing");
+    return *it;
+  }
+  [[nodiscard]] bool present(const Json& obj, const std::string& key) const {
+    const auto it = obj.find(key);
+    return it != obj.end() && !it->is_null();
+  }
+  [[nodiscard]] double number(const Json& v, const std::string& field) const {
+    if (!v.is_number()) throw InputError(path_, 0, field, "must be a number");
+    return v.get<double>();
+  }
+  [[nodiscard]] int integer(const Json& v, const std::string& field) const {
+    if (!v.is_number_integer()) throw InputError(path_, 0, field, "must be an integer");
+    return v.get<int>();
+  }
+  [[nodiscard]] std::string string(const Json& v, const std::string& field) const {
+    if (!v.is_string()) throw InputError(path_, 0, field, "must be a string");
+    return v.get<std::string>();
+  }
+  template <int R, int C>
+  [[nodiscard]] Eigen::Matrix<double, R, C> matrix(const Json& v, const std::string& field) const {
+    Eigen::Matrix<double, R, C> m;
+    const auto bad = [&] {
+      return InputError(
+          path_, 0, field,
+          "must be " + std::to_string(R) + "x" + std::to_string(C) + " nested arrays of numbers");
+    };
+    if (!v.is_array() || v.size() != R) throw bad();
+    for (int r = 0; r < R; ++r) {
+      if (!v[r].is_array() || v[r].size() != C) throw bad();
+      for (int c = 0; c < C; ++c) m(r, c) = number(v[r][c], field);
+    }
+    return m;
+  }
+  [[nodiscard]] Vec3 vec3(const Json& v, const std::string& field) const {
+    if (!v.is_array() || v.size() != 3) throw InputError(path_, 0, field, "must be [x, y, z]");
+    return {number(v[0], field), number(v[1], field), number(v[2], field)};
+  }
+
+  [[nodiscard]] TargetResult target(const Json& j, const std::string& where) const {
+    if (!j.is_object()) throw InputError(path_, 0, where, "must be an object");
+    TargetResult t;
+    Estimate& e = t.estimate;
+    const auto get = [&](const std::string& key) -> const Json& { return at(j, key, where + "."); };
+    const auto f = [&](const std::string& key) { return where + "." + key; };
+    t.id = integer(get("id"), f("id"));
+    const std::string status = string(get("status"), f("status"));
+    const auto it = std::find_if(kStatuses.begin(), kStatuses.end(),
+                                 [&](Status s) { return to_string(s) == status; });
+    if (it == kStatuses.end()) {
+      throw InputError(path_, 0, f("status"),
+                       "unknown status '" + status + "' (ok, unobservable, insufficient, failed)");
+    }
+    e.status = *it;
+    e.message = string(get("message"), f("message"));
+    e.method = string(get("method"), f("method"));
+    e.state.frame = integer(get("frame"), f("frame"));
+    e.state.time_s = number(get("time_s"), f("time_s"));
+    const Json& frames = get("frames_used");
+    if (!frames.is_array()) throw InputError(path_, 0, f("frames_used"), "must be an array");
+    for (const Json& frame : frames) e.frames_used.push_back(integer(frame, f("frames_used")));
+    if (e.ok()) {
+      e.state.position = vec3(get("position_m"), f("position_m"));
+      e.state.velocity = vec3(get("velocity_mps"), f("velocity_mps"));
+      e.range_m = number(get("range_m"), f("range_m"));
+      // state_cov is an extension: without it only the position block is known.
+      if (present(j, "state_cov")) {
+        e.state.covariance = matrix<6, 6>(j["state_cov"], f("state_cov"));
+      } else {
+        e.state.covariance.topLeftCorner<3, 3>() =
+            matrix<3, 3>(get("position_cov_m2"), f("position_cov_m2"));
+      }
+    }
+    if (present(j, "lat_deg")) {
+      t.geodetic = Geodetic{number(get("lat_deg"), f("lat_deg")),
+                            number(get("lon_deg"), f("lon_deg")), number(get("alt_m"), f("alt_m"))};
+    }
+    if (present(j, "iterations")) e.iterations = integer(j["iterations"], f("iterations"));
+    if (present(j, "cost")) e.cost = number(j["cost"], f("cost"));
+    if (present(j, "detections")) t.detections = integer(j["detections"], f("detections"));
+    return t;
+  }
+
+  [[nodiscard]] LocalizeResult result(const Json& root) const {
+    if (!root.is_object()) throw InputError(path_, 0, "", "must be a JSON object");
+    const std::string schema = string(at(root, "schema", ""), "schema");
+    if (schema != kResultSchema) {
+      throw InputError(path_, 0, "schema",
+                       "expected \"" + std::string(kResultSchema) + "\", found \"" + schema + "\"");
+    }
+    LocalizeResult r;
+    if (present(root, "origin")) {
+      const Json& o = root["origin"];
+      r.origin = Geodetic{number(at(o, "lat_deg", "origin."), "origin.lat_deg"),
+                          number(at(o, "lon_deg", "origin."), "origin.lon_deg"),
+                          number(at(o, "alt_m", "origin."), "origin.alt_m")};
+    }
+    const Json& targets = at(root, "targets", "");
+    if (!targets.is_array()) throw InputError(path_, 0, "targets", "must be an array");
+    for (std::size_t i = 0; i < targets.size(); ++i) {
+      r.targets.push_back(target(targets[i], "targets[" + std::to_string(i) + "]"));
+    }
+    return r;
+  }
+
+ private:
+  const std::string& path_;
+};
+
+}  // namespace
+
+std::string result_to_json(const LocalizeResult& result) {
+  Json j;
+  j["schema"] = kResultSchema;
+  if (result.origin) {
+    j["origin"] = {{"lat_deg", result.origin->lat_deg},
+                   {"lon_deg", result.origin->lon_deg},
+                   {"alt_m", result.origin->alt_m}};
+  }
+  j["targets"] = Json::array();
+  for (const TargetResult& t : result.targets) j["targets"].push_back(target_json(t));
+  return j.dump(2) + "\n";
+}
+
+void write_result_file(const std::string& path, const LocalizeResult& result) {
+  write_file_atomic(path, result_to_json(result));
+}
+
+LocalizeResult read_result_file(const std::string& path) {
+  const std::string text = read_text_file(path);
+  Json root;
+  try {
+    root = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    // e.byte counts from 1; the line of the offending character is what a user looks for.
+    const auto before = std::string_view(text).substr(0, e.byte > 0 ? e.byte - 1 : 0);
+    const int line = 1 + static_cast<int>(std::count(before.begin(), before.end(), '\n'));
+    std::string_view what = e.what();  // "[json.exception.parse_error.101] parse error at ..."
+    if (const auto p = what.find("] "); p != std::string_view::npos) what.remove_prefix(p + 2);
+    throw InputError(path, line, "", "not valid JSON: " + std::string(what));
+  }
+  return Reader(path).result(root);
+}
+
+}  // namespace flyloc::io

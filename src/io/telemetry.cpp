@@ -1,0 +1,199 @@
+#include "flyloc/io/telemetry.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/geodesy/local_frame.hpp"
+#include "flyloc/io/atomic_file.hpp"
+#include "flyloc/io/csv.hpp"
+
+namespace flyloc::io {
+namespace {
+
+using Group = std::array<const char*, 3>;
+constexpr Group kXyz{"x_m", "y_m", "z_m"};
+constexpr Group kLla{"lat_deg", "lon_deg", "alt_m"};
+constexpr Group kYpr{"yaw_deg", "pitch_deg", "roll_deg"};
+constexpr std::array<const char*, 4> kQuat{"qw", "qx", "qy", "qz"};
+constexpr double kMaxQuaternionNormError = 1e-3;
+constexpr const char* kTelemetryNeeds =
+    "telemetry needs frame, time_s; x_m,y_m,z_m or lat_deg,lon_deg,alt_m; qw,qx,qy,qz or "
+    "yaw_deg,pitch_deg,roll_deg";
+constexpr const char* kBaselinesNeeds = "baselines need frame, time_s, baseline_m";
+
+template <std::size_t N>
+std::optional<std::array<std::size_t, N>> find_all(const CsvFile& csv,
+                                                   const std::array<const char*, N>& names) {
+  std::array<std::size_t, N> cols{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const auto c = csv.find(names[i]);
+    if (!c) return std::nullopt;
+    cols[i] = *c;
+  }
+  return cols;
+}
+
+// Neither form of a quantity is complete: the first missing column of the form the user seems
+// to have attempted (the first form if neither is started), for the error message.
+template <std::size_t N, std::size_t M>
+std::string first_missing(const CsvFile& csv, const std::array<const char*, N>& a,
+                          const std::array<const char*, M>& b) {
+  const auto started = [&](const auto& g) {
+    return std::any_of(g.begin(), g.end(), [&](const char* n) { return csv.has(n); });
+  };
+  const auto missing_in = [&](const auto& g) {
+    return *std::find_if(g.begin(), g.end(), [&](const char* n) { return !csv.has(n); });
+  };
+  return !started(a) && started(b) ? missing_in(b) : missing_in(a);
+}
+
+Vec3 read_vec3(const CsvFile& csv, const CsvRow& row, const std::array<std::size_t, 3>& cols) {
+  return {csv.number(row, cols[0]), csv.number(row, cols[1]), csv.number(row, cols[2])};
+}
+
+// Frames and times must increase strictly; `samples` holds the rows read so far.
+void check_order(const CsvFile& csv, const CsvRow& row, const std::vector<CameraSample>& samples,
+                 std::size_t frame_col, std::size_t time_col) {
+  if (samples.size() < 2) return;
+  const CameraSample& prev = samples[samples.size() - 2];
+  const CameraSample& cur = samples.back();
+  if (cur.frame == prev.frame) {
+    throw InputError(csv.path(), row.line, csv.column_name(frame_col),
+                     fmt::format("duplicate frame {}", cur.frame));
+  }
+  if (cur.frame < prev.frame) {
+    throw InputError(csv.path(), row.line, csv.column_name(frame_col),
+                     fmt::format("frames must increase: {} after {}", cur.frame, prev.frame));
+  }
+  if (!(cur.time_s > prev.time_s)) {
+    throw InputError(csv.path(), row.line, csv.column_name(time_col),
+                     fmt::format("time must increase: {} after {}", cur.time_s, prev.time_s));
+  }
+}
+
+}  // namespace
+
+Telemetry read_telemetry(const std::string& path, const TelemetryReadOptions& options) {
+  const CsvFile csv = CsvFile::with_header(path);
+  const std::size_t frame_col = csv.require("frame", kTelemetryNeeds);
+  const std::size_t time_col = csv.require("time_s", kTelemetryNeeds);
+  const auto xyz = find_all(csv, kXyz);
+  const auto lla = find_all(csv, kLla);
+  const auto quat = find_all(csv, kQuat);
+  const auto ypr = find_all(csv, kYpr);
+  // These throw, naming the missing column.
+  if (!xyz && !lla) (void)csv.require(first_missing(csv, kXyz, kLla), kTelemetryNeeds);
+  if (!quat && !ypr) (void)csv.require(first_missing(csv, kQuat, kYpr), kTelemetryNeeds);
+
+  Telemetry telemetry;
+  telemetry.origin = options.origin;
+  std::optional<LocalFrame> frame;  // for lat/lon positions, made at the origin
+  for (const CsvRow& row : csv.rows()) {
+    CameraSample s;
+    s.frame = csv.integer(row, frame_col);
+    s.time_s = csv.number(row, time_col);
+    if (xyz) {
+      s.T_world_cam.t = read_vec3(csv, row, *xyz);
+    } else {
+      const Vec3 g = read_vec3(csv, row, *lla);
+      if (!telemetry.origin) telemetry.origin = Geodetic{g.x(), g.y(), g.z()};
+      if (!frame) frame.emplace(*telemetry.origin);
+      s.T_world_cam.t = frame->to_enu({g.x(), g.y(), g.z()});
+    }
+    if (quat) {
+      const Quat q(csv.number(row, (*quat)[0]), csv.number(row, (*quat)[1]),
+                   csv.number(row, (*quat)[2]), csv.number(row, (*quat)[3]));
+      if (std::abs(q.norm() - 1) > kMaxQuaternionNormError) {
+        throw InputError(
+            path, row.line, "qw",
+            fmt::format("(qw,qx,qy,qz) has norm {}; must be a unit quaternion", q.norm()));
+      }
+      s.T_world_cam.R = q.normalized().toRotationMatrix();
+    } else {
+      const Vec3 a = read_vec3(csv, row, *ypr);
+      s.T_world_cam.R = R_world_cam_from_ypr(deg2rad(a.x()), deg2rad(a.y()), deg2rad(a.z()));
+    }
+    telemetry.samples.push_back(s);
+    check_order(csv, row, telemetry.samples, frame_col, time_col);
+  }
+  return telemetry;
+}
+
+std::string telemetry_to_csv(const Telemetry& telemetry) {
+  std::string out = "frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg";
+  std::optional<LocalFrame> frame;
+  if (telemetry.origin) {
+    frame.emplace(*telemetry.origin);
+    out += ",lat_deg,lon_deg,alt_m";
+  }
+  out += '\n';
+  for (const CameraSample& s : telemetry.samples) {
+    const Vec3& p = s.T_world_cam.t;
+    Quat q(s.T_world_cam.R);
+    if (q.w() < 0) q.coeffs() = -q.coeffs();  // one sign for the same rotation: stable output
+    const YawPitchRoll a = ypr_from_R_world_cam(s.T_world_cam.R);
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", s.frame, s.time_s, p.x(), p.y(),
+                       p.z(), q.w(), q.x(), q.y(), q.z(), rad2deg(a.yaw_rad), rad2deg(a.pitch_rad),
+                       rad2deg(a.roll_rad));
+    if (frame) {
+      const Geodetic g = frame->to_geodetic(p);
+      out += fmt::format(",{},{},{}", g.lat_deg, g.lon_deg, g.alt_m);
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+void write_telemetry(const std::string& path, const Telemetry& telemetry) {
+  write_file_atomic(path, telemetry_to_csv(telemetry));
+}
+
+Telemetry read_baselines(const std::string& path, sim::Side direction) {
+  const CsvFile csv = CsvFile::with_header(path);
+  const std::size_t frame_col = csv.require("frame", kBaselinesNeeds);
+  const std::size_t time_col = csv.require("time_s", kBaselinesNeeds);
+  const std::size_t baseline_col = csv.require("baseline_m", kBaselinesNeeds);
+  const double sign = direction == sim::Side::kLeft ? -1.0 : 1.0;
+  const Mat3 R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
+  Telemetry telemetry;
+  double previous = -std::numeric_limits<double>::infinity();
+  for (const CsvRow& row : csv.rows()) {
+    CameraSample s;
+    s.frame = csv.integer(row, frame_col);
+    s.time_s = csv.number(row, time_col);
+    const double b = csv.number(row, baseline_col);
+    if (b < previous) {
+      throw InputError(
+          path, row.line, "baseline_m",
+          fmt::format("a cumulative distance cannot decrease: {} after {}", b, previous));
+    }
+    previous = b;
+    s.T_world_cam = {R, Vec3(sign * b, 0, 0)};
+    telemetry.samples.push_back(s);
+    check_order(csv, row, telemetry.samples, frame_col, time_col);
+  }
+  return telemetry;
+}
+
+std::string baselines_to_csv(const Telemetry& telemetry) {
+  std::string out = "frame,time_s,baseline_m\n";
+  double distance = 0;
+  for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
+    const CameraSample& s = telemetry.samples[i];
+    if (i > 0) distance += (s.T_world_cam.t - telemetry.samples[i - 1].T_world_cam.t).norm();
+    out += fmt::format("{},{},{}\n", s.frame, s.time_s, distance);
+  }
+  return out;
+}
+
+void write_baselines(const std::string& path, const Telemetry& telemetry) {
+  write_file_atomic(path, baselines_to_csv(telemetry));
+}
+
+}  // namespace flyloc::io

@@ -1,0 +1,91 @@
+#include "flyloc/pipeline/localize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/geodesy/local_frame.hpp"
+
+namespace flyloc {
+
+std::string LocalizeOptions::validate() const {
+  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "--pixel-sigma must be positive";
+  if (target && *target == 0) return "--target must be a target id (>= 1, or -1)";
+  return estimate.validate();
+}
+
+std::vector<Observation> observations_for(const LocalizeInput& in, int id, double pixel_sigma) {
+  // One detection per frame: for id -1 (unassociated) keep the most confident.
+  std::map<int, const Detection*> best;
+  for (const auto& d : in.detections) {
+    if (d.id != id) continue;
+    auto [it, fresh] = best.emplace(d.frame, &d);
+    if (!fresh) {
+      if (id != -1) {
+        throw InputError(in.detections_source, d.source_line, "id",
+                         fmt::format("target {} is detected twice in frame {}", id, d.frame));
+      }
+      if (d.confidence > it->second->confidence) it->second = &d;
+    }
+  }
+  std::vector<Observation> obs;
+  for (const auto& [frame, d] : best) {
+    const CameraSample* s = in.telemetry.find(frame);
+    if (!s) {
+      throw InputError(in.detections_source, d->source_line, "frame",
+                       fmt::format("frame {} has no telemetry row", frame));
+    }
+    auto o = make_observation(in.camera, s->T_world_cam, frame, s->time_s, d->box, pixel_sigma);
+    if (!o) {
+      throw InputError(in.detections_source, d->source_line, "bb_left",
+                       "the box centre cannot be undistorted with this camera model");
+    }
+    o->confidence = d->confidence;
+    obs.push_back(std::move(*o));
+  }
+  return obs;
+}
+
+LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options) {
+  if (const auto bad = options.validate(); !bad.empty()) throw InputError(bad);
+  LocalizeResult result;
+  result.origin = in.telemetry.origin;
+
+  std::vector<int> ids;
+  for (const auto& d : in.detections) ids.push_back(d.id);
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (options.target) {
+    if (!std::binary_search(ids.begin(), ids.end(), *options.target)) {
+      throw InputError("--target", 0, "", fmt::format("no detections of target {}", *options.target));
+    }
+    ids = {*options.target};
+  }
+
+  EstimateOptions est = options.estimate;
+  if (options.at_frame) {
+    const CameraSample* s = in.telemetry.find(*options.at_frame);
+    if (!s) {
+      throw InputError("--at-frame", 0, "",
+                       fmt::format("frame {} has no telemetry row", *options.at_frame));
+    }
+    est.reference = ReferenceFrame{s->frame, s->time_s, s->T_world_cam.t};
+  }
+  std::optional<LocalFrame> geo;
+  if (in.telemetry.origin) geo.emplace(*in.telemetry.origin);
+
+  for (int id : ids) {
+    TargetResult t;
+    t.id = id;
+    const auto obs = observations_for(in, id, options.pixel_sigma);
+    t.detections = static_cast<int>(obs.size());
+    t.estimate = flyloc::estimate(options.method, obs, est);
+    if (t.estimate.ok() && geo) t.geodetic = geo->to_geodetic(t.estimate.state.position);
+    result.targets.push_back(std::move(t));
+  }
+  return result;
+}
+
+}  // namespace flyloc

@@ -1,0 +1,95 @@
+// Flight model: docs/simulator.md sec. 2.
+#include <algorithm>
+#include <cmath>
+
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/sim/scenario.hpp"
+
+namespace flyloc::sim {
+namespace {
+
+// Acceleration along the flight line, m/s^2.
+double flight_acceleration(const FlightOptions& f, double t) {
+  const double vm = f.max_speed_mps;
+  switch (f.pattern) {
+    case FlightPattern::kAccelerate:
+      return vm / f.time_constant_s * std::exp(-t / f.time_constant_s);
+    case FlightPattern::kSine: {
+      const double w = 2 * kPi / f.sine_period_s;
+      return vm / 2 * w * std::sin(w * t);
+    }
+    case FlightPattern::kConstant:
+    case FlightPattern::kHover: return 0.0;
+  }
+  return 0.0;
+}
+
+}  // namespace
+
+double frame_time(const FlightOptions& f, int frame) {
+  return static_cast<double>(frame - f.first_frame) * f.frame_interval_s;
+}
+
+double flight_distance(const FlightOptions& f, double t) {
+  const double vm = f.max_speed_mps;
+  switch (f.pattern) {
+    case FlightPattern::kAccelerate: {
+      const double tau = f.time_constant_s;
+      return vm * (t + tau * std::expm1(-t / tau));  // expm1: accurate for t << tau
+    }
+    case FlightPattern::kConstant: return vm * t;
+    case FlightPattern::kSine: {
+      const double w = 2 * kPi / f.sine_period_s;
+      return vm / 2 * (t - std::sin(w * t) / w);
+    }
+    case FlightPattern::kHover: return 0.0;
+  }
+  return 0.0;
+}
+
+double flight_speed(const FlightOptions& f, double t) {
+  const double vm = f.max_speed_mps;
+  switch (f.pattern) {
+    case FlightPattern::kAccelerate: return -vm * std::expm1(-t / f.time_constant_s);
+    case FlightPattern::kConstant: return vm;
+    case FlightPattern::kSine: return vm / 2 * (1 - std::cos(2 * kPi * t / f.sine_period_s));
+    case FlightPattern::kHover: return 0.0;
+  }
+  return 0.0;
+}
+
+Vec3 flight_direction(const FlightOptions& f) {
+  const double yaw = deg2rad(f.camera_yaw_deg);
+  const Vec3 r0(std::cos(yaw), -std::sin(yaw), 0.0);
+  return f.direction == Side::kLeft ? Vec3(-r0) : r0;
+}
+
+double bank_angle(const FlightOptions& f, double t) {
+  if (f.pattern == FlightPattern::kHover) return 0.0;
+  // Linear drag: holding speed v takes a lateral specific force v / tau on top of the acceleration.
+  const double lateral = flight_acceleration(f, t) + flight_speed(f, t) / f.time_constant_s;
+  return std::atan(lateral / kGravity);
+}
+
+std::vector<CameraSample> simulate_flight(const FlightOptions& f) {
+  const Vec3 dir = flight_direction(f);
+  const double yaw = deg2rad(f.camera_yaw_deg);
+  const double pitch = deg2rad(f.camera_pitch_deg);
+  std::vector<CameraSample> samples;
+  samples.reserve(static_cast<std::size_t>(std::max(f.num_frames, 0)));
+  for (int i = 0; i < f.num_frames; ++i) {
+    CameraSample s;
+    s.frame = f.first_frame + i;
+    s.time_s = frame_time(f, s.frame);
+    // Banking toward the flight direction lifts the camera's trailing side: flying left (-x of
+    // the camera) raises its right side, which is a negative roll.
+    const double bank = f.stabilised ? 0.0 : bank_angle(f, s.time_s);
+    const double roll = f.direction == Side::kLeft ? -bank : bank;
+    s.T_world_cam.R = R_world_cam_from_ypr(yaw, pitch, roll);
+    s.T_world_cam.t = f.start_position + flight_distance(f, s.time_s) * dir;
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+}  // namespace flyloc::sim

@@ -1,1 +1,0 @@
-#include "flyloc/sim/scenario.hpp"
