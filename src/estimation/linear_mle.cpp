@@ -67,6 +67,21 @@ std::optional<Eigen::Matrix<double, K, 1>> scaled_lstsq(const Eigen::Matrix<doub
   return VecK(s.asDiagonal() * Ms.ldlt().solve(rhs));
 }
 
+// Stationary start: the point closest to the first and last rays, if in front of both.
+std::optional<Vec6> midpoint_start(const Problem& p) {
+  const Observation& a = p.obs.front();
+  const Observation& b = p.obs.back();
+  const Vec3 da = a.b_world(), db = b.b_world(), w = a.camera_position() - b.camera_position();
+  const double A = da.dot(da), B = da.dot(db), C = db.dot(db), D = da.dot(w), E = db.dot(w);
+  const double den = A * C - B * B;
+  if (!(den > 1e-12)) return std::nullopt;
+  const double la = (B * E - C * D) / den, lb = (A * E - B * D) / den;
+  if (!(la > 0 && lb > 0)) return std::nullopt;
+  Vec6 s = Vec6::Zero();
+  s.head<3>() = 0.5 * (a.camera_position() + la * da + b.camera_position() + lb * db);
+  return s;
+}
+
 }  // namespace
 
 // Pseudo-linear least squares (paper-math.md sec. 2.3, in 3D). Each bearing says the target minus
@@ -147,10 +162,16 @@ Solution solve_mle(const Problem& p) {
   const EstimateOptions& opt = *p.options;
   int bad = 0;
   if (!in_front(p, start.s, &bad)) {
-    sol.status = Status::kFailed;
-    sol.message = fmt::format(
-        "the linear starting point puts the target behind the camera at frame {}", bad);
-    return sol;
+    // The pseudo-linear fit is biased towards the camera and can put the early track behind
+    // it. Start instead from the stationary two-view triangulation of the first and last rays.
+    const auto mid = midpoint_start(p);
+    if (!mid || !in_front(p, *mid, nullptr)) {
+      sol.status = Status::kFailed;
+      sol.message = fmt::format(
+          "no starting point in front of the camera (the linear fit is behind it at frame {})", bad);
+      return sol;
+    }
+    start.s = *mid;
   }
 
   const int n = static_cast<int>(p.obs.size());

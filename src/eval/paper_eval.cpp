@@ -90,17 +90,14 @@ struct Tally {
   }
 };
 
-// sqrt(trace) of the horizontal position CRLB at the noise-free geometry of `sc`, for the
-// frames given (all frames in view when empty).
-double horizontal_crlb(sim::Scenario sc, double sigma_px, std::vector<int> frames) {
+// sqrt(trace) of the horizontal position CRLB at the noise-free geometry of `sc`: all frames
+// in view, or (paper4) the paper's first two and last two of them.
+double horizontal_crlb(sim::Scenario sc, double sigma_px, bool paper4) {
   sc.measurement.pixel_sigma = 0.0;
   const Sample s = sample(sc, sigma_px);
-  std::vector<Observation> sub;
-  for (const auto& o : s.obs) {
-    if (frames.empty() || std::find(frames.begin(), frames.end(), o.frame) != frames.end()) {
-      sub.push_back(o);
-    }
-  }
+  if (s.obs.size() < 4) return std::nan("");
+  std::vector<Observation> sub = s.obs;
+  if (paper4) sub = {s.obs[0], s.obs[1], s.obs[s.obs.size() - 2], s.obs.back()};
   TargetState truth;
   truth.time_s = s.truth_at_last.time_s;
   truth.position = s.truth_at_last.p_world;
@@ -133,7 +130,6 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     row.direction_deg = preset.direction_deg;
     row.published = published_for(preset.direction_deg);
     std::vector<Tally> tally(methods.size());
-    std::vector<int> paper_frames;
     for (int t = 0; t < opt.trials; ++t) {
       sc.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
       const Sample s = sample(sc, opt.pixel_sigma);
@@ -141,7 +137,6 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
         ++tally[m].trials;
         const Estimate e = estimate(methods[m], s.obs, raw);
         if (!e.ok()) continue;
-        if (methods[m] == Method::kPaper && paper_frames.empty()) paper_frames = e.frames_used;
         ++tally[m].returned;
         const Vec3 los = e.state.position - s.obs.back().camera_position();
         const double sr = std::sqrt(double(los.normalized().transpose() *
@@ -155,8 +150,8 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     for (std::size_t m = 0; m < methods.size(); ++m) {
       row.methods.push_back(tally[m].stats(std::string(to_string(methods[m]))));
     }
-    row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, {});
-    row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, paper_frames);
+    row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, false);
+    row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, true);
     result.directions.push_back(row);
   }
 

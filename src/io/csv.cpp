@@ -44,7 +44,7 @@ std::optional<double> parse_double(std::string_view s) {
   return v;
 }
 
-// The file's non-blank lines with their numbers; blank lines only at the end.
+// The lines of the file as rows (trailing blank lines dropped; any other blank line is an error).
 std::vector<CsvRow> read_rows(const std::string& path) {
   std::string text = read_text_file(path);
   if (text.starts_with("\xEF\xBB\xBF")) text.erase(0, 3);  // spreadsheet tools add a BOM

@@ -134,9 +134,11 @@ std::string telemetry_to_csv(const Telemetry& telemetry) {
   }
   out += '\n';
   for (const CameraSample& s : telemetry.samples) {
-    const Vec3& p = s.T_world_cam.t;
+    // Adding +0.0 turns -0 (e.g. the first position of a flight to the west) into 0.
+    const Vec3 p = s.T_world_cam.t.array() + 0.0;
     Quat q(s.T_world_cam.R);
     if (q.w() < 0) q.coeffs() = -q.coeffs();  // one sign for the same rotation: stable output
+    q.coeffs().array() += 0.0;
     const YawPitchRoll a = ypr_from_R_world_cam(s.T_world_cam.R);
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", s.frame, s.time_s, p.x(), p.y(),
                        p.z(), q.w(), q.x(), q.y(), q.z(), rad2deg(a.yaw_rad), rad2deg(a.pitch_rad),

@@ -41,7 +41,6 @@ Scenario paper_like(const std::string& name, const FlightOptions& f, const Paper
   return sc;
 }
 
-
 // max_speed_mps of a flight such that its last frame is `distance_m` from its first.
 double speed_to_cover(FlightOptions f, double distance_m) {
   f.max_speed_mps = 1.0;
