@@ -98,7 +98,9 @@ void run(const DemoArgs& a) {
   std::fputs(table(sim_flat, {Method::kPaper, Method::kMle}, a.pixel_sigma, nullptr).c_str(), stdout);
 
   if (!a.out.empty()) {
-    std::filesystem::create_directories(a.out);
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
     const auto p = [&](const char* n) { return (std::filesystem::path(a.out) / n).string(); };
     io::write_camera_file(p("camera.yaml"), sim.camera);
     io::write_telemetry(p("telemetry.csv"), sim.telemetry);

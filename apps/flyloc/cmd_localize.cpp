@@ -48,14 +48,14 @@ void run(const LocalizeArgs& a) {
   if (!a.telemetry.empty() && !a.baselines.empty()) {
     throw InputError("--baselines", 0, "", "give either --telemetry or --baselines, not both");
   }
+  if (a.direction != "left" && a.direction != "right") {
+    throw InputError("--direction", 0, "", "must be left or right");
+  }
   if (!a.telemetry.empty()) {
     io::TelemetryReadOptions t;
     if (!a.origin.empty()) t.origin = parse_origin(a.origin, "--origin");
     telemetry = io::read_telemetry(a.telemetry, t);
   } else if (!a.baselines.empty()) {
-    if (a.direction != "left" && a.direction != "right") {
-      throw InputError("--direction", 0, "", "must be left or right");
-    }
     telemetry = io::read_baselines(a.baselines, a.direction == "left" ? sim::Side::kLeft : sim::Side::kRight);
     if (!a.origin.empty()) telemetry.origin = parse_origin(a.origin, "--origin");
   } else {

@@ -26,13 +26,13 @@ namespace flyloc::e2e {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-/// What one run of the binary gave.
-struct Run {
+/// What one run of the binary gave (not called Run: that is a member of ::testing::Test).
+struct Outcome {
   int code = -1;  ///< exit status; 128 + signal when killed by a signal
   std::string out, err;
 };
 
-inline std::ostream& operator<<(std::ostream& os, const Run& r) {
+inline std::ostream& operator<<(std::ostream& os, const Outcome& r) {
   return os << "exit " << r.code << "\n--- stdout ---\n" << r.out << "\n--- stderr ---\n" << r.err;
 }
 
@@ -186,13 +186,15 @@ class Sandbox {
   }
 
   /// Runs `flyloc <args...>` (each argument quoted), stdin from /dev/null.
-  [[nodiscard]] Run run(const std::vector<std::string>& args) const {
-    std::string command = "cd " + shell_quote(root_.string()) + " && " + shell_quote(FLYLOC_BINARY);
-    for (const auto& a : args) command += " " + shell_quote(a);
+  [[nodiscard]] Outcome run(const std::vector<std::string>& args) const {
     const fs::path out = root_ / ".capture" / "stdout", err = root_ / ".capture" / "stderr";
-    command += " </dev/null >" + shell_quote(out.string()) + " 2>" + shell_quote(err.string());
+    std::string command = "cd ";
+    command.append(shell_quote(root_.string())).append(" && ").append(shell_quote(FLYLOC_BINARY));
+    for (const auto& a : args) command.append(" ").append(shell_quote(a));
+    command.append(" </dev/null >").append(shell_quote(out.string()));
+    command.append(" 2>").append(shell_quote(err.string()));
     const int status = std::system(command.c_str());
-    Run r;
+    Outcome r;
     if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
     else if (status != -1 && WIFSIGNALED(status)) r.code = 128 + WTERMSIG(status);
     r.out = read_text(out);
@@ -203,7 +205,7 @@ class Sandbox {
   /// `flyloc simulate --preset <preset> --seed <seed> --out <root>/<folder> --quiet`; returns the
   /// folder. Fails the test (non-fatally; check with HasFailure) if simulate does not exit 0.
   std::string simulate(const std::string& preset, int seed, const std::string& folder = "sim") const {
-    const Run r = run({"simulate", "--preset", preset, "--seed", std::to_string(seed), "--out",
+    const Outcome r = run({"simulate", "--preset", preset, "--seed", std::to_string(seed), "--out",
                        path(folder), "--quiet"});
     EXPECT_EQ(r.code, 0) << r;
     return path(folder);
