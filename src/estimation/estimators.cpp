@@ -136,8 +136,9 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   const auto& opt = *p.options;
   const detail::MatS info =
       detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
-  const double rc = detail::scaled_rcond(info);
-  if (rc < opt.min_rcond) {
+  double rc = 0;
+  const auto info_inv = detail::inverse_with_rcond(info, &rc);
+  if (!info_inv || rc < opt.min_rcond) {
     e.status = Status::kUnobservable;
     e.message = fmt::format("the bearings do not determine the state (information matrix "
                             "reciprocal condition {:.1e})",
@@ -148,14 +149,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     }
     return e;
   }
-  std::optional<detail::MatS> cov_theta = sol.cov_theta;
-  if (!cov_theta) cov_theta = detail::inverse_spd(info);
-  if (!cov_theta) {
-    e.status = Status::kUnobservable;
-    e.message = "the information matrix cannot be inverted";
-    return e;
-  }
-  const Mat6 cov = sol.model.G * *cov_theta * sol.model.G.transpose();
+  const detail::MatS cov_theta = sol.cov_theta ? *sol.cov_theta : *info_inv;
+  const Mat6 cov = sol.model.G * cov_theta * sol.model.G.transpose();
   e.state.position = sol.s.head<3>();
   e.state.velocity = sol.s.tail<3>();
   e.state.covariance = 0.5 * (cov + cov.transpose());

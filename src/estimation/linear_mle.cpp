@@ -128,26 +128,32 @@ Solution solve_linear(const Problem& p) {
   s << (*h)(0), (*h)(1), (*v)(0), (*h)(2), (*h)(3), (*v)(1);
   sol.s = s;
 
-  // First-order covariance: theta_h = K_h n_h, theta_v = K_v (n_v - B_v theta_h), with row noises
-  // of variance |d_i|^2 (regressor noise neglected, as usual for this estimator).
-  const MatX Kh = (Ah.transpose() * Ah).inverse() * Ah.transpose();
-  const MatX Kv = (Av.transpose() * Av).inverse() * Av.transpose();
-  MatX K = MatX::Zero(6, 2 * n);  // rows: x y z vx vy vz; columns: n_h then n_v
-  const MatX Kvh = -Kv * Bv * Kh;
-  const int hi[4] = {0, 1, 3, 4}, vi[2] = {2, 5};
-  for (int r = 0; r < 4; ++r) K.row(hi[r]).head(n) = Kh.row(r);
-  for (int r = 0; r < 2; ++r) {
-    K.row(vi[r]).head(n) = Kvh.row(r);
-    K.row(vi[r]).tail(n) = Kv.row(r);
-  }
-  VecX var(2 * n);
+  // First-order covariance: theta_h = Mh^-1 Ah^T n_h, theta_v = Mv^-1 Av^T (n_v - Bv theta_h),
+  // with independent row noises of variance |d_i|^2 (regressor noise neglected, as usual for
+  // this estimator). With P = Mv^-1 Av^T Bv: C_hh = Mh^-1 Sh Mh^-1, C_vh = -P C_hh,
+  // C_vv = Mv^-1 Sv Mv^-1 + P C_hh P^T, where S = A^T diag(|d|^2) A.
+  VecX var(n);
   for (int i = 0; i < n; ++i) {
     const Observation& o = p.obs[i];
-    const double d2 =
-        (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position()).squaredNorm();
-    var(i) = var(n + i) = d2;
+    var(i) = (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position())
+                 .squaredNorm();
   }
-  sol.cov_theta = MatS(K * var.asDiagonal() * K.transpose());
+  const Eigen::Matrix4d Mh_inv = (Ah.transpose() * Ah).inverse();
+  const Mat2 Mv_inv = (Av.transpose() * Av).inverse();
+  const Eigen::Matrix4d Chh = Mh_inv * (Ah.transpose() * var.asDiagonal() * Ah) * Mh_inv;
+  const Eigen::Matrix<double, 2, 4> P = Mv_inv * (Av.transpose() * Bv);
+  const Eigen::Matrix<double, 2, 4> Cvh = -P * Chh;
+  const Mat2 Cvv = Mv_inv * (Av.transpose() * var.asDiagonal() * Av) * Mv_inv + P * Chh * P.transpose();
+  // Reorder (x, y, vx, vy | z, vz) into (x, y, z, vx, vy, vz).
+  const int hi[4] = {0, 1, 3, 4}, vi[2] = {2, 5};
+  Mat6 C;
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) C(hi[a], hi[b]) = Chh(a, b);
+    for (int b = 0; b < 2; ++b) C(vi[b], hi[a]) = C(hi[a], vi[b]) = Cvh(b, a);
+  }
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b) C(vi[a], vi[b]) = Cvv(a, b);
+  sol.cov_theta = MatS(C);
   sol.model = MotionModel::full();
   sol.status = Status::kOk;
   sol.message = "pseudo-linear least squares";
@@ -181,18 +187,32 @@ Solution solve_mle(const Problem& p) {
   // Gauss-Newton normal equations (weighted by the robust weights of the previous iterate) and
   // the robust cost at s. False if a point coincides with a camera.
   auto evaluate = [&](const Vec6& s, Mat6* H, Vec6* g, double* cost) {
-    H->setZero();
-    g->setZero();
+    // J = [A, tau A] with A = W E^T (I - u u^T) / |d| (2x3): accumulate A^T A once per frame.
+    Mat3 H00 = Mat3::Zero(), H01 = Mat3::Zero(), H11 = Mat3::Zero();
+    Vec3 g0 = Vec3::Zero(), g1 = Vec3::Zero();
     double c = 0;
     for (int i = 0; i < n; ++i) {
-      Vec2 r;
-      Mat26 J;
-      if (!residual(p.obs[i], p.prep[i].E, p.prep[i].W, s, p.ref.time_s, &r, &J)) return false;
+      const Observation& o = p.obs[i];
+      const double tau = o.time_s - p.ref.time_s;
+      const Vec3 d = s.head<3>() + tau * s.tail<3>() - o.camera_position();
+      const double nd = d.norm();
+      if (!(nd > 1e-12)) return false;
+      const Vec3 u = d / nd;
+      const Eigen::Matrix<double, 2, 3> WEt = p.prep[i].W * p.prep[i].E.transpose();
+      const Vec2 r = WEt * u;
+      const Eigen::Matrix<double, 2, 3> A = (WEt - (WEt * u) * u.transpose()) / nd;
       sq[i] = r.squaredNorm();
       c += robust_cost(opt.loss, kscale, sq[i]);
-      H->noalias() += weights[i] * J.transpose() * J;
-      g->noalias() += weights[i] * J.transpose() * r;
+      const Mat3 AtA = weights[i] * A.transpose() * A;
+      const Vec3 Atr = weights[i] * A.transpose() * r;
+      H00 += AtA;
+      H01 += tau * AtA;
+      H11 += tau * tau * AtA;
+      g0 += Atr;
+      g1 += tau * Atr;
     }
+    *H << H00, H01, H01.transpose(), H11;
+    *g << g0, g1;
     *cost = 0.5 * c;
     return true;
   };

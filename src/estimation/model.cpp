@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "flyloc/core/check.hpp"
+
 namespace flyloc::detail {
 
 MotionModel MotionModel::stationary() {
@@ -35,8 +37,13 @@ Mat2 whitening(const Observation& obs, const Mat32& E) {
   // A zero covariance (noise-free input) would give infinite weights: floor it at 1 nrad.
   const double floor = 1e-18;
   if (!(S.determinant() > floor * floor) || !(S.trace() > 0)) S = Mat2::Identity() * floor;
-  const Eigen::LLT<Mat2> llt(S);
-  return llt.matrixL().solve(Mat2::Identity());
+  // Closed-form inverse of the 2x2 Cholesky factor L (S = L L^T): W = L^-1.
+  const double l00 = std::sqrt(S(0, 0));
+  const double l10 = S(1, 0) / l00;
+  const double l11 = std::sqrt(S(1, 1) - l10 * l10);
+  Mat2 W;
+  W << 1 / l00, 0, -l10 / (l00 * l11), 1 / l11;
+  return W;
 }
 
 bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
@@ -94,6 +101,38 @@ double scaled_rcond(const MatS& info) {
   const VecS ev = eig.eigenvalues();
   if (!(ev(ev.size() - 1) > 0)) return 0.0;
   return std::max(0.0, ev(0)) / ev(ev.size() - 1);
+}
+
+namespace {
+// Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
+template <int K>
+std::optional<MatS> inverse_with_rcond_fixed(const MatS& A_in, double* rcond) {
+  using M = Eigen::Matrix<double, K, K>;
+  using V = Eigen::Matrix<double, K, 1>;
+  const M A = A_in;
+  const V d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const V s = d.array().rsqrt();
+  const M S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::LDLT<M> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
+  *rcond = ldlt.rcond();
+  const M inv = s.asDiagonal() * ldlt.solve(M::Identity()) * s.asDiagonal();
+  if (!inv.allFinite()) return std::nullopt;
+  return MatS(inv);
+}
+}  // namespace
+
+std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond) {
+  *rcond = 0;
+  switch (A.rows()) {
+    case 3: return inverse_with_rcond_fixed<3>(A, rcond);
+    case 4: return inverse_with_rcond_fixed<4>(A, rcond);
+    case 6: return inverse_with_rcond_fixed<6>(A, rcond);
+    default: break;
+  }
+  FLYLOC_CHECK(false, "motion models have 3, 4 or 6 parameters");
+  return std::nullopt;
 }
 
 std::optional<MatS> inverse_spd(const MatS& A) {

@@ -70,25 +70,31 @@ struct Planar {
 // fit z(t) = z0 + vz (t - t_ref) by least squares (vz = 0 when `fit_velocity` is false).
 void fit_height(const Problem& p, const PaperFrame& f, const Planar& pl, bool fit_velocity,
                 Vec6* s) {
-  const int n = static_cast<int>(p.obs.size());
-  Eigen::MatrixXd A(n, fit_velocity ? 2 : 1);
-  Eigen::VectorXd z(n);
-  for (int i = 0; i < n; ++i) {
-    const Observation& o = p.obs[i];
+  // Closed-form least squares of z_n against (1, t_n - t_ref), or the mean when vz = 0.
+  const double n = static_cast<double>(p.obs.size());
+  double st = 0, sz = 0, stt = 0, stz = 0;
+  for (const auto& o : p.obs) {
     const double dt = o.time_s - pl.t0;
     const Vec3 ph = f.origin + (pl.x + pl.vx * dt) * f.x + (pl.y + pl.vy * dt) * f.y;
     Vec3 dh = ph - o.camera_position();
     dh.z() = 0;
     const Vec3 b = o.b_world();
-    z(i) = o.camera_position().z() + dh.norm() * b.z() / b.head<2>().norm();
-    A(i, 0) = 1.0;
-    if (fit_velocity) A(i, 1) = o.time_s - p.ref.time_s;
+    const double z = o.camera_position().z() + dh.norm() * b.z() / b.head<2>().norm();
+    const double t = o.time_s - p.ref.time_s;
+    st += t;
+    sz += z;
+    stt += t * t;
+    stz += t * z;
   }
-  const Eigen::VectorXd c = A.colPivHouseholderQr().solve(z);
+  double z0 = sz / n, vz = 0;
+  if (fit_velocity) {
+    vz = (n * stz - st * sz) / (n * stt - st * st);
+    z0 = (sz - vz * st) / n;
+  }
   const double dt_ref = p.ref.time_s - pl.t0;
   Vec3 pos = f.origin + (pl.x + pl.vx * dt_ref) * f.x + (pl.y + pl.vy * dt_ref) * f.y;
-  pos.z() = c(0);
-  const Vec3 vel = pl.vx * f.x + pl.vy * f.y + (fit_velocity ? c(1) : 0.0) * Vec3::UnitZ();
+  pos.z() = z0;
+  const Vec3 vel = pl.vx * f.x + pl.vy * f.y + vz * Vec3::UnitZ();
   s->head<3>() = pos;
   s->tail<3>() = vel;
 }
