@@ -13,6 +13,8 @@ packages=(
   libfmt-dev             # formatting
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev       # make bench
+  opencv-data            # Haar cascades (detection)
+  opencv-doc             # vtest.avi (pedestrian sprites for the renderer, detector tests) and sample chessboards
 )
 
 missing=()

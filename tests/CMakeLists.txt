@@ -1,10 +1,10 @@
 # One test executable per module folder; labels select what `make test` runs (all but `slow`).
 set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation flyloc::sim
-    flyloc::pipeline flyloc::io flyloc::eval)
+    flyloc::render flyloc::detection flyloc::tracking flyloc::pipeline flyloc::io flyloc::eval)
 
 # Each module's tests link only that module (and what it depends on), so one module's
 # half-finished change never blocks another's tests.
-foreach(_dir core geometry geodesy estimation sim pipeline io eval)
+foreach(_dir core geometry geodesy estimation sim render detection tracking pipeline io eval)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/*_test.cpp)
   file(GLOB _support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
   if(_srcs)

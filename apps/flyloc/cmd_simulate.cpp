@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
-#include <unistd.h>
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
@@ -73,37 +72,16 @@ void run(const SimulateArgs& a) {
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
-  // All six files appear together or not at all: written into a staging folder inside the
-  // output folder, then renamed into place once every one is written.
-  const std::filesystem::path out_dir(a.out);
-  const std::filesystem::path stage = out_dir / fmt::format(".flyloc-simulate-{}", ::getpid());
-  const char* names[] = {"camera.yaml", "telemetry.csv", "baselines.csv", "detections.txt",
-                         "truth.csv", "scenario.json"};
-  for (const char* n : names) {
-    if (std::filesystem::is_directory(out_dir / n)) {
-      throw InputError((out_dir / n).string(), 0, "", "cannot write: it is a folder");
-    }
-  }
-  struct Cleanup {
-    std::filesystem::path dir;
-    ~Cleanup() {
-      std::error_code ignored;
-      std::filesystem::remove_all(dir, ignored);
-    }
-  } cleanup{stage};
-  std::filesystem::create_directories(stage, ec);
-  if (ec) throw InputError("--out", 0, "", fmt::format("cannot write into '{}': {}", a.out, ec.message()));
-  const auto path = [&](const char* name) { return (stage / name).string(); };
-  io::write_camera_file(path("camera.yaml"), out.camera);
-  io::write_telemetry(path("telemetry.csv"), out.telemetry);
-  io::write_baselines(path("baselines.csv"), out.telemetry);
-  io::write_detections(path("detections.txt"), out.detections);
-  io::write_truth(path("truth.csv"), out.truth);
-  io::write_file_atomic(path("scenario.json"), io::scenario_to_json(sc));
-  for (const char* n : names) {
-    std::filesystem::rename(stage / n, out_dir / n, ec);
-    if (ec) throw InputError((out_dir / n).string(), 0, "", "cannot write: " + ec.message());
-  }
+  // All six files appear together or not at all.
+  const auto path = [&](const char* name) { return (std::filesystem::path(a.out) / name).string(); };
+  io::OutputTransaction files;
+  files.add(path("camera.yaml"), io::camera_to_yaml(out.camera));
+  files.add(path("telemetry.csv"), io::telemetry_to_csv(out.telemetry));
+  files.add(path("baselines.csv"), io::baselines_to_csv(out.telemetry));
+  files.add(path("detections.txt"), io::detections_to_csv(out.detections));
+  files.add(path("truth.csv"), io::truth_to_csv(out.truth));
+  files.add(path("scenario.json"), io::scenario_to_json(sc));
+  files.commit();
   if (!a.quiet) {
     std::printf("simulated '%s': %zu frames, %zu targets, %zu detections -> %s/\n", sc.name.c_str(),
                 out.telemetry.samples.size(), sc.targets.size(), out.detections.size(), a.out.c_str());
