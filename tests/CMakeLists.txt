@@ -9,6 +9,9 @@ foreach(_dir core geometry geodesy estimation sim render detection tracking pipe
   file(GLOB _support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
   if(_srcs)
     flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
+    if(_dir STREQUAL "pipeline")
+      target_link_libraries(pipeline_test PRIVATE flyloc::sim)  # scenarios for the tests
+    endif()
   endif()
 endforeach()
 target_compile_definitions(io_test PRIVATE FLYLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
