@@ -1,0 +1,140 @@
+#include "flyloc/io/frames.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fmt/format.h>
+#include <opencv2/core/utils/logger.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/io/atomic_file.hpp"
+
+namespace flyloc::io {
+namespace {
+
+ImageBGR to_image(const cv::Mat& m) {
+  cv::Mat bgr;
+  if (m.channels() == 1) {
+    cv::cvtColor(m, bgr, cv::COLOR_GRAY2BGR);
+  } else if (m.channels() == 4) {
+    cv::cvtColor(m, bgr, cv::COLOR_BGRA2BGR);
+  } else {
+    bgr = m;
+  }
+  if (bgr.depth() != CV_8U) bgr.convertTo(bgr, CV_8U);
+  ImageBGR out(bgr.cols, bgr.rows);
+  cv::Mat wrap(bgr.rows, bgr.cols, CV_8UC3, out.data.data());
+  bgr.copyTo(wrap);
+  return out;
+}
+
+class VideoSource : public FrameSource {
+ public:
+  VideoSource(const std::string& path, int first_frame) : path_(path), first_(first_frame) {
+    if (!std::filesystem::exists(path)) throw InputError(path, 0, "", "no such video file");
+    // OpenCV's backends print their own warnings for unreadable files: our error says it once.
+    const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+    const bool opened = cap_.open(path, cv::CAP_FFMPEG) || cap_.open(path, cv::CAP_ANY);
+    cv::utils::logging::setLogLevel(level);
+    if (!opened || !cap_.isOpened()) {
+      throw InputError(path, 0, "", "cannot open the video (unknown format or codec)");
+    }
+    fps_ = cap_.get(cv::CAP_PROP_FPS);
+    const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
+    if (n > 0) count_ = static_cast<int>(n);
+  }
+  std::optional<Frame> next() override {
+    cv::Mat m;
+    if (!cap_.read(m) || m.empty()) {
+      if (index_ == 0) throw InputError(path_, 0, "", "the video has no readable frames");
+      return std::nullopt;
+    }
+    Frame f;
+    f.index = index_;
+    f.frame = first_ + index_;
+    const double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
+    f.time_s = fps_ > 0 ? index_ / fps_ : ms / 1000.0;
+    f.image = to_image(m);
+    ++index_;
+    return f;
+  }
+  std::optional<int> count() const override { return count_; }
+
+ private:
+  std::string path_;
+  cv::VideoCapture cap_;
+  int first_ = 1, index_ = 0;
+  double fps_ = 0;
+  std::optional<int> count_;
+};
+
+std::optional<int> last_number(const std::string& name) {
+  const std::string stem = std::filesystem::path(name).stem().string();
+  auto end = stem.find_last_of("0123456789");
+  if (end == std::string::npos) return std::nullopt;
+  auto begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (end - begin > 8) return std::nullopt;
+  return std::stoi(stem.substr(begin, end - begin + 1));
+}
+
+class ImageSource : public FrameSource {
+ public:
+  ImageSource(const std::string& pattern, double fps, int first_frame) : fps_(fps), first_(first_frame) {
+    std::vector<cv::String> files;
+    try {
+      cv::glob(pattern, files, false);
+    } catch (const cv::Exception&) {
+      files.clear();
+    }
+    for (const auto& f : files) files_.push_back(f);
+    std::sort(files_.begin(), files_.end());
+    if (files_.empty()) throw InputError("--images", 0, "", fmt::format("no file matches '{}'", pattern));
+  }
+  std::optional<Frame> next() override {
+    if (index_ >= files_.size()) return std::nullopt;
+    const std::string& path = files_[index_];
+    const cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
+    if (m.empty()) throw InputError(path, 0, "", "cannot read the image");
+    Frame f;
+    f.index = static_cast<int>(index_);
+    f.frame = last_number(path).value_or(first_ + f.index);
+    f.time_s = f.index / fps_;
+    f.image = to_image(m);
+    ++index_;
+    return f;
+  }
+  std::optional<int> count() const override { return static_cast<int>(files_.size()); }
+
+ private:
+  std::vector<std::string> files_;
+  std::size_t index_ = 0;
+  double fps_;
+  int first_;
+};
+
+}  // namespace
+
+std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame) {
+  return std::make_unique<VideoSource>(path, first_frame);
+}
+
+std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps, int first_frame) {
+  if (!(fps > 0)) throw InputError("--fps", 0, "", "must be positive");
+  return std::make_unique<ImageSource>(pattern, fps, first_frame);
+}
+
+void write_image(const std::string& path, const ImageBGR& image) {
+  const cv::Mat m(image.height, image.width, CV_8UC3, const_cast<std::uint8_t*>(image.data.data()));
+  std::vector<uchar> buf;
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if (!cv::imencode(ext.empty() ? ".png" : ext, m, buf)) {
+    throw InputError(path, 0, "", "cannot encode the image");
+  }
+  write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(buf.data()), buf.size()));
+}
+
+}  // namespace flyloc::io

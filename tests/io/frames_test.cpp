@@ -1,0 +1,73 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/io/frames.hpp"
+#include "io_test_util.hpp"
+
+namespace flyloc::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("flyloc-frames-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+TEST(Frames, ImageFolderRoundTripWithFrameNumbersFromNames) {
+  const fs::path d = fresh_dir("images");
+  for (int f : {7, 8, 10}) {
+    ImageBGR img(32, 16);
+    img.data[0] = static_cast<std::uint8_t>(f);  // a marker in the first pixel's blue channel
+    write_image((d / ("frame_" + std::to_string(100000 + f).substr(1) + ".png")).string(), img);
+  }
+  auto src = open_images((d / "*.png").string(), 5.0);
+  ASSERT_EQ(src->count(), 3);
+  std::vector<int> frames;
+  while (auto f = src->next()) {
+    frames.push_back(f->frame);
+    EXPECT_EQ(f->image.width, 32);
+    EXPECT_EQ(f->image.data[0], f->frame);  // PNG is lossless
+    EXPECT_DOUBLE_EQ(f->time_s, f->index / 5.0);
+  }
+  EXPECT_EQ(frames, (std::vector<int>{7, 8, 10}));
+  fs::remove_all(d);
+}
+
+TEST(Frames, ErrorsNameTheInput) {
+  const fs::path d = fresh_dir("errors");
+  EXPECT_THROW((void)open_images((d / "*.png").string()), InputError);
+  std::ofstream(d / "bad.png") << "not a png";
+  auto src = open_images((d / "*.png").string());
+  try {
+    (void)src->next();
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), (d / "bad.png").string());
+  }
+  std::ofstream(d / "bad.avi") << "not a video";
+  EXPECT_THROW((void)open_video((d / "bad.avi").string()), InputError);
+  EXPECT_THROW((void)open_video((d / "missing.avi").string()), InputError);
+  fs::remove_all(d);
+}
+
+TEST(Frames, ReadsARealVideo) {
+  const std::string vtest = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  ASSERT_TRUE(fs::exists(vtest)) << "scripts/install-deps.sh installs opencv-doc";
+  auto src = open_video(vtest, 1);
+  for (int i = 0; i < 3; ++i) {
+    const auto f = src->next();
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->frame, i + 1);
+    EXPECT_EQ(f->image.width, 768);
+    EXPECT_EQ(f->image.height, 576);
+  }
+}
+
+}  // namespace
+}  // namespace flyloc::io
