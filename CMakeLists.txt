@@ -41,6 +41,7 @@ add_subdirectory(src/detection)
 add_subdirectory(src/tracking)
 add_subdirectory(src/pipeline)
 add_subdirectory(src/io)
+add_subdirectory(src/report)
 add_subdirectory(src/eval)
 add_subdirectory(apps/flyloc)
 

@@ -1,16 +1,17 @@
 # One test executable per module folder; labels select what `make test` runs (all but `slow`).
 set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation flyloc::sim
-    flyloc::render flyloc::detection flyloc::tracking flyloc::pipeline flyloc::io flyloc::eval)
+    flyloc::render flyloc::detection flyloc::tracking flyloc::pipeline flyloc::io flyloc::report
+    flyloc::eval)
 
 # Each module's tests link only that module (and what it depends on), so one module's
 # half-finished change never blocks another's tests.
-foreach(_dir core geometry geodesy estimation sim render detection tracking pipeline io eval)
+foreach(_dir core geometry geodesy estimation sim render detection tracking pipeline io report eval)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/*_test.cpp)
   file(GLOB _support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
   if(_srcs)
     flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
-    if(_dir STREQUAL "pipeline")
-      target_link_libraries(pipeline_test PRIVATE flyloc::sim)  # scenarios for the tests
+    if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")
+      target_link_libraries(${_dir}_test PRIVATE flyloc::sim)  # scenarios for the tests
     endif()
   endif()
 endforeach()

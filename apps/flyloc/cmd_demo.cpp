@@ -15,7 +15,9 @@
 #include "flyloc/io/detections.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/truth.hpp"
+#include "flyloc/report/topdown.hpp"
 #include "flyloc/sim/scenario.hpp"
 
 namespace flyloc::cli {
@@ -107,8 +109,14 @@ void run(const DemoArgs& a) {
     io::write_detections(p("detections.txt"), sim.detections);
     io::write_truth(p("truth.csv"), sim.truth);
     io::write_result_file(p("result.json"), mle);
-    std::printf("\nwrote %s/: camera.yaml telemetry.csv detections.txt truth.csv result.json (mle)\n",
-                a.out.c_str());
+    const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
+    std::vector<std::vector<Observation>> obs;
+    for (const auto& t : mle.targets) obs.push_back(observations_for(in, t.id, a.pixel_sigma));
+    io::write_file_atomic(p("topdown.svg"),
+                          report::topdown_svg({sim.telemetry, mle, obs, sim.truth,
+                                               "flyloc demo: the paper's scenario, mle"}));
+    std::printf("\nwrote %s/: camera.yaml telemetry.csv detections.txt truth.csv result.json (mle) "
+                "topdown.svg\n", a.out.c_str());
   }
 }
 
