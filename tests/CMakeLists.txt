@@ -13,6 +13,10 @@ foreach(_dir core geometry geodesy estimation sim render detection tracking pipe
     if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")
       target_link_libraries(${_dir}_test PRIVATE flyloc::sim)  # scenarios for the tests
     endif()
+    if(_dir STREQUAL "detection")
+      # Real pedestrians from vtest.avi (videoio) and MOG2 foreground as a weak reference (video).
+      target_link_libraries(detection_test PRIVATE opencv_videoio opencv_video)
+    endif()
   endif()
 endforeach()
 target_compile_definitions(io_test PRIVATE FLYLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

@@ -1,1 +1,2 @@
-flyloc_module(NAME pipeline PUBLIC_DEPS flyloc::estimation flyloc::geodesy PRIVATE_DEPS fmt::fmt)
+flyloc_module(NAME pipeline PUBLIC_DEPS flyloc::estimation flyloc::geodesy flyloc::tracking
+              PRIVATE_DEPS flyloc::detection fmt::fmt)
