@@ -31,6 +31,12 @@ if(_slow)
   flyloc_test(NAME slow_test LABELS slow SOURCES ${_slow} DEPS ${_all_libs})
 endif()
 
+# Rendered flights through the detector and tracker (label pixels: slower, but in `make test`).
+file(GLOB _pixels CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pixels/*_test.cpp)
+if(_pixels)
+  flyloc_test(NAME pixels_test LABELS pixels SOURCES ${_pixels} DEPS ${_all_libs})
+endif()
+
 # End-to-end: the real binary, run by gtest through std::system.
 file(GLOB _e2e CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/*_test.cpp)
 if(_e2e)

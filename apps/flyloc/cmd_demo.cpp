@@ -1,5 +1,6 @@
-// flyloc demo: the paper's scenario at the measurement level, localized by every applicable
-// method, truth beside the estimates; then the same target seen from a constant-speed flight.
+// flyloc demo: the paper's scenario rendered to pixels, detected (HOG), tracked and localized by
+// the paper's method and by mle, truth beside the estimates; then the same target seen from a
+// constant-speed flight, which no method can localize.
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -9,16 +10,21 @@
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/detection/detector.hpp"
+#include "flyloc/detection/make_detector.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/metrics.hpp"
+#include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
+#include "flyloc/io/frames.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
-#include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/truth.hpp"
+#include "flyloc/pipeline/track_localize.hpp"
+#include "flyloc/render/annotate.hpp"
+#include "flyloc/render/renderer.hpp"
 #include "flyloc/report/topdown.hpp"
-#include "flyloc/sim/scenario.hpp"
 
 namespace flyloc::cli {
 namespace {
@@ -27,108 +33,199 @@ struct DemoArgs {
   std::string out = "flyloc-demo";
   std::uint64_t seed = 1;
   double pixel_sigma = 3.0;
+  bool measurement_level = false;
 };
 
-const TruthRow* truth_at(const sim::SimulationOutput& s, int id, int frame) {
-  for (const auto& t : s.truth) {
+const TruthRow* truth_at(std::span<const TruthRow> truth, int id, int frame) {
+  for (const auto& t : truth) {
     if (t.id == id && t.frame == frame) return &t;
   }
   return nullptr;
 }
 
-std::string table(const sim::SimulationOutput& sim, const std::vector<Method>& methods,
-                  double sigma_px, LocalizeResult* mle_result) {
-  std::string s = fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", "method", "status",
-                              "frame", "estimate x, y m", "truth x, y m", "depth err", "pos err", "CRLB",
-                              "message");
+std::string header() {
+  return fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", "method", "status", "frame",
+                     "estimate x, y m", "truth x, y m", "depth err", "pos err", "CRLB", "message");
+}
+
+// One table row: the estimate against the truth at its reference frame, and the CRLB of the
+// frames it used.
+std::string row(const Estimate& e, std::span<const TruthRow> truth, int truth_id, const Vec3& c1,
+                std::span<const Observation> obs) {
+  const TruthRow* t = truth_at(truth, truth_id, e.state.frame);
+  if (!e.ok() || !t) {
+    return fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", e.method, to_string(e.status),
+                       e.state.frame, "-", "-", "-", "-", "-", e.message);
+  }
+  std::vector<Observation> used;
+  for (const auto& o : obs) {
+    if (std::find(e.frames_used.begin(), e.frames_used.end(), o.frame) != e.frames_used.end()) used.push_back(o);
+  }
+  TargetState ts;
+  ts.time_s = t->time_s;
+  ts.position = t->p_world;
+  ts.velocity = t->v_world;
+  const auto bound = crlb(ts, used);
+  return fmt::format("{:<8} {:<12} {:>5} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.1f}% {:>7.2f} m {:>6.2f} m  {}\n",
+                     e.method, to_string(e.status), e.state.frame, e.state.position.x(), e.state.position.y(),
+                     t->p_world.x(), t->p_world.y(), 100 * paper_depth_error(e.state.position, t->p_world, c1),
+                     horizontal_error(e.state.position, t->p_world),
+                     bound ? std::sqrt((*bound)(0, 0) + (*bound)(1, 1)) : NAN, e.message);
+}
+
+std::string measurement_table(const sim::SimulationOutput& sim, const std::vector<Method>& methods,
+                              double sigma_px) {
+  std::string s = header();
+  const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
+  const auto obs = observations_for(in, 1, sigma_px);
   for (Method m : methods) {
     LocalizeOptions opt;
     opt.method = m;
     opt.pixel_sigma = sigma_px;
-    const LocalizeResult r = localize({sim.camera, sim.telemetry, sim.detections, "simulated"}, opt);
-    if (m == Method::kMle && mle_result) *mle_result = r;
-    for (const auto& t : r.targets) {
-      const auto& e = t.estimate;
-      const TruthRow* truth = truth_at(sim, t.id, e.state.frame);
-      if (!e.ok() || !truth) {
-        s += fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", e.method,
-                         to_string(e.status), e.state.frame, "-", "-", "-", "-", "-", e.message);
-        continue;
-      }
-      const Vec3 c1 = sim.telemetry.samples.front().T_world_cam.t;
-      const auto obs = observations_for({sim.camera, sim.telemetry, sim.detections, "simulated"}, t.id, sigma_px);
-      std::vector<Observation> used;
-      for (const auto& o : obs) {
-        if (std::find(e.frames_used.begin(), e.frames_used.end(), o.frame) != e.frames_used.end()) used.push_back(o);
-      }
-      TargetState ts;
-      ts.time_s = truth->time_s;
-      ts.position = truth->p_world;
-      ts.velocity = truth->v_world;
-      const auto bound = crlb(ts, used);
-      s += fmt::format("{:<8} {:<12} {:>5} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.1f}% {:>7.2f} m {:>6.2f} m  {}\n",
-                       e.method, to_string(e.status), e.state.frame, e.state.position.x(),
-                       e.state.position.y(), truth->p_world.x(), truth->p_world.y(),
-                       100 * paper_depth_error(e.state.position, truth->p_world, c1),
-                       horizontal_error(e.state.position, truth->p_world),
-                       bound ? std::sqrt((*bound)(0, 0) + (*bound)(1, 1)) : NAN, e.message);
-    }
+    const auto r = localize(in, opt);
+    s += row(r.targets.at(0).estimate, sim.truth, 1, sim.telemetry.samples.front().T_world_cam.t, obs);
   }
   return s;
 }
 
+// Recall and precision of detections against the true boxes (IoU >= 0.5, one-to-one greedy).
+std::pair<double, double> recall_precision(std::span<const Detection> dets, std::span<const Detection> truth) {
+  int matched = 0;
+  std::vector<bool> used(dets.size(), false);
+  for (const auto& t : truth) {
+    for (std::size_t i = 0; i < dets.size(); ++i) {
+      if (!used[i] && dets[i].frame == t.frame && detection::iou(dets[i].box, t.box) >= 0.5) {
+        used[i] = true;
+        ++matched;
+        break;
+      }
+    }
+  }
+  return {truth.empty() ? 0.0 : double(matched) / truth.size(), dets.empty() ? 0.0 : double(matched) / dets.size()};
+}
+
+void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
+  namespace fs = std::filesystem;
+  const sim::Scenario sc = render::ground_targets(base);
+  render::RenderOptions ro;
+  ro.seed = sc.seed;
+  const render::Renderer renderer(ro);
+  const auto sim = sim::simulate(sc);
+  std::vector<Frame> frames;
+  std::vector<Detection> true_boxes;
+  {
+    Progress progress("render");
+    for (const auto& s : sim.true_telemetry.samples) {
+      auto f = renderer.render(sc, sim, s.frame);
+      true_boxes.insert(true_boxes.end(), f.true_boxes.begin(), f.true_boxes.end());
+      frames.push_back({static_cast<int>(frames.size()), f.frame, f.time_s, std::move(f.image)});
+      progress.update(static_cast<int>(frames.size()), static_cast<int>(sim.true_telemetry.samples.size()));
+    }
+  }
+  detection::DetectorOptions dopt;
+  dopt.kind = "hog";
+  dopt.hog.min_height_px = 60;
+  auto detector = detection::make_detector(dopt);
+  TrackLocalizeOptions to;
+  to.localize.pixel_sigma = a.pixel_sigma;
+  to.longest_track_only = true;
+  MemoryFrameSource source(frames);
+  TrackLocalizeResult r;
+  {
+    Progress progress("detect, track");
+    r = track_and_localize(source, *detector, sim.camera, sim.telemetry, to,
+                           [&](int d, int n) { progress.update(d, n); });
+  }
+  const auto [recall, precision] = recall_precision(r.raw, true_boxes);
+  std::printf("  rendered %zu frames 1280x720; HOG (upscaled for 60-px people): %zu detections, recall %.0f %%, "
+              "precision %.0f %% at IoU 0.5; %zu confirmed tracks, the longest localized\n\n",
+              frames.size(), r.raw.size(), 100 * recall, 100 * precision,
+              static_cast<std::size_t>(r.tracks.empty() ? 0 : r.tracks.back().id));
+  std::fputs(header().c_str(), stdout);
+  if (r.result.targets.empty()) {
+    std::printf("no target was tracked\n");
+    return;
+  }
+  const int id = r.result.targets.front().id;
+  const LocalizeInput in{sim.camera, r.telemetry, r.tracks, "tracks"};
+  const auto obs = observations_for(in, id, a.pixel_sigma);
+  LocalizeOptions paper = to.localize;
+  paper.method = Method::kPaper;
+  paper.target = id;
+  const auto rp = localize(in, paper);
+  const Vec3 c1 = sim.telemetry.samples.front().T_world_cam.t;
+  std::fputs(row(rp.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
+  std::fputs(row(r.result.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
+
+  if (a.out.empty()) return;
+  const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
+  for (const auto& f : frames) {
+    const std::string name = fmt::format("frame_{:06d}.jpg", f.frame);
+    io::write_image(p("frames/" + name), f.image);
+    std::vector<Detection> truth_f, track_f;
+    for (const auto& d : true_boxes) if (d.frame == f.frame) truth_f.push_back(d);
+    for (const auto& d : r.tracks) if (d.frame == f.frame) track_f.push_back(d);
+    ImageBGR img = render::draw_boxes(f.image, truth_f, {0, 200, 0, 1, true, false});
+    img = render::draw_boxes(img, track_f, {0, 0, 255, 2, false, true});
+    io::write_image(p("annotated/" + name), img);
+  }
+  io::OutputTransaction files;
+  files.add(p("camera.yaml"), io::camera_to_yaml(sim.camera));
+  files.add(p("telemetry.csv"), io::telemetry_to_csv(sim.telemetry));
+  files.add(p("truth.csv"), io::truth_to_csv(sim.truth));
+  files.add(p("true_boxes.txt"), io::detections_to_csv(true_boxes));
+  files.add(p("detections.txt"), io::detections_to_csv(r.tracks));
+  files.add(p("result.json"), io::result_to_json(r.result));
+  files.add(p("topdown.svg"), report::topdown_svg({r.telemetry, r.result, {obs}, sim.truth,
+                                                   "flyloc demo: rendered flight, HOG + tracking + mle"}));
+  files.commit();
+  std::printf("\nwrote %s/: frames/ annotated/ (true boxes green dashed, track red) camera.yaml telemetry.csv "
+              "truth.csv true_boxes.txt detections.txt result.json topdown.svg\n", a.out.c_str());
+}
+
 void run(const DemoArgs& a) {
+  if (!a.out.empty() && !a.measurement_level) {  // a bad --out fails before minutes of work
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(fs::path(a.out) / "frames", ec);
+    if (!ec) fs::create_directories(fs::path(a.out) / "annotated", ec);
+    if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
+  }
   sim::Scenario sc = sim::paper_scenario({});
   sc.seed = a.seed;
   sc.measurement.pixel_sigma = a.pixel_sigma;
-  const auto sim = sim::simulate(sc);
-  std::printf("flyloc demo: the paper's scenario (Yow & Kim 2020) at the measurement level\n");
-  std::printf("  drone: 40 images at 200 ms, accelerating sideways from hover (tau 2 s), %.1f m flown\n",
-              (sim.telemetry.samples.back().T_world_cam.t - sim.telemetry.samples.front().T_world_cam.t).norm());
+  std::printf("flyloc demo: the paper's scenario (Yow & Kim 2020)\n");
+  std::printf("  drone: 40 images at 200 ms, accelerating sideways from hover (tau 2 s), 15.5 m flown, camera "
+              "banked with the airframe\n");
   std::printf("  target: pedestrian 10 m ahead at frame 21, walking 1.4 m/s at 45 deg, left and away\n");
-  std::printf("  detections: %zu, box-centre noise %.1f px; depth err = the paper's metric; CRLB = "
-              "sqrt(trace) of the horizontal position bound for the frames used\n\n",
-              sim.detections.size(), a.pixel_sigma);
-  LocalizeResult mle;
-  std::fputs(table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma, &mle).c_str(), stdout);
-
+  std::printf("  depth err = the paper's metric; CRLB = sqrt(trace) of the horizontal position bound for the "
+              "frames used\n");
+  if (a.measurement_level) {
+    const auto sim = sim::simulate(sc);
+    std::printf("  measurement level: %zu detections, box-centre noise %.1f px\n\n", sim.detections.size(),
+                a.pixel_sigma);
+    std::fputs(measurement_table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma).c_str(),
+               stdout);
+  } else {
+    run_rendered(a, sc);
+  }
   sim::Scenario flat = sc;
   flat.flight.pattern = sim::FlightPattern::kConstant;
-  const auto sim_flat = sim::simulate(flat);
-  std::printf("\nThe same target seen from a flight at constant speed (%.2f m/s): the depth "
-              "ambiguity of the paper's Sec. 3.4\n\n", flat.flight.max_speed_mps);
-  std::fputs(table(sim_flat, {Method::kPaper, Method::kMle}, a.pixel_sigma, nullptr).c_str(), stdout);
-
-  if (!a.out.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(a.out, ec);
-    if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
-    const auto p = [&](const char* n) { return (std::filesystem::path(a.out) / n).string(); };
-    io::write_camera_file(p("camera.yaml"), sim.camera);
-    io::write_telemetry(p("telemetry.csv"), sim.telemetry);
-    io::write_detections(p("detections.txt"), sim.detections);
-    io::write_truth(p("truth.csv"), sim.truth);
-    io::write_result_file(p("result.json"), mle);
-    const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
-    std::vector<std::vector<Observation>> obs;
-    for (const auto& t : mle.targets) obs.push_back(observations_for(in, t.id, a.pixel_sigma));
-    io::write_file_atomic(p("topdown.svg"),
-                          report::topdown_svg({sim.telemetry, mle, obs, sim.truth,
-                                               "flyloc demo: the paper's scenario, mle"}));
-    std::printf("\nwrote %s/: camera.yaml telemetry.csv detections.txt truth.csv result.json (mle) "
-                "topdown.svg\n", a.out.c_str());
-  }
+  std::printf("\nThe same target seen from a flight at constant speed (%.2f m/s, measurement level): the "
+              "depth ambiguity of the paper's Sec. 3.4\n\n", flat.flight.max_speed_mps);
+  std::fputs(measurement_table(sim::simulate(flat), {Method::kPaper, Method::kMle}, a.pixel_sigma).c_str(), stdout);
 }
 
 }  // namespace
 
 void add_demo(CLI::App& app) {
   auto a = std::make_shared<DemoArgs>();
-  auto* c = app.add_subcommand("demo", "Simulate the paper's scenario, localize it, print truth vs estimates");
-  c->add_option("--out", a->out, "folder for the simulated files and the result ('' for none)")
-      ->capture_default_str();
+  auto* c = app.add_subcommand("demo", "Render the paper's scenario, detect, track, localize; truth vs estimates");
+  c->add_option("--out", a->out, "folder for frames, files, result and map ('' for none)")->capture_default_str();
   c->add_option("--seed", a->seed, "random seed")->capture_default_str();
-  c->add_option("--pixel-sigma", a->pixel_sigma, "detection noise, px")->capture_default_str();
+  c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise the covariance assumes, px")->capture_default_str();
+  c->add_flag("--measurement-level", a->measurement_level,
+              "skip the pixels: simulated detections with --pixel-sigma noise");
   c->callback([a] { run(*a); });
 }
 

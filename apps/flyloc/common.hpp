@@ -6,6 +6,7 @@
 
 #include "flyloc/core/records.hpp"
 #include "flyloc/pipeline/localize.hpp"
+#include "flyloc/sim/scenario.hpp"
 
 namespace CLI {
 class App;
@@ -34,7 +35,19 @@ class Progress {
 /// Human-readable table of a result (id, status, position, range +- 1 sigma).
 std::string result_table(const LocalizeResult& result);
 
+/// The scenario flags shared by simulate, render and demo.
+struct ScenarioArgs {
+  std::string preset = "paper", scenario, origin;
+  std::optional<std::uint64_t> seed;
+  std::optional<double> pixel_sigma, dropout, direction_deg, depth_m, speed_mps;
+  bool toward = false, brief = false;
+};
+void add_scenario_flags(CLI::App& command, ScenarioArgs& args);
+/// Preset or scenario file plus overrides, validated; throws InputError naming the flag or field.
+sim::Scenario scenario_from(const ScenarioArgs& args);
+
 void add_localize(CLI::App& app);
+void add_render(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_eval(CLI::App& app);
 void add_demo(CLI::App& app);

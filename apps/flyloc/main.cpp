@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "flyloc 0.1.0");
   flyloc::cli::add_localize(app);
   flyloc::cli::add_simulate(app);
+  flyloc::cli::add_render(app);
   flyloc::cli::add_eval(app);
   flyloc::cli::add_demo(app);
   try {

@@ -394,7 +394,17 @@ RenderedFrame Renderer::render(const sim::Scenario& scenario, const sim::Simulat
     }
     const double phase = walked / (wc.stride_per_frame * h) + static_cast<double>(key >> 40 & 0xff) / 16.0;
     const int n = static_cast<int>(wc.frames.size());
-    const Sprite& sp = wc.frames[static_cast<std::size_t>(((static_cast<long long>(std::floor(phase)) % n) + n) % n)];
+    std::size_t pick = static_cast<std::size_t>(((static_cast<long long>(std::floor(phase)) % n) + n) % n);
+    if (std::hypot(row.v_world.x(), row.v_world.y()) < 0.05) {
+      // A person standing still does not hold a mid-stride pose: take the cycle's narrowest frame.
+      auto aspect = [](const Sprite& q) {
+        return (q.width - 2.0 * q.margin) / std::max(1.0, q.height - 2.0 * q.margin);
+      };
+      for (std::size_t i = 0; i < wc.frames.size(); ++i) {
+        if (aspect(wc.frames[i]) < aspect(wc.frames[pick])) pick = i;
+      }
+    }
+    const Sprite& sp = wc.frames[pick];
     const double vx = T_cam_world.rotate(row.v_world).x();
     const bool moving_right = vx > 0;
     const bool flip = std::abs(vx) > 0.05 && moving_right != wc.faces_right;

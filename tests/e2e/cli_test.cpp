@@ -460,43 +460,62 @@ TEST(EvalPaper, InvalidOptionsAreRejected) {
 // ---------------------------------------------------------------------------------------------
 // 6. demo
 
-TEST(Demo, PrintsEveryMethodAndTheUnobservableConstantSpeedFlight) {
-  Sandbox sb;
-  const std::string out = sb.path("demo");
-  const Outcome r = sb.run({"demo", "--out", out});
-  ASSERT_EQ(r.code, 0) << r;
-  // Rows are "method status frame ..."; the first table is the accelerating flight.
+// Rows are "method status frame ..." in the order printed.
+std::vector<std::pair<std::string, std::string>> demo_rows(const std::string& out) {
   std::vector<std::pair<std::string, std::string>> rows;
-  std::istringstream lines(r.out);
+  std::istringstream lines(out);
   for (std::string line; std::getline(lines, line);) {
     std::istringstream words(line);
     std::string method, status;
     words >> method >> status;
-    if (method == "paper" || method == "linear" || method == "mle" || method == "stereo" ||
-        method == "parallel") {
-      rows.emplace_back(method, status);
-    }
+    if (method == "paper" || method == "linear" || method == "mle") rows.emplace_back(method, status);
   }
-  ASSERT_GE(rows.size(), 4u) << r;
-  EXPECT_EQ(rows[0], (std::pair<std::string, std::string>{"paper", "ok"})) << r;
-  EXPECT_EQ(rows[1], (std::pair<std::string, std::string>{"linear", "ok"})) << r;
-  EXPECT_EQ(rows[2], (std::pair<std::string, std::string>{"mle", "ok"})) << r;
-  bool unobservable = false;
-  for (std::size_t i = 3; i < rows.size(); ++i) unobservable |= rows[i].second == "unobservable";
-  EXPECT_TRUE(unobservable) << r;
-  EXPECT_TRUE(contains(r.out, "constant speed")) << r;
+  return rows;
+}
 
-  for (const char* name : {"camera.yaml", "telemetry.csv", "detections.txt", "truth.csv", "result.json"}) {
+TEST(Demo, RendersDetectsTracksAndLocalizesThenShowsTheConstantSpeedFlight) {
+  Sandbox sb;
+  const std::string out = sb.path("demo");
+  const Outcome r = sb.run({"demo", "--out", out});
+  ASSERT_EQ(r.code, 0) << r;
+  const auto rows = demo_rows(r.out);
+  ASSERT_EQ(rows.size(), 4u) << r;
+  EXPECT_EQ(rows[0], (std::pair<std::string, std::string>{"paper", "ok"})) << r;
+  EXPECT_EQ(rows[1], (std::pair<std::string, std::string>{"mle", "ok"})) << r;
+  EXPECT_EQ(rows[2].second, "unobservable") << r;
+  EXPECT_EQ(rows[3].second, "unobservable") << r;
+  EXPECT_TRUE(contains(r.out, "constant speed")) << r;
+  EXPECT_TRUE(contains(r.out, "recall")) << r;
+
+  for (const char* name : {"camera.yaml", "telemetry.csv", "detections.txt", "true_boxes.txt", "truth.csv",
+                           "result.json", "topdown.svg", "frames/frame_000001.jpg", "annotated/frame_000040.jpg"}) {
     EXPECT_TRUE(fs::exists(out + "/" + name)) << name;
   }
   const Json result = Json::parse(read_text(out + "/result.json"));
   EXPECT_EQ(result.at("schema"), "flyloc.localization/1");
   EXPECT_EQ(result.at("targets").at(0).at("method"), "mle");
   EXPECT_EQ(result.at("targets").at(0).at("status"), "ok");
-  // The files it wrote are valid localize input.
+  // The tracked detections it wrote are valid localize input, and the frames are valid --images.
   const Localized l = localize(sb, out, "mle");
   ASSERT_EQ(l.run.code, 0) << l.run;
-  EXPECT_EQ(l.target.at("status"), "ok");
+  const Outcome img = sb.run({"localize", "--camera", out + "/camera.yaml", "--telemetry", out + "/telemetry.csv",
+                              "--images", out + "/frames/*.jpg", "--target", "auto", "--out", sb.path("img.json"),
+                              "--quiet"});
+  ASSERT_EQ(img.code, 0) << img;
+  const Json ji = Json::parse(read_text(sb.path("img.json")));
+  ASSERT_EQ(ji.at("targets").size(), 1u);
+  EXPECT_EQ(ji.at("targets").at(0).at("status"), "ok");
+}
+
+TEST(Demo, MeasurementLevelPrintsEveryAllFramesMethod) {
+  Sandbox sb;
+  const Outcome r = sb.run({"demo", "--measurement-level", "--out", ""});
+  ASSERT_EQ(r.code, 0) << r;
+  const auto rows = demo_rows(r.out);
+  ASSERT_EQ(rows.size(), 5u) << r;
+  EXPECT_EQ(rows[0], (std::pair<std::string, std::string>{"paper", "ok"})) << r;
+  EXPECT_EQ(rows[1], (std::pair<std::string, std::string>{"linear", "ok"})) << r;
+  EXPECT_EQ(rows[2], (std::pair<std::string, std::string>{"mle", "ok"})) << r;
 }
 
 TEST(Demo, AnOutFolderThatCannotBeCreatedIsABadInputError) {

@@ -2,6 +2,7 @@
 /// Frames in, without file I/O in the pipeline: io/ implements FrameSource for videos and image
 /// folders; tests implement it in memory.
 #include <optional>
+#include <vector>
 
 #include "flyloc/core/image.hpp"
 #include "flyloc/core/records.hpp"
@@ -22,6 +23,21 @@ class FrameSource {
   virtual std::optional<Frame> next() = 0;
   /// Number of frames if known (for progress), else empty.
   [[nodiscard]] virtual std::optional<int> count() const = 0;
+};
+
+/// Frames held in memory (rendered flights, tests).
+class MemoryFrameSource : public FrameSource {
+ public:
+  explicit MemoryFrameSource(std::vector<Frame> frames) : frames_(std::move(frames)) {}
+  std::optional<Frame> next() override {
+    if (i_ >= frames_.size()) return std::nullopt;
+    return frames_[i_++];
+  }
+  [[nodiscard]] std::optional<int> count() const override { return static_cast<int>(frames_.size()); }
+
+ private:
+  std::vector<Frame> frames_;
+  std::size_t i_ = 0;
 };
 
 /// Camera pose at time t from telemetry samples: position linear, orientation slerp between the

@@ -1,0 +1,200 @@
+// From pixels to positions, on rendered flights: the HOG detector against the renderer's true
+// boxes, the tracker's identity, and the whole chain against the measurement-level simulator.
+// Seeded; the renderer's sprites are cached in the shared test cache (tests/render).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <random>
+
+#include "flyloc/core/error.hpp"
+#include "flyloc/detection/detector.hpp"
+#include "flyloc/detection/make_detector.hpp"
+#include "flyloc/pipeline/track_localize.hpp"
+#include "flyloc/render/annotate.hpp"
+#include "flyloc/render/renderer.hpp"
+#include "support/stats.hpp"
+
+namespace flyloc {
+namespace {
+
+render::RenderOptions render_options(std::uint64_t seed, bool clutter) {
+  render::RenderOptions o;
+  o.seed = seed;
+  o.clutter = clutter;
+  o.sprite_cache_dir = (std::filesystem::temp_directory_path() / "flyloc-render-test-cache").string();
+  return o;
+}
+
+struct RenderedFlight {
+  sim::Scenario scenario;
+  sim::SimulationOutput sim;
+  std::vector<Frame> frames;
+  std::vector<render::RenderedFrame> rendered;
+};
+
+RenderedFlight render_flight(sim::Scenario sc, std::uint64_t seed, bool clutter, int every = 1) {
+  RenderedFlight f;
+  sc.seed = seed;
+  f.scenario = render::ground_targets(sc);
+  f.sim = sim::simulate(f.scenario);
+  const render::Renderer r(render_options(seed, clutter));
+  for (std::size_t i = 0; i < f.sim.true_telemetry.samples.size(); i += every) {
+    auto rf = r.render(f.scenario, f.sim, f.sim.true_telemetry.samples[i].frame);
+    f.frames.push_back({static_cast<int>(f.frames.size()), rf.frame, rf.time_s, rf.image});
+    f.rendered.push_back(std::move(rf));
+  }
+  return f;
+}
+
+detection::DetectorOptions hog60() {
+  detection::DetectorOptions d;
+  d.kind = "hog";
+  d.hog.min_height_px = 60;
+  return d;
+}
+
+// Recall and precision of full-frame HOG at IoU >= 0.5 against the renderer's true boxes, for
+// pedestrians 60-400 px tall entirely in the image, on flights without clutter (with clutter,
+// trees and poles are the paper's sec. 7.4 false positives; the tracker's test below covers them).
+TEST(RenderedHog, RecallAndPrecisionAtLeast90Percent) {
+  auto det = detection::make_detector(hog60());
+  int truths = 0, found = 0, detections = 0, correct = 0;
+  std::vector<double> heights;
+  const std::vector<sim::Scenario> flights{sim::stationary_scenario(2.6), sim::stationary_scenario(5.0),
+                                           sim::paper_scenario({}), sim::stationary_scenario(13.5)};
+  for (std::size_t k = 0; k < flights.size(); ++k) {
+    const auto f = render_flight(flights[k], 100 + k, false, 2);
+    for (const auto& rf : f.rendered) {
+      const cv::Mat img(rf.image.height, rf.image.width, CV_8UC3, const_cast<std::uint8_t*>(rf.image.data.data()));
+      const auto boxes = det->detect(img, rf.frame);
+      std::vector<Box> eligible;
+      for (const auto& t : rf.targets) {
+        if (t.fully_inside && t.box.height >= 60 && t.box.height <= 400 && t.occlusion < 0.2) {
+          eligible.push_back(t.box);
+        }
+      }
+      if (eligible.empty()) continue;  // precision only over frames that show a pedestrian
+      for (const auto& t : eligible) {
+        ++truths;
+        heights.push_back(t.height);
+        const bool hit = std::any_of(boxes.begin(), boxes.end(),
+                                     [&](const auto& b) { return detection::iou(b.box, t) >= 0.5; });
+        found += hit;
+        if (!hit && std::getenv("FLYLOC_DEBUG")) {
+          double best = 0;
+          Box bb;
+          for (const auto& b : boxes) if (detection::iou(b.box, t) > best) best = detection::iou(b.box, t), bb = b.box;
+          std::printf("miss flight %zu frame %d truth %.0f,%.0f %.0fx%.0f best iou %.2f box %.0f,%.0f %.0fx%.0f n=%zu\n", k, rf.frame,
+                      t.left, t.top, t.width, t.height, best, bb.left, bb.top, bb.width, bb.height, boxes.size());
+        }
+      }
+      for (const auto& b : boxes) {
+        ++detections;
+        correct += std::any_of(eligible.begin(), eligible.end(),
+                               [&](const Box& t) { return detection::iou(b.box, t) >= 0.5; });
+      }
+    }
+  }
+  ASSERT_GT(truths, 20);
+  EXPECT_LT(*std::min_element(heights.begin(), heights.end()), 80.0);   // the small end is covered
+  EXPECT_GT(*std::max_element(heights.begin(), heights.end()), 250.0);  // and the large one
+  EXPECT_GE(double(found) / truths, 0.9) << found << " of " << truths;
+  EXPECT_GE(double(correct) / detections, 0.9) << correct << " of " << detections;
+}
+
+// The whole chain on the demo's flight (clutter on): the longest track is the pedestrian, and
+// mle's error stays within 2x the measurement-level simulator's 90th percentile at the same
+// geometry and the pixel noise measured on the tracked boxes. If the pixels added only noise of
+// that size, the rendered error would be one draw from that distribution (below its p90 with
+// 90 % probability); twice the p90 leaves room for detector noise that is not Gaussian and fails
+// on a real bias.
+TEST(RenderedChain, MleWithinTwiceTheMeasurementLevelError) {
+  const auto f = render_flight(sim::paper_scenario({}), 1, true);
+  auto det = detection::make_detector(hog60());
+  TrackLocalizeOptions to;
+  to.longest_track_only = true;
+  MemoryFrameSource src(f.frames);
+  const auto r = track_and_localize(src, *det, f.sim.camera, f.sim.telemetry, to);
+  ASSERT_EQ(r.result.targets.size(), 1u);
+  const auto& e = r.result.targets[0].estimate;
+  ASSERT_TRUE(e.ok()) << e.message;
+  const int id = r.result.targets[0].id;
+
+  // The track is the pedestrian: its boxes overlap the true ones in >= 90 % of the frames where
+  // the pedestrian is fully visible, and the centre error gives the pixel noise.
+  int visible = 0, on_track = 0;
+  std::vector<double> du, dv;
+  for (const auto& rf : f.rendered) {
+    for (const auto& t : rf.targets) {
+      if (!t.fully_inside) continue;
+      ++visible;
+      for (const auto& d : r.tracks) {
+        if (d.id == id && d.frame == rf.frame && detection::iou(d.box, t.box) >= 0.5) {
+          ++on_track;
+          du.push_back(d.box.center().x() - t.box.center().x());
+          dv.push_back(d.box.center().y() - t.box.center().y());
+        }
+      }
+    }
+  }
+  ASSERT_GT(visible, 30);
+  EXPECT_GE(double(on_track) / visible, 0.9);
+  double s2 = 0;
+  for (std::size_t i = 0; i < du.size(); ++i) s2 += (du[i] * du[i] + dv[i] * dv[i]) / (2.0 * du.size());
+  const double sigma_px = std::max(1.0, std::sqrt(s2));
+
+  const TruthRow* truth = nullptr;
+  for (const auto& t : f.sim.truth) {
+    if (t.frame == e.state.frame) truth = &t;
+  }
+  ASSERT_NE(truth, nullptr);
+  const double err = (e.state.position - truth->p_world).norm();
+
+  std::vector<double> errs;
+  for (int trial = 0; trial < 200; ++trial) {
+    sim::Scenario sc = f.scenario;
+    sc.seed = 5000 + static_cast<std::uint64_t>(trial);
+    sc.measurement.pixel_sigma = sigma_px;
+    const auto s = sim::simulate(sc);
+    LocalizeOptions lo;
+    lo.pixel_sigma = sigma_px;
+    const auto m = localize({s.camera, s.telemetry, s.detections, "sim"}, lo);
+    const auto& me = m.targets.at(0).estimate;
+    if (!me.ok()) continue;
+    for (const auto& t : s.truth) {
+      if (t.frame == me.state.frame) errs.push_back((me.state.position - t.p_world).norm());
+    }
+  }
+  std::sort(errs.begin(), errs.end());
+  ASSERT_GT(errs.size(), 150u);
+  const double p90 = errs[errs.size() * 9 / 10];
+  EXPECT_LE(err, 2 * p90) << "rendered error " << err << " m, measurement-level p90 " << p90
+                          << " m at " << sigma_px << " px";
+}
+
+TEST(RenderedChain, BadInputNamesTheProblem) {
+  const auto f = render_flight(sim::paper_scenario({}), 2, false, 10);
+  auto det = detection::make_detector(hog60());
+  // A camera file whose size differs from the frames.
+  {
+    MemoryFrameSource src(f.frames);
+    const CameraModel small = CameraModel::paper(640, 360, 258.2);
+    EXPECT_THROW((void)track_and_localize(src, *det, small, f.sim.telemetry, {}), InputError);
+  }
+  // Frames without a telemetry row.
+  {
+    Telemetry t = f.sim.telemetry;
+    t.samples.erase(t.samples.begin() + 5, t.samples.end());
+    MemoryFrameSource src(f.frames);
+    try {
+      (void)track_and_localize(src, *det, f.sim.camera, t, {});
+      FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("has no telemetry row"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace flyloc
