@@ -3,6 +3,8 @@
 // the same data). File formats: docs/formats.md.
 #include <gtest/gtest.h>
 
+#include <memory>
+
 #include <cmath>
 #include <functional>
 #include <sstream>
@@ -734,6 +736,56 @@ TEST(Determinism, SameSeedSameBytesOtherSeedOtherDetections) {
   ASSERT_EQ(r1.run.code, 0) << r1.run;
   ASSERT_EQ(r2.run.code, 0) << r2.run;
   EXPECT_EQ(read_text(sb.path("r1.json")), read_text(sb.path("r2.json")));
+}
+
+// Pixels in: bad input at the command line (a short rendered flight as the good input).
+class PixelsBadInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    box_ = std::make_unique<Sandbox>();
+    write_text(box_->path("short.json"),
+               "{\"schema\": \"flyloc.scenario/1\", \"preset\": \"paper\", \"flight\": {\"num_frames\": 6}}\n");
+    const Outcome r = box_->run({"render", "--scenario", box_->path("short.json"), "--out", box_->path("flight"),
+                                 "--format", "jpg", "--quiet"});
+    ASSERT_EQ(r.code, 0) << r;
+  }
+  Outcome localize_images(const std::vector<std::string>& extra) const {
+    std::vector<std::string> args{"localize", "--images", box_->path("flight") + "/frames/*.jpg",
+                                  "--out", box_->path("out.json"), "--quiet"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return box_->run(args);
+  }
+  std::unique_ptr<Sandbox> box_;
+};
+
+TEST_F(PixelsBadInput, UnreadableVideo) {
+  write_text(box_->path("broken.avi"), "not a video\n");
+  const Outcome r = box_->run({"localize", "--video", box_->path("broken.avi"), "--camera",
+                               box_->path("flight") + "/camera.yaml", "--telemetry",
+                               box_->path("flight") + "/telemetry.csv", "--out", box_->path("out.json")});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "broken.avi")) << r;
+  EXPECT_FALSE(fs::exists(box_->path("out.json")));
+}
+
+TEST_F(PixelsBadInput, FramesWithoutTelemetryRows) {
+  const std::string tele = read_text(box_->path("flight") + "/telemetry.csv");
+  write_text(box_->path("tele3.csv"), tele.substr(0, tele.find('\n', tele.find("\n3,") + 1) + 1));  // frames 1-3
+  const Outcome r = localize_images({"--camera", box_->path("flight") + "/camera.yaml", "--telemetry",
+                                     box_->path("tele3.csv")});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "frame 4 has no telemetry row")) << r;
+  EXPECT_FALSE(fs::exists(box_->path("out.json")));
+}
+
+TEST_F(PixelsBadInput, CameraFileOfAnotherSize) {
+  write_text(box_->path("small.yaml"), "%YAML:1.0\n---\nimage_width: 640\nimage_height: 360\nR_px: 258.2\n");
+  const Outcome r = localize_images({"--camera", box_->path("small.yaml"), "--telemetry",
+                                     box_->path("flight") + "/telemetry.csv"});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "1280x720")) << r;
+  EXPECT_TRUE(contains(r.err, "640x360")) << r;
+  EXPECT_FALSE(fs::exists(box_->path("out.json")));
 }
 
 }  // namespace

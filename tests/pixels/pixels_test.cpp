@@ -196,5 +196,36 @@ TEST(RenderedChain, BadInputNamesTheProblem) {
   }
 }
 
+// --sync time on blank frames with replayed detections: the tracked chain gives the same estimate
+// as localizing the detections directly, with frame times offset from the telemetry's clock.
+TEST(TrackAndLocalize, SyncByTimeMatchesDirectLocalization) {
+  const auto sc = sim::preset("paper");
+  const auto s = sim::simulate(*sc);
+  std::vector<Frame> frames;
+  const double offset = 0.5;  // camera clock minus telemetry clock
+  for (const auto& c : s.telemetry.samples) {
+    frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s - offset, ImageBGR(1280, 720)});
+  }
+  detection::DetectorOptions d;
+  d.kind = "mot";
+  d.mot = s.detections;
+  auto det = detection::make_detector(d);
+  TrackLocalizeOptions to;
+  to.sync = FrameSync::kTime;
+  to.time_offset_s = offset;
+  MemoryFrameSource src(frames);
+  const auto r = track_and_localize(src, *det, s.camera, s.telemetry, to);
+  ASSERT_EQ(r.result.targets.size(), 1u);
+  const auto direct = localize({s.camera, s.telemetry, s.detections, "sim"}, {});
+  const auto& a = r.result.targets[0].estimate;
+  const auto& b = direct.targets[0].estimate;
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message;
+  EXPECT_LT((a.state.position - b.state.position).norm(), 1e-9);
+  // Outside the telemetry's time span: an input error.
+  to.time_offset_s = -5.0;
+  MemoryFrameSource again(frames);
+  EXPECT_THROW((void)track_and_localize(again, *det, s.camera, s.telemetry, to), InputError);
+}
+
 }  // namespace
 }  // namespace flyloc
