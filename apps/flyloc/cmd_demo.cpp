@@ -101,7 +101,8 @@ std::pair<double, double> recall_precision(std::span<const Detection> dets, std:
       }
     }
   }
-  return {truth.empty() ? 0.0 : double(matched) / truth.size(), dets.empty() ? 0.0 : double(matched) / dets.size()};
+  const auto ratio = [&](std::size_t n) { return n == 0 ? 0.0 : matched / static_cast<double>(n); };
+  return {ratio(truth.size()), ratio(dets.size())};
 }
 
 void run_rendered(const DemoArgs& a, const sim::Scenario& base) {

@@ -9,15 +9,6 @@ namespace flyloc::detection {
 cv::Rect2d to_rect(const Box& b) { return {b.left, b.top, b.width, b.height}; }
 Box to_box(const cv::Rect2d& r) { return {r.x, r.y, r.width, r.height}; }
 
-double iou(const Box& a, const Box& b) {
-  if (a.width <= 0 || a.height <= 0 || b.width <= 0 || b.height <= 0) return 0;
-  const double iw = std::min(a.left + a.width, b.left + b.width) - std::max(a.left, b.left);
-  const double ih = std::min(a.top + a.height, b.top + b.height) - std::max(a.top, b.top);
-  if (iw <= 0 || ih <= 0) return 0;
-  const double inter = iw * ih;
-  return inter / (a.width * a.height + b.width * b.height - inter);
-}
-
 std::vector<ScoredBox> non_max_suppression(const std::vector<ScoredBox>& boxes,
                                            double iou_threshold) {
   std::vector<ScoredBox> out;

@@ -7,6 +7,7 @@
 #include <random>
 #include <nlohmann/json.hpp>
 
+#include "flyloc/core/hash.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
@@ -44,13 +45,8 @@ std::optional<Published> published_for(double direction_deg) {
   return it->second;
 }
 
-std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
-  // splitmix64 step: well-spread per-trial seeds from (seed, case, trial).
-  std::uint64_t z = a + 0x9e3779b97f4a7c15ULL * (b + 1);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
+// Well-spread per-trial seeds from (seed, case and trial).
+std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return mix64(a ^ mix64(b)); }
 
 struct Sample {
   std::vector<Observation> obs;

@@ -5,14 +5,11 @@
 #include <cstdint>
 #include <vector>
 
+#include "flyloc/core/hash.hpp"
+
 namespace flyloc::render::detail {
 
-constexpr std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+using flyloc::mix64;
 
 class GroundTexture {
  public:

@@ -6,17 +6,12 @@
 #include <cstdint>
 #include <random>
 
+#include "flyloc/core/hash.hpp"
 #include "flyloc/core/rotation.hpp"
 
 namespace flyloc::sim::detail {
 
-// splitmix64's finaliser: turns seeds that differ in a few bits into unrelated engine states.
-constexpr std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
+using flyloc::mix64;
 
 // One independent stream per purpose and target, so that adding a target or switching on one kind
 // of noise leaves every other draw unchanged.

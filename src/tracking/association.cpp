@@ -8,15 +8,6 @@
 
 namespace flyloc::tracking {
 
-double iou(const Box& a, const Box& b) {
-  if (!(a.width > 0 && a.height > 0 && b.width > 0 && b.height > 0)) return 0;
-  const double w = std::min(a.left + a.width, b.left + b.width) - std::max(a.left, b.left);
-  const double h = std::min(a.top + a.height, b.top + b.height) - std::max(a.top, b.top);
-  if (!(w > 0 && h > 0)) return 0;
-  const double inter = w * h;
-  return inter / (a.width * a.height + b.width * b.height - inter);
-}
-
 double bhattacharyya_distance(std::span<const float> p, std::span<const float> q) {
   if (p.empty() || q.empty()) return 1;
   FLYLOC_CHECK(p.size() == q.size(), "histograms of different sizes");

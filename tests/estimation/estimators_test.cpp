@@ -167,7 +167,9 @@ TEST(Estimators, PaperAgreesWithIndependentCubic) {
         if (!ref || !e.ok()) continue;  // noise may push a root behind the camera
         EXPECT_LT((e.state.position.head<2>() - *ref).norm(), 1e-7 * (1 + ref->norm()))
             << "phi " << phi << " depth " << depth << " trial " << trial;
-        if (trial == 0) EXPECT_LT((*ref - truth.position.head<2>()).norm(), 1e-6);
+        if (trial == 0) {
+          EXPECT_LT((*ref - truth.position.head<2>()).norm(), 1e-6);
+        }
         ++compared;
       }
     }
@@ -288,7 +290,9 @@ TEST(Model, TangentBasisIsOrthonormalAndHorizontalFirst) {
     const Mat32 E = detail::tangent_basis(b);
     EXPECT_LT((E.transpose() * E - Mat2::Identity()).norm(), 1e-12);
     EXPECT_LT((E.transpose() * b).norm(), 1e-12);
-    if (std::abs(b.z()) < 0.99) EXPECT_NEAR(E(2, 0), 0.0, 1e-12);
+    if (std::abs(b.z()) < 0.99) {
+      EXPECT_NEAR(E(2, 0), 0.0, 1e-12);
+    }
   }
 }
 

@@ -141,7 +141,8 @@ TEST(RenderedChain, MleWithinTwiceTheMeasurementLevelError) {
   ASSERT_GT(visible, 30);
   EXPECT_GE(double(on_track) / visible, 0.9);
   double s2 = 0;
-  for (std::size_t i = 0; i < du.size(); ++i) s2 += (du[i] * du[i] + dv[i] * dv[i]) / (2.0 * du.size());
+  for (std::size_t i = 0; i < du.size(); ++i) s2 += du[i] * du[i] + dv[i] * dv[i];
+  s2 /= 2.0 * static_cast<double>(du.size());
   const double sigma_px = std::max(1.0, std::sqrt(s2));
 
   const TruthRow* truth = nullptr;

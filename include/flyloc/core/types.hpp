@@ -1,6 +1,7 @@
 #pragma once
 /// Basic math types and the rigid transform. Conventions: docs/notation.md.
 #include <Eigen/Core>
+#include <algorithm>
 #include <Eigen/Geometry>
 
 namespace flyloc {
@@ -32,5 +33,15 @@ struct Box {
   double left = 0, top = 0, width = 0, height = 0;
   [[nodiscard]] Vec2 center() const { return {left + width / 2, top + height / 2}; }
 };
+
+/// Intersection over union of two boxes, in [0, 1]; 0 when either has no area.
+[[nodiscard]] inline double iou(const Box& a, const Box& b) {
+  if (!(a.width > 0 && a.height > 0 && b.width > 0 && b.height > 0)) return 0;
+  const double w = std::min(a.left + a.width, b.left + b.width) - std::max(a.left, b.left);
+  const double h = std::min(a.top + a.height, b.top + b.height) - std::max(a.top, b.top);
+  if (!(w > 0 && h > 0)) return 0;
+  const double inter = w * h;
+  return inter / (a.width * a.height + b.width * b.height - inter);
+}
 
 }  // namespace flyloc

@@ -42,8 +42,8 @@ class Detector {
   [[nodiscard]] virtual std::string name() const = 0;
 };
 
-/// Intersection over union of two boxes (0 when either is empty).
-[[nodiscard]] double iou(const Box& a, const Box& b);
+/// Intersection over union (core/types.hpp).
+using flyloc::iou;
 
 /// Greedy non-maximum suppression (cv::dnn::NMSBoxes): keeps the best-scoring box of every group
 /// overlapping by more than iou_threshold; result sorted by decreasing score.

@@ -7,8 +7,8 @@
 
 namespace flyloc::tracking {
 
-/// Intersection over union of two boxes, in [0, 1]; 0 when either box has no area.
-[[nodiscard]] double iou(const Box& a, const Box& b);
+/// Intersection over union (core/types.hpp).
+using flyloc::iou;
 
 /// Bhattacharyya distance of two histograms: sqrt(1 - sum_i sqrt(p_i q_i)), in [0, 1].
 /// Each histogram is divided by its sum first, so L1 normalization is not required; 1 when either
