@@ -11,6 +11,8 @@
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/detection/make_detector.hpp"
 #include "flyloc/io/frames.hpp"
+#include "flyloc/io/atomic_file.hpp"
+#include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/pipeline/track_localize.hpp"
 
@@ -27,6 +29,7 @@ struct LocalizeArgs {
   std::optional<int> at_frame;
   double pixel_sigma = 3.0, loss_scale = 2.0, max_range_sigma_ratio = 1.0;
   bool quiet = false;
+  std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
 };
 
 void run(const LocalizeArgs& a) {
@@ -75,6 +78,9 @@ void run(const LocalizeArgs& a) {
   } else {
     throw InputError("--telemetry", 0, "", "camera poses are needed: give --telemetry or --baselines");
   }
+  // The geo formats need the WGS84 tie: fail before any work or any file.
+  if (!a.geojson.empty()) (void)io::geo_origin({}, telemetry, "--geojson");
+  if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
   LocalizeResult result;
   if (!a.video.empty() || !a.images.empty()) {
     if (!a.video.empty() && !a.images.empty()) {
@@ -120,12 +126,18 @@ void run(const LocalizeArgs& a) {
     const auto detections = io::read_detections(a.detections);
     result = localize({camera, telemetry, detections, a.detections}, opt);
   }
+  // The extra outputs appear only if every one of them could be written (and the JSON was).
+  io::OutputTransaction extra;
+  if (!a.geojson.empty()) extra.add(a.geojson, io::result_to_geojson(result, telemetry));
+  if (!a.kml.empty()) extra.add(a.kml, io::result_to_kml(result, telemetry));
+  if (!a.csv.empty()) extra.add(a.csv, io::result_to_csv(result));
   if (a.out.empty() || a.out == "-") {
     std::fputs(io::result_to_json(result).c_str(), stdout);
   } else {
     io::write_result_file(a.out, result);
     if (!a.quiet) std::fputs(result_table(result).c_str(), stdout);
   }
+  extra.commit();
 }
 
 }  // namespace
@@ -162,6 +174,10 @@ void add_localize(CLI::App& app) {
   c->add_option("--max-range-sigma", a->max_range_sigma_ratio,
                 "report unobservable when the 1-sigma range error exceeds this fraction of the range")
       ->capture_default_str();
+  c->add_option("--geojson", a->geojson,
+                "also write the result as GeoJSON (needs a geodetic origin)");
+  c->add_option("--kml", a->kml, "also write the result as KML (needs a geodetic origin)");
+  c->add_option("--csv", a->csv, "also write the result as CSV, one row per target");
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
   c->callback([a] { run(*a); });
 }

@@ -51,5 +51,6 @@ void add_render(CLI::App& app);
 void add_simulate(CLI::App& app);
 void add_eval(CLI::App& app);
 void add_demo(CLI::App& app);
+void add_calibrate(CLI::App& app);
 
 }  // namespace flyloc::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   flyloc::cli::add_localize(app);
   flyloc::cli::add_simulate(app);
   flyloc::cli::add_render(app);
+  flyloc::cli::add_calibrate(app);
   flyloc::cli::add_eval(app);
   flyloc::cli::add_demo(app);
   try {

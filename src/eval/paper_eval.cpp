@@ -50,6 +50,7 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b) { return mix64(a ^ mix64(b))
 
 struct Sample {
   std::vector<Observation> obs;
+  std::vector<Observation> obs_roll_ignored;  // the same detections, telemetry without the roll
   TruthRow truth_at_last;  // truth at the last frame the target was seen
   Vec3 c1;                 // camera at the first image
 };
@@ -60,6 +61,14 @@ Sample sample(const sim::Scenario& sc, double sigma_px) {
   Sample s;
   const LocalizeInput in{out.camera, out.telemetry, out.detections, "simulated"};
   s.obs = observations_for(in, sc.targets.front().id, sigma_px);
+  // What a user who ignores the airframe's bank would feed in (paper: level camera assumed).
+  Telemetry level = out.telemetry;
+  for (auto& c : level.samples) {
+    const auto ypr = ypr_from_R_world_cam(c.T_world_cam.R);
+    c.T_world_cam.R = R_world_cam_from_ypr(ypr.yaw_rad, ypr.pitch_rad, 0.0);
+  }
+  s.obs_roll_ignored =
+      observations_for({out.camera, level, out.detections, "simulated"}, sc.targets.front().id, sigma_px);
   s.c1 = out.telemetry.samples.front().T_world_cam.t;
   if (!s.obs.empty()) {
     for (const auto& t : out.truth) {
@@ -126,9 +135,19 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     row.direction_deg = preset.direction_deg;
     row.published = published_for(preset.direction_deg);
     std::vector<Tally> tally(methods.size());
+    Tally roll_ignored;
     for (int t = 0; t < opt.trials; ++t) {
       sc.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
       const Sample s = sample(sc, opt.pixel_sigma);
+      {
+        ++roll_ignored.trials;
+        const Estimate e = estimate(Method::kMle, s.obs_roll_ignored, raw);
+        if (e.ok()) {
+          ++roll_ignored.returned;
+          roll_ignored.depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
+          roll_ignored.pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
+        }
+      }
       for (std::size_t m = 0; m < methods.size(); ++m) {
         ++tally[m].trials;
         const Estimate e = estimate(methods[m], s.obs, raw);
@@ -146,6 +165,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     for (std::size_t m = 0; m < methods.size(); ++m) {
       row.methods.push_back(tally[m].stats(std::string(to_string(methods[m]))));
     }
+    row.mle_roll_ignored = roll_ignored.stats("mle, roll ignored");
     row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, false);
     row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, true);
     result.directions.push_back(row);
@@ -262,6 +282,17 @@ std::string to_markdown(const PaperEvalResult& r) {
                        num(m.pos_err_p90), num(bound), pub);
     }
   }
+  s += "\n## Camera roll: used vs ignored\n\nThe airframe banks while it accelerates (7.7 deg for "
+       "the paper profile) and the camera with it. mle with the telemetry's roll, and with the roll "
+       "set to zero (a level camera assumed):\n\n";
+  s += "| direction | pos err median m, roll used | p90 | pos err median m, roll ignored | p90 |\n"
+       "|---|---|---|---|---|\n";
+  for (const auto& d : r.directions) {
+    const auto& used = d.methods.back();
+    const auto& ign = d.mle_roll_ignored;
+    s += fmt::format("| {:.0f}° | {} | {} | {} | {} |\n", d.direction_deg, num(used.pos_err_median),
+                     num(used.pos_err_p90), num(ign.pos_err_median), num(ign.pos_err_p90));
+  }
   s += fmt::format("\n## Stationary target (Tables 7-8; {} trials, {} px noise)\n\n", o.trials,
                    o.pixel_sigma);
   s += "| depth Z m | method | measured Z' m (median) | error % (median) | paper's Z' m | paper's "
@@ -303,6 +334,9 @@ std::string to_json(const PaperEvalResult& r) {
                                {"pos_err_median_m", fin(m.pos_err_median)},
                                {"pos_err_p90_m", fin(m.pos_err_p90)}});
     }
+    jd["mle_roll_ignored"] = {{"returned", d.mle_roll_ignored.returned},
+                              {"pos_err_median_m", fin(d.mle_roll_ignored.pos_err_median)},
+                              {"pos_err_p90_m", fin(d.mle_roll_ignored.pos_err_p90)}};
     if (d.published) {
       jd["published"] = {{"depth_err_median", d.published->depth_err_median},
                          {"pos_err_median_m", d.published->pos_err_median}};

@@ -788,5 +788,30 @@ TEST_F(PixelsBadInput, CameraFileOfAnotherSize) {
   EXPECT_FALSE(fs::exists(box_->path("out.json")));
 }
 
+// Geodetic outputs through the binary: GeoJSON, KML and CSV beside the result JSON.
+TEST(GeoOutputs, GeojsonKmlAndCsvWithAnOrigin) {
+  Sandbox sb;
+  const std::string sim = sb.path("sim");
+  ASSERT_EQ(sb.run({"simulate", "--preset", "paper", "--out", sim, "--quiet"}).code, 0);
+  const Outcome r = sb.run({"localize", "--camera", sim + "/camera.yaml", "--telemetry", sim + "/telemetry.csv",
+                            "--detections", sim + "/detections.txt", "--origin", "47.3769,8.5417,500",
+                            "--out", sb.path("r.json"), "--geojson", sb.path("r.geojson"), "--kml",
+                            sb.path("r.kml"), "--csv", sb.path("r.csv"), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r;
+  const Json g = Json::parse(read_text(sb.path("r.geojson")));
+  EXPECT_EQ(g.at("type"), "FeatureCollection");
+  EXPECT_GE(g.at("features").size(), 4u);  // point, ellipse, track, drone path
+  EXPECT_TRUE(contains(read_text(sb.path("r.kml")), "<kml xmlns=\"http://www.opengis.net/kml/2.2\">"));
+  EXPECT_TRUE(contains(read_text(sb.path("r.csv")), "id,status,method,frame"));
+  // Without an origin GeoJSON is refused, before anything is written.
+  const Outcome no = sb.run({"localize", "--camera", sim + "/camera.yaml", "--telemetry", sim + "/telemetry.csv",
+                             "--detections", sim + "/detections.txt", "--out", sb.path("n.json"), "--geojson",
+                             sb.path("n.geojson")});
+  EXPECT_EQ(no.code, 2) << no;
+  EXPECT_TRUE(contains(no.err, "--geojson")) << no;
+  EXPECT_FALSE(fs::exists(sb.path("n.json")));
+  EXPECT_FALSE(fs::exists(sb.path("n.geojson")));
+}
+
 }  // namespace
 }  // namespace flyloc::e2e

@@ -44,6 +44,7 @@ struct Published {
 struct DirectionRow {
   double direction_deg = 0;
   std::vector<ErrorStats> methods;  ///< paper, linear, mle
+  ErrorStats mle_roll_ignored;      ///< mle fed telemetry whose camera roll is set to zero
   double crlb_all_m = 0;    ///< sqrt(trace) of the horizontal position CRLB, all frames in view
   double crlb_paper_m = 0;  ///< same for the paper's 4 frames
   std::optional<Published> published;
