@@ -140,11 +140,16 @@ TEST(CliHelp, EverySubcommandDocumentsItsKeyFlags) {
   const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases{
       {{"localize"},
        {"--camera", "--telemetry", "--baselines", "--direction", "--detections", "--out",
-        "--method", "--frames", "--at-frame", "--target", "--pixel-sigma", "--origin", "--loss"}},
+        "--method", "--frames", "--at-frame", "--target", "--pixel-sigma", "--origin", "--loss",
+        "--video", "--images", "--detector", "--sync", "--detections-out", "--geojson", "--kml", "--csv"}},
+      {{"render"}, {"--preset", "--scenario", "--out", "--video", "--format", "--no-clutter"}},
+      {{"calibrate"}, {"camera", "ratio"}},
+      {{"calibrate", "camera"}, {"--images", "--board", "--square-m", "--out"}},
+      {{"calibrate", "ratio"}, {"--depth-m", "--offset-m", "--offset-px", "--out"}},
       {{"simulate"}, {"--preset", "--scenario", "--out", "--seed", "--pixel-sigma", "--dropout"}},
       {{"eval"}, {"paper"}},
       {{"eval", "paper"}, {"--trials", "--seed", "--pixel-sigma", "--json", "--out"}},
-      {{"demo"}, {"--out", "--seed", "--pixel-sigma"}},
+      {{"demo"}, {"--out", "--seed", "--pixel-sigma", "--measurement-level"}},
   };
   for (const auto& [command, flags] : cases) {
     auto args = command;
@@ -811,6 +816,33 @@ TEST(GeoOutputs, GeojsonKmlAndCsvWithAnOrigin) {
   EXPECT_TRUE(contains(no.err, "--geojson")) << no;
   EXPECT_FALSE(fs::exists(sb.path("n.json")));
   EXPECT_FALSE(fs::exists(sb.path("n.geojson")));
+}
+
+// Calibration through the binary: OpenCV's sample chessboards and the paper's Table 1.
+TEST(Calibrate, CameraOnOpenCvSamplesAndThePapersRatio) {
+  Sandbox sb;
+  const std::string data = "/usr/share/doc/opencv-doc/examples/data";
+  if (!fs::exists(data + "/left01.jpg")) GTEST_SKIP() << "scripts/install-deps.sh installs opencv-doc";
+  const Outcome c = sb.run({"calibrate", "camera", "--images", data + "/left0*.jpg", data + "/left1*.jpg",
+                            "--board", "9x6", "--square-m", "0.025", "--fix-aspect-ratio", "--out",
+                            sb.path("cam.yaml")});
+  ASSERT_EQ(c.code, 0) << c;
+  // The file is a camera file localize reads.
+  const std::string yaml = read_text(sb.path("cam.yaml"));
+  EXPECT_TRUE(contains(yaml, "camera_matrix")) << yaml;
+  EXPECT_TRUE(contains(yaml, "avg_reprojection_error")) << yaml;
+  const Outcome bad = sb.run({"calibrate", "camera", "--images", data + "/left01.jpg", "--board", "9by6",
+                              "--square-m", "0.025", "--out", sb.path("bad.yaml")});
+  EXPECT_EQ(bad.code, 2) << bad;
+  EXPECT_TRUE(contains(bad.err, "--board")) << bad;
+  EXPECT_FALSE(fs::exists(sb.path("bad.yaml")));
+  // Table 1: P = 57 cm, p = 320 px, Z = R P / p gives back R = 516.49.
+  const Outcome r = sb.run({"calibrate", "ratio", "--depth-m", "0.9199978125", "--offset-m", "0.57",
+                            "--offset-px", "320", "--image-width", "1280", "--image-height", "720", "--out",
+                            sb.path("paper.yaml")});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "516.49")) << r;
+  EXPECT_TRUE(contains(read_text(sb.path("paper.yaml")), "R_px")) << r;
 }
 
 }  // namespace
