@@ -7,7 +7,6 @@ set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation f
 # half-finished change never blocks another's tests.
 foreach(_dir core geometry geodesy estimation sim render detection calibration tracking pipeline io report eval)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/*_test.cpp)
-  file(GLOB _support CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
   if(_srcs)
     flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
     if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")

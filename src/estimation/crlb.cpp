@@ -12,9 +12,9 @@ Mat6 fisher_information(const TargetState& state, std::span<const Observation> o
 std::optional<Mat6> crlb(const TargetState& truth, std::span<const Observation> observations,
                          double min_rcond) {
   const Mat6 info = fisher_information(truth, observations);
-  if (detail::scaled_rcond(info) < min_rcond) return std::nullopt;
-  const auto inv = detail::inverse_spd(info);
-  if (!inv) return std::nullopt;
+  double rcond = 0;
+  const auto inv = detail::inverse_with_rcond(info, &rcond);
+  if (!inv || rcond < min_rcond) return std::nullopt;
   return Mat6(*inv);
 }
 

@@ -92,17 +92,6 @@ MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
   return model.G.transpose() * info * model.G;
 }
 
-double scaled_rcond(const MatS& info) {
-  const VecS d = info.diagonal();
-  if ((d.array() <= 0).any() || !d.allFinite()) return 0.0;
-  const VecS inv_sqrt = d.array().rsqrt();
-  const MatS S = inv_sqrt.asDiagonal() * info * inv_sqrt.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<MatS> eig(S, Eigen::EigenvaluesOnly);
-  const VecS ev = eig.eigenvalues();
-  if (!(ev(ev.size() - 1) > 0)) return 0.0;
-  return std::max(0.0, ev(0)) / ev(ev.size() - 1);
-}
-
 namespace {
 // Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
 template <int K>
@@ -133,19 +122,6 @@ std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond) {
   }
   FLYLOC_CHECK(false, "motion models have 3, 4 or 6 parameters");
   return std::nullopt;
-}
-
-std::optional<MatS> inverse_spd(const MatS& A) {
-  // Jacobi scaling first: the state mixes metres and metres per second.
-  const VecS d = A.diagonal();
-  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
-  const VecS s = d.array().rsqrt();
-  const MatS S = s.asDiagonal() * A * s.asDiagonal();
-  const Eigen::LDLT<MatS> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  const MatS inv = ldlt.solve(MatS::Identity(A.rows(), A.cols()));
-  if (!inv.allFinite()) return std::nullopt;
-  return MatS(s.asDiagonal() * inv * s.asDiagonal());
 }
 
 }  // namespace flyloc::detail

@@ -54,14 +54,8 @@ struct Prepared {
                                const MotionModel& model, std::span<const double> weights = {},
                                std::span<const Prepared> prepared = {});
 
-/// Reciprocal condition number of the Jacobi-scaled symmetric matrix (0 if not positive).
-[[nodiscard]] double scaled_rcond(const MatS& info);
-
 /// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with LDLT's estimate of the scaled
 /// matrix's reciprocal condition number (1-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
-
-/// Inverse of a symmetric positive definite matrix via LDLT; empty if singular.
-[[nodiscard]] std::optional<MatS> inverse_spd(const MatS& A);
 
 }  // namespace flyloc::detail
