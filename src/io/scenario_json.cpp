@@ -178,7 +178,7 @@ void parse_flight(const Reader& r, const Json& j, sim::FlightOptions& o) {
   const std::string p = "flight";
   r.object(j, p, {"pattern", "num_frames", "first_frame", "frame_interval_s", "max_speed_mps",
                   "time_constant_s", "sine_period_s", "direction", "start_position_m",
-                  "camera_yaw_deg", "camera_pitch_deg", "stabilised"});
+                  "camera_yaw_deg", "camera_pitch_deg", "stabilised", "wind"});
   using V = const Json&;
   using F = const std::string&;
   with(j, p, "pattern", [&](V v, F f) { o.pattern = r.name(v, f, kPatterns); });
@@ -193,6 +193,13 @@ void parse_flight(const Reader& r, const Json& j, sim::FlightOptions& o) {
   with(j, p, "camera_yaw_deg", [&](V v, F f) { o.camera_yaw_deg = r.number(v, f); });
   with(j, p, "camera_pitch_deg", [&](V v, F f) { o.camera_pitch_deg = r.number(v, f); });
   with(j, p, "stabilised", [&](V v, F f) { o.stabilised = r.boolean(v, f); });
+  with(j, p, "wind", [&](V w, F wp) {
+    r.object(w, wp, {"steady_mps", "gust_sigma_mps", "gust_time_s", "seed"});
+    with(w, wp, "steady_mps", [&](V v, F f) { o.wind.steady_mps = r.vec3(v, f); });
+    with(w, wp, "gust_sigma_mps", [&](V v, F f) { o.wind.gust_sigma_mps = r.number(v, f); });
+    with(w, wp, "gust_time_s", [&](V v, F f) { o.wind.gust_time_s = r.number(v, f); });
+    with(w, wp, "seed", [&](V v, F f) { o.wind.seed = r.unsigned_integer(v, f); });
+  });
 }
 
 // Each entry starts from the base target with the same id (default id: position + 1), so a file
@@ -355,6 +362,10 @@ std::string scenario_to_json(const sim::Scenario& sc) {
   fl["camera_yaw_deg"] = f.camera_yaw_deg;
   fl["camera_pitch_deg"] = f.camera_pitch_deg;
   fl["stabilised"] = f.stabilised;
+  fl["wind"] = {{"steady_mps", vec_json(f.wind.steady_mps)},
+                {"gust_sigma_mps", f.wind.gust_sigma_mps},
+                {"gust_time_s", f.wind.gust_time_s},
+                {"seed", f.wind.seed}};
   j["flight"] = std::move(fl);
 
   Json targets = Json::array();

@@ -71,22 +71,28 @@ double bank_angle(const FlightOptions& f, double t) {
   return std::atan(lateral / kGravity);
 }
 
+CameraSample camera_pose_at(const FlightOptions& f, double t) {
+  CameraSample s;
+  s.frame = f.first_frame + static_cast<int>(std::lround(t / f.frame_interval_s));
+  s.time_s = t;
+  // Banking toward the flight direction lifts the camera's trailing side: flying left (-x of
+  // the camera) raises its right side, which is a negative roll. The bank follows the air-relative
+  // pattern: the wind carries the drone without tilting it (sec. 2.1).
+  const double bank = f.stabilised ? 0.0 : bank_angle(f, t);
+  const double roll = f.direction == Side::kLeft ? -bank : bank;
+  s.T_world_cam.R = R_world_cam_from_ypr(deg2rad(f.camera_yaw_deg), deg2rad(f.camera_pitch_deg), roll);
+  s.T_world_cam.t = f.start_position + flight_distance(f, t) * flight_direction(f);
+  if (!f.wind.calm()) s.T_world_cam.t += wind_drift(f.wind, t);
+  return s;
+}
+
 std::vector<CameraSample> simulate_flight(const FlightOptions& f) {
-  const Vec3 dir = flight_direction(f);
-  const double yaw = deg2rad(f.camera_yaw_deg);
-  const double pitch = deg2rad(f.camera_pitch_deg);
   std::vector<CameraSample> samples;
   samples.reserve(static_cast<std::size_t>(std::max(f.num_frames, 0)));
   for (int i = 0; i < f.num_frames; ++i) {
-    CameraSample s;
-    s.frame = f.first_frame + i;
-    s.time_s = frame_time(f, s.frame);
-    // Banking toward the flight direction lifts the camera's trailing side: flying left (-x of
-    // the camera) raises its right side, which is a negative roll.
-    const double bank = f.stabilised ? 0.0 : bank_angle(f, s.time_s);
-    const double roll = f.direction == Side::kLeft ? -bank : bank;
-    s.T_world_cam.R = R_world_cam_from_ypr(yaw, pitch, roll);
-    s.T_world_cam.t = f.start_position + flight_distance(f, s.time_s) * dir;
+    const int frame = f.first_frame + i;
+    CameraSample s = camera_pose_at(f, frame_time(f, frame));
+    s.frame = frame;
     samples.push_back(s);
   }
   return samples;

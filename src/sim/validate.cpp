@@ -28,6 +28,7 @@ std::string FlightOptions::validate() const {
   if (!finite(start_position)) return "start_position_m must be finite";
   if (!std::isfinite(camera_yaw_deg)) return "camera_yaw_deg must be finite";
   if (!(std::abs(camera_pitch_deg) <= 90)) return "camera_pitch_deg must be in [-90, 90]";
+  if (auto e = wind.validate(); !e.empty()) return "wind." + e;
   return {};
 }
 

@@ -45,7 +45,9 @@ TEST(scenario_json, RoundTripsEveryField) {
                .frame_interval_s = 0.1, .max_speed_mps = 1.0 / 3.0, .time_constant_s = 1.7,
                .sine_period_s = 2.9, .direction = sim::Side::kRight,
                .start_position = Vec3(1e-17, -2.5, 30), .camera_yaw_deg = 271.3,
-               .camera_pitch_deg = -12.5, .stabilised = true};
+               .camera_pitch_deg = -12.5, .stabilised = true,
+               .wind = {.steady_mps = Vec3(0.7, -0.2, 0), .gust_sigma_mps = 0.35,
+                        .gust_time_s = 1.5, .seed = 77}};
   sc.targets[1].motion = sim::TargetMotion::kErratic;
   sc.targets[1].erratic_accel_mps2 = 0.7;
   sc.targets[0].motion = sim::TargetMotion::kCurved;
@@ -62,6 +64,8 @@ TEST(scenario_json, RoundTripsEveryField) {
   EXPECT_EQ(back.camera.cy(), 241.3);
   EXPECT_EQ(back.flight.max_speed_mps, 1.0 / 3.0);
   EXPECT_EQ(back.flight.start_position, sc.flight.start_position);
+  EXPECT_EQ(back.flight.wind.steady_mps, sc.flight.wind.steady_mps);
+  EXPECT_EQ(back.flight.wind.seed, 77u);
   EXPECT_EQ(back.targets[0].height_m, 0.1 + 0.2);
   EXPECT_EQ(back.targets[1].motion, sim::TargetMotion::kErratic);
   EXPECT_FALSE(back.measurement.field_of_view);
@@ -142,6 +146,8 @@ TEST(scenario_json, UnknownKeyNamesItsPath) {
   expect_field(R"({"targets": [{}, {"id": 2, "speed": 1}]})", "targets[1].speed");
   expect_field(R"({"measurement": {"sigma": 1}})", "measurement.sigma");
   expect_field(R"({"origin": {"lat": 1}})", "origin.lat");
+  expect_field(R"({"flight": {"wind": {"speed": 1}}})", "flight.wind.speed");
+  expect_field(R"({"flight": {"wind": {"gust_time_s": 0}}})", "flight.wind.gust_time_s");
   const std::string message = error_of(R"({"flight": {"num_frame": 40}})").what();
   EXPECT_NE(message.find("num_frames"), std::string::npos) << message;  // lists the known keys
 }

@@ -21,6 +21,29 @@ enum class FlightPattern {
 
 enum class Side { kLeft, kRight };  ///< flight direction as seen from the camera
 
+/// Wind (paper sec. 7.2; docs/simulator.md sec. 2.1). The drone flies its pattern relative to the
+/// air, so the wind carries it: its ground position gains the integral of the wind velocity since
+/// the first image. Steady wind stretches (tail) or shrinks (head) the distances flown; gusts, a
+/// seeded random velocity with an exponential autocorrelation, make every flight differ.
+struct WindOptions {
+  Vec3 steady_mps = Vec3::Zero();  ///< steady wind velocity, ENU m/s (z ignored)
+  double gust_sigma_mps = 0.0;     ///< std dev of the gust velocity, per horizontal axis, m/s
+  double gust_time_s = 2.0;        ///< correlation time of the gusts, s
+  std::uint64_t seed = 1;          ///< the gust realisation
+
+  [[nodiscard]] bool calm() const { return steady_mps.head<2>().isZero() && gust_sigma_mps == 0; }
+  [[nodiscard]] std::string validate() const;  ///< like FlightOptions::validate
+};
+
+/// Horizontal drift the wind adds to the camera position at time t (>= 0) since the first image,
+/// ENU m (z = 0). Continuous in t and deterministic for the options: gusts are a sum of
+/// kGustModes random-phase cosines whose frequencies are drawn from the exponential
+/// autocorrelation's (Lorentzian) spectrum, integrated in closed form.
+[[nodiscard]] Vec3 wind_drift(const WindOptions& wind, double t_s);
+/// Wind velocity (steady + gust) at time t, ENU m/s.
+[[nodiscard]] Vec3 wind_velocity(const WindOptions& wind, double t_s);
+inline constexpr int kGustModes = 32;
+
 struct FlightOptions {
   FlightPattern pattern = FlightPattern::kAccelerate;
   int num_frames = 40;
@@ -36,6 +59,7 @@ struct FlightOptions {
   double camera_pitch_deg = 0.0;  ///< elevation of the optical axis
   /// false: the camera rolls with the airframe (bank angle atan((a + v / tau) / g)).
   bool stabilised = false;
+  WindOptions wind{};  ///< calm by default
 
   /// Empty when valid; else a sentence that starts with the field's scenario-JSON key, relative
   /// to this struct ("num_frames must be at least 2"). Scenario::validate adds the path.
@@ -44,6 +68,10 @@ struct FlightOptions {
 
 /// True camera poses of the flight, one per frame (frames first_frame.., times 0, dt, ...).
 [[nodiscard]] std::vector<CameraSample> simulate_flight(const FlightOptions& flight);
+
+/// True camera pose at any time t >= 0 (wind drift included); `frame` is the nearest frame
+/// number (for samples between frames, e.g. telemetry streams at their own rates).
+[[nodiscard]] CameraSample camera_pose_at(const FlightOptions& flight, double t_s);
 
 // The pieces of the flight model (docs/simulator.md sec. 2), exposed for presets and tests.
 
