@@ -13,6 +13,7 @@
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/metrics.hpp"
 #include "flyloc/pipeline/localize.hpp"
+#include "flyloc/pipeline/wind.hpp"
 #include "flyloc/sim/scenario.hpp"
 
 namespace flyloc::eval {
@@ -22,6 +23,8 @@ std::string PaperEvalOptions::validate() const {
   if (!(pixel_sigma > 0)) return "--pixel-sigma must be positive";
   if (!(depth_m > 0)) return "depth must be positive";
   if (!(speed_mps >= 0)) return "speed must not be negative";
+  if (!std::isfinite(wind_mps)) return "--wind-mps must be finite";
+  if (!(gust_sigma_mps >= 0)) return "--gust-mps must not be negative";
   return {};
 }
 
@@ -111,6 +114,43 @@ double horizontal_crlb(sim::Scenario sc, double sigma_px, bool paper4) {
   return c ? std::sqrt((*c)(0, 0) + (*c)(1, 1)) : std::nan("");
 }
 
+// The same target under wind: detections from the windy flight; camera positions as a user
+// would have them: still-air calibrated baselines (the calm flight's positions), those corrected
+// by the known steady component (the paper's multiplier), or GPS (the true positions). Attitude
+// comes from the IMU in all three, so the rows differ by the positions alone.
+struct WindSample {
+  std::vector<Observation> uncorrected, corrected, gps;
+  TruthRow truth_at_last;
+};
+
+WindSample wind_sample(const sim::Scenario& calm, double wind_mps, double gust_sigma_mps,
+                       double sigma_px) {
+  sim::Scenario sc = calm;
+  const Vec3 along = sim::flight_direction(calm.flight);
+  sc.flight.wind.steady_mps = wind_mps * along;
+  sc.flight.wind.gust_sigma_mps = gust_sigma_mps;
+  sc.flight.wind.seed = sc.seed;
+  const sim::SimulationOutput out = sim::simulate(sc);
+  const int id = sc.targets.front().id;
+  Telemetry baselines = out.telemetry;
+  const auto still = sim::simulate_flight(calm.flight);
+  for (std::size_t i = 0; i < baselines.samples.size(); ++i) {
+    baselines.samples[i].T_world_cam.t = still[i].T_world_cam.t;
+  }
+  WindSample w;
+  w.uncorrected = observations_for({out.camera, baselines, out.detections, "simulated"}, id, sigma_px);
+  w.corrected = observations_for(
+      {out.camera, correct_baselines_for_wind(baselines, wind_mps, along), out.detections, "simulated"},
+      id, sigma_px);
+  w.gps = observations_for({out.camera, out.telemetry, out.detections, "simulated"}, id, sigma_px);
+  if (!w.gps.empty()) {
+    for (const auto& t : out.truth) {
+      if (t.frame == w.gps.back().frame && t.id == id) w.truth_at_last = t;
+    }
+  }
+  return w;
+}
+
 }  // namespace
 
 PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
@@ -136,6 +176,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     row.published = published_for(preset.direction_deg);
     std::vector<Tally> tally(methods.size());
     Tally roll_ignored;
+    std::vector<Tally> wind(3);
     for (int t = 0; t < opt.trials; ++t) {
       sc.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
       const Sample s = sample(sc, opt.pixel_sigma);
@@ -146,6 +187,19 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
           ++roll_ignored.returned;
           roll_ignored.depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
           roll_ignored.pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
+        }
+      }
+      {
+        const WindSample w = wind_sample(sc, opt.wind_mps, opt.gust_sigma_mps, opt.pixel_sigma);
+        const std::vector<Observation>* cases[3] = {&w.uncorrected, &w.corrected, &w.gps};
+        for (int k = 0; k < 3; ++k) {
+          ++wind[k].trials;
+          const Estimate e = estimate(Method::kMle, *cases[k], raw);
+          if (!e.ok()) continue;
+          ++wind[k].returned;
+          const Vec3 c1 = cases[k]->front().camera_position();
+          wind[k].depth.push_back(paper_depth_error(e.state.position, w.truth_at_last.p_world, c1));
+          wind[k].pos.push_back(horizontal_error(e.state.position, w.truth_at_last.p_world));
         }
       }
       for (std::size_t m = 0; m < methods.size(); ++m) {
@@ -166,6 +220,9 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
       row.methods.push_back(tally[m].stats(std::string(to_string(methods[m]))));
     }
     row.mle_roll_ignored = roll_ignored.stats("mle, roll ignored");
+    row.wind = {wind[0].stats("mle, wind, baselines uncorrected"),
+                wind[1].stats("mle, wind, baselines corrected (--wind-mps)"),
+                wind[2].stats("mle, wind, GPS telemetry")};
     row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, false);
     row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, true);
     result.directions.push_back(row);
@@ -293,6 +350,21 @@ std::string to_markdown(const PaperEvalResult& r) {
     s += fmt::format("| {:.0f}° | {} | {} | {} | {} |\n", d.direction_deg, num(used.pos_err_median),
                      num(used.pos_err_p90), num(ign.pos_err_median), num(ign.pos_err_p90));
   }
+  s += fmt::format(
+      "\n## Wind: {:.1f} m/s tail wind along the flight line, gusts {:.2f} m/s (1 sigma, 2 s)\n\n"
+      "Paper sec. 7.2: the wind carries the drone, so still-air calibrated baselines are wrong by "
+      "the drift. mle with the baselines as calibrated, corrected by the known steady wind "
+      "(`--wind-mps`, the paper's multiplier; gusts stay uncorrected), and with GPS positions:\n\n",
+      o.wind_mps, o.gust_sigma_mps);
+  s += "| direction | uncorrected: pos err median m | p90 | corrected: pos err median m | p90 | "
+       "GPS: pos err median m | p90 |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& d : r.directions) {
+    if (d.wind.size() != 3) continue;
+    s += fmt::format("| {:.0f}° | {} | {} | {} | {} | {} | {} |\n", d.direction_deg,
+                     num(d.wind[0].pos_err_median), num(d.wind[0].pos_err_p90),
+                     num(d.wind[1].pos_err_median), num(d.wind[1].pos_err_p90),
+                     num(d.wind[2].pos_err_median), num(d.wind[2].pos_err_p90));
+  }
   s += fmt::format("\n## Stationary target (Tables 7-8; {} trials, {} px noise)\n\n", o.trials,
                    o.pixel_sigma);
   s += "| depth Z m | method | measured Z' m (median) | error % (median) | paper's Z' m | paper's "
@@ -317,7 +389,8 @@ std::string to_json(const PaperEvalResult& r) {
   const auto& o = r.options;
   j["options"] = {{"trials", o.trials},         {"seed", o.seed},
                   {"pixel_sigma", o.pixel_sigma}, {"depth_m", o.depth_m},
-                  {"speed_mps", o.speed_mps},   {"profile", o.brief_profile ? "brief" : "paper"}};
+                  {"speed_mps", o.speed_mps},   {"profile", o.brief_profile ? "brief" : "paper"},
+                  {"wind_mps", o.wind_mps},     {"gust_sigma_mps", o.gust_sigma_mps}};
   j["directions"] = json::array();
   for (const auto& d : r.directions) {
     json jd{{"direction_deg", d.direction_deg},
@@ -337,6 +410,13 @@ std::string to_json(const PaperEvalResult& r) {
     jd["mle_roll_ignored"] = {{"returned", d.mle_roll_ignored.returned},
                               {"pos_err_median_m", fin(d.mle_roll_ignored.pos_err_median)},
                               {"pos_err_p90_m", fin(d.mle_roll_ignored.pos_err_p90)}};
+    jd["wind"] = json::array();
+    for (const auto& w : d.wind) {
+      jd["wind"].push_back({{"method", w.method},
+                            {"returned", w.returned},
+                            {"pos_err_median_m", fin(w.pos_err_median)},
+                            {"pos_err_p90_m", fin(w.pos_err_p90)}});
+    }
     if (d.published) {
       jd["published"] = {{"depth_err_median", d.published->depth_err_median},
                          {"pos_err_median_m", d.published->pos_err_median}};

@@ -19,6 +19,9 @@ struct PaperEvalOptions {
   double speed_mps = 1.4;
   bool brief_profile = false;
   std::vector<double> stationary_depths_m{2.75, 5.5, 7.25, 9.0};
+  /// Wind rows (paper sec. 7.2): a steady tail wind along the flight line plus gusts.
+  double wind_mps = 1.0;
+  double gust_sigma_mps = 0.1;
   /// Called after each trial with (done, total); for a progress bar.
   std::function<void(int, int)> progress;
 
@@ -45,6 +48,9 @@ struct DirectionRow {
   double direction_deg = 0;
   std::vector<ErrorStats> methods;  ///< paper, linear, mle
   ErrorStats mle_roll_ignored;      ///< mle fed telemetry whose camera roll is set to zero
+  /// mle under wind (options.wind_mps tail wind + gusts), camera positions from still-air
+  /// baselines without and with the --wind-mps correction, and from GPS (the true positions).
+  std::vector<ErrorStats> wind;
   double crlb_all_m = 0;    ///< sqrt(trace) of the horizontal position CRLB, all frames in view
   double crlb_paper_m = 0;  ///< same for the paper's 4 frames
   std::optional<Published> published;
