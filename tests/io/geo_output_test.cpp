@@ -480,5 +480,63 @@ TEST(GeoOutput, WritersWriteTheText) {
   EXPECT_EQ(dir.entries(), (std::vector<std::string>{"r.csv", "r.geojson"}));
 }
 
+// ---- GDAL/OGR: an independent reader (Debian's gdal-bin, installed by scripts/install-deps.sh)
+
+// `ogrinfo -al` of a file: exit status and the text it printed.
+std::pair<int, std::string> ogrinfo(const TempDir& dir, const std::string& file) {
+  const std::string cmd = "ogrinfo -ro -al " + dir.path(file) + " > " + dir.path("ogr.log") + " 2>&1";
+  const int rc = std::system(cmd.c_str());
+  return {rc, dir.read("ogr.log")};
+}
+
+// The (lon lat alt) of every "POINT Z (...)" line that ogrinfo prints.
+std::vector<Geodetic> ogr_points(const std::string& text) {
+  std::vector<Geodetic> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    const auto at = line.find("POINT Z (");
+    if (at == std::string::npos || line.find("MULTIPOINT") != std::string::npos) continue;
+    std::istringstream nums(line.substr(at + 9));
+    Geodetic g;
+    nums >> g.lon_deg >> g.lat_deg >> g.alt_m;
+    out.push_back(g);
+  }
+  return out;
+}
+
+bool have_ogrinfo() { return std::system("ogrinfo --version > /dev/null 2>&1") == 0; }
+
+TEST(GeoOgr, OgrinfoReadsTheGeoJsonAndItsPoint) {
+  if (!have_ogrinfo()) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed: scripts/install-deps.sh";
+  TempDir dir;
+  const LocalizeResult r = result_with_origin();
+  write_result_geojson(dir.path("r.geojson"), r, flight());
+  const auto [rc, text] = ogrinfo(dir, "r.geojson");
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_EQ(text.find("ERROR"), std::string::npos) << text;
+  EXPECT_EQ(text.find("Warning"), std::string::npos) << text;
+  EXPECT_NE(text.find("Layer SRS WKT"), std::string::npos) << text;  // read as WGS84 (RFC 7946)
+  const auto points = ogr_points(text);
+  ASSERT_EQ(points.size(), 1u) << text;  // the ok target; the unobservable one has no geometry
+  // GDAL prints 15 significant digits: 1e-9 deg is 0.1 mm.
+  EXPECT_NEAR(points[0].lat_deg, r.targets[0].geodetic->lat_deg, 1e-9);
+  EXPECT_NEAR(points[0].lon_deg, r.targets[0].geodetic->lon_deg, 1e-9);
+  EXPECT_NEAR(points[0].alt_m, r.targets[0].geodetic->alt_m, 1e-6);
+}
+
+TEST(GeoOgr, OgrinfoReadsTheKml) {
+  if (!have_ogrinfo()) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed: scripts/install-deps.sh";
+  TempDir dir;
+  const LocalizeResult r = result_with_origin();
+  write_result_kml(dir.path("r.kml"), r, flight());
+  const auto [rc, text] = ogrinfo(dir, "r.kml");
+  ASSERT_EQ(rc, 0) << text;
+  EXPECT_EQ(text.find("ERROR"), std::string::npos) << text;
+  const auto points = ogr_points(text);
+  ASSERT_GE(points.size(), 1u) << text;
+  EXPECT_NEAR(points[0].lat_deg, r.targets[0].geodetic->lat_deg, 1e-9);
+  EXPECT_NEAR(points[0].lon_deg, r.targets[0].geodetic->lon_deg, 1e-9);
+}
+
 }  // namespace
 }  // namespace flyloc::io
