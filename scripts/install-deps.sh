@@ -15,6 +15,9 @@ packages=(
   libbenchmark-dev       # make bench
   opencv-data            # Haar cascades (detection)
   opencv-doc             # vtest.avi (pedestrian sprites for the renderer, detector tests) and sample chessboards
+  chromium               # headless browser: the HTML report's end-to-end test loads it (tests/e2e/report_test.cpp)
+  fonts-dejavu-core      # a font for chromium's screenshots (it pulls none with --no-install-recommends)
+  gdal-bin               # ogrinfo: an independent reader of our GeoJSON and KML (tests/io/geo_output_test.cpp)
 )
 
 missing=()

@@ -24,6 +24,7 @@
 #include "flyloc/pipeline/track_localize.hpp"
 #include "flyloc/render/annotate.hpp"
 #include "flyloc/render/renderer.hpp"
+#include "flyloc/report/html.hpp"
 #include "flyloc/report/topdown.hpp"
 
 namespace flyloc::cli {
@@ -34,6 +35,7 @@ struct DemoArgs {
   std::uint64_t seed = 1;
   double pixel_sigma = 3.0;
   bool measurement_level = false;
+  std::string report;  ///< HTML report file, or empty
 };
 
 const TruthRow* truth_at(std::span<const TruthRow> truth, int id, int frame) {
@@ -74,16 +76,30 @@ std::string row(const Estimate& e, std::span<const TruthRow> truth, int truth_id
 }
 
 std::string measurement_table(const sim::SimulationOutput& sim, const std::vector<Method>& methods,
-                              double sigma_px) {
+                              double sigma_px, const std::string& report_path = {}) {
   std::string s = header();
   const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
   const auto obs = observations_for(in, 1, sigma_px);
+  std::vector<LocalizeResult> results;
   for (Method m : methods) {
     LocalizeOptions opt;
     opt.method = m;
     opt.pixel_sigma = sigma_px;
-    const auto r = localize(in, opt);
-    s += row(r.targets.at(0).estimate, sim.truth, 1, sim.telemetry.samples.front().T_world_cam.t, obs);
+    results.push_back(localize(in, opt));
+    s += row(results.back().targets.at(0).estimate, sim.truth, 1, sim.telemetry.samples.front().T_world_cam.t, obs);
+  }
+  if (!report_path.empty()) {  // mle (the last method), the others beside it
+    std::vector<TargetResult> others;
+    for (std::size_t i = 0; i + 1 < results.size(); ++i) others.push_back(results[i].targets.at(0));
+    report::LocalizationReportInput ri{.result = results.back(), .telemetry = sim.telemetry};
+    ri.camera = &sim.camera;
+    ri.detections = sim.detections;
+    ri.truth = sim.truth;
+    ri.alternatives = others;
+    ri.pixel_sigma = sigma_px;
+    ri.title = "flyloc demo: the paper's scenario, measurement level";
+    ri.subtitle = fmt::format("Simulated detections with {} px noise; mle, with the other methods beside it.", sigma_px);
+    io::write_file_atomic(report_path, report::localization_report_html(ri));
   }
   return s;
 }
@@ -158,6 +174,28 @@ void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
   std::fputs(row(rp.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
   std::fputs(row(r.result.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
 
+  // The rendered demo always writes its report: into --out unless --report says where.
+  const std::string report_path =
+      !a.report.empty() ? a.report : a.out.empty() ? std::string() : (fs::path(a.out) / "report.html").string();
+  if (!report_path.empty()) {
+    std::vector<report::Thumbnail> thumbs;
+    for (const auto& f : frames) thumbs.push_back(report::make_thumbnail(f.frame, f.time_s, f.image));
+    report::LocalizationReportInput ri{.result = r.result, .telemetry = r.telemetry};
+    ri.camera = &sim.camera;
+    ri.detections = r.tracks;
+    ri.raw_detections = r.raw;
+    ri.true_boxes = true_boxes;
+    ri.truth = sim.truth;
+    ri.alternatives = rp.targets;
+    ri.thumbnails = thumbs;
+    ri.pixel_sigma = a.pixel_sigma;
+    ri.title = "flyloc demo: the paper's scenario";
+    ri.subtitle = fmt::format("{} frames {}x{} rendered, HOG + tracking, mle (the paper's method beside it); seed {}.",
+                              frames.size(), sim.camera.width(), sim.camera.height(), a.seed);
+    io::write_file_atomic(report_path, report::localization_report_html(ri));
+    std::printf("\nwrote the report %s\n", report_path.c_str());
+  }
+
   if (a.out.empty()) return;
   const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
   for (const auto& f : frames) {
@@ -192,6 +230,9 @@ void run(const DemoArgs& a) {
     if (!ec) fs::create_directories(fs::path(a.out) / "annotated", ec);
     if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
   }
+  if (const auto dir = std::filesystem::path(a.report).parent_path(); !dir.empty() && !std::filesystem::is_directory(dir)) {
+    throw InputError("--report", 0, "", fmt::format("folder '{}' does not exist", dir.string()));
+  }
   sim::Scenario sc = sim::paper_scenario({});
   sc.seed = a.seed;
   sc.measurement.pixel_sigma = a.pixel_sigma;
@@ -205,7 +246,7 @@ void run(const DemoArgs& a) {
     const auto sim = sim::simulate(sc);
     std::printf("  measurement level: %zu detections, box-centre noise %.1f px\n\n", sim.detections.size(),
                 a.pixel_sigma);
-    std::fputs(measurement_table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma).c_str(),
+    std::fputs(measurement_table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma, a.report).c_str(),
                stdout);
   } else {
     run_rendered(a, sc);
@@ -225,6 +266,7 @@ void add_demo(CLI::App& app) {
   c->add_option("--out", a->out, "folder for frames, files, result and map ('' for none)")->capture_default_str();
   c->add_option("--seed", a->seed, "random seed")->capture_default_str();
   c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise the covariance assumes, px")->capture_default_str();
+  c->add_option("--report", a->report, "HTML report file (map, targets, frames; docs/report.md); default: report.html in --out");
   c->add_flag("--measurement-level", a->measurement_level,
               "skip the pixels: simulated detections with --pixel-sigma noise");
   c->callback([a] { run(*a); });

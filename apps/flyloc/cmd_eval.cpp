@@ -1,12 +1,15 @@
 // flyloc eval paper: the paper's evaluation as a seeded Monte Carlo.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
 #include <memory>
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/eval/paper_eval.hpp"
 #include "flyloc/io/atomic_file.hpp"
+#include "flyloc/report/html.hpp"
 
 namespace flyloc::cli {
 namespace {
@@ -14,20 +17,30 @@ namespace {
 struct EvalArgs {
   eval::PaperEvalOptions opt;
   bool json = false;
-  std::string out;
+  std::string out, report;
 };
+
+// A folder that does not exist fails now, not after minutes of trials.
+void check_writable_parent(const std::string& path, const std::string& flag) {
+  const auto dir = std::filesystem::path(path).parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir)) {
+    throw InputError(flag, 0, "", fmt::format("folder '{}' does not exist", dir.string()));
+  }
+}
 
 void run(EvalArgs& a) {
   if (const auto bad = a.opt.validate(); !bad.empty()) throw InputError(bad);
+  if (!a.out.empty()) check_writable_parent(a.out, "--out");
+  if (!a.report.empty()) check_writable_parent(a.report, "--report");
   Progress progress("eval paper");
   a.opt.progress = [&progress](int done, int total) { progress.update(done, total); };
   const auto result = eval::run_paper_eval(a.opt);
   const std::string text = a.json ? eval::to_json(result) : eval::to_markdown(result);
-  if (a.out.empty()) {
-    std::fputs(text.c_str(), stdout);
-  } else {
-    io::write_file_atomic(a.out, text);
-  }
+  io::OutputTransaction files;  // --out and --report appear together or not at all
+  if (!a.out.empty()) files.add(a.out, text);
+  if (!a.report.empty()) files.add(a.report, report::eval_report_html(result));
+  files.commit();
+  if (a.out.empty()) std::fputs(text.c_str(), stdout);
 }
 
 }  // namespace
@@ -42,9 +55,14 @@ void add_eval(CLI::App& app) {
   c->add_option("--pixel-sigma", a->opt.pixel_sigma, "detection noise, px")->capture_default_str();
   c->add_option("--depth-m", a->opt.depth_m, "depth of the moving target at frame 21")->capture_default_str();
   c->add_option("--speed-mps", a->opt.speed_mps, "speed of the moving target")->capture_default_str();
+  c->add_option("--wind-mps", a->opt.wind_mps, "tail wind along the flight line for the wind rows, m/s")
+      ->capture_default_str();
+  c->add_option("--gust-mps", a->opt.gust_sigma_mps, "gusts of the wind rows, 1 sigma per axis, m/s")
+      ->capture_default_str();
   c->add_flag("--brief", a->opt.brief_profile, "the AR.Drone's 11.11 m/s profile instead of the paper's");
   c->add_flag("--json", a->json, "JSON instead of markdown");
   c->add_option("--out", a->out, "write to this file instead of stdout");
+  c->add_option("--report", a->report, "also write an HTML report with plots (docs/report.md)");
   c->callback([a] { run(*a); });
 }
 

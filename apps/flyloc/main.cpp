@@ -7,6 +7,10 @@
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
 
+namespace flyloc::cli {
+void add_report(CLI::App& app);  // cmd_report.cpp
+}
+
 int main(int argc, char** argv) {
   CLI::App app{"flyloc: position, velocity and an honest error bar for a moving target seen by "
                "one flying camera (Yow & Kim 2020, corrected and extended)."};
@@ -18,6 +22,7 @@ int main(int argc, char** argv) {
   flyloc::cli::add_calibrate(app);
   flyloc::cli::add_eval(app);
   flyloc::cli::add_demo(app);
+  flyloc::cli::add_report(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
