@@ -12,6 +12,10 @@ foreach(_dir core geometry geodesy estimation sim render detection calibration t
     if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")
       target_link_libraries(${_dir}_test PRIVATE flyloc::sim)  # scenarios for the tests
     endif()
+    if(_dir STREQUAL "calibration")
+      # Baseline calibration is tested on rendered wall flights (tests/calibration/baseline_test.cpp).
+      target_link_libraries(calibration_test PRIVATE flyloc::render)
+    endif()
     if(_dir STREQUAL "detection")
       # Real pedestrians from vtest.avi (videoio) and MOG2 foreground as a weak reference (video).
       target_link_libraries(detection_test PRIVATE opencv_videoio opencv_video)

@@ -1,19 +1,24 @@
-// flyloc calibrate: camera intrinsics from chessboard images, or the paper's
-// constant R from one measurement (docs/calibration.md). Thin: parse, call
-// flyloc::calibration, write, print.
+// flyloc calibrate: camera intrinsics from chessboard images, the paper's
+// constant R from one measurement, or the paper's baselines from flights along a
+// tiled wall (docs/calibration.md). Thin: parse, call flyloc::calibration,
+// write, print.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <opencv2/core/utility.hpp>
 #include <regex>
 
 #include "common.hpp"
+#include "flyloc/calibration/baseline.hpp"
 #include "flyloc/calibration/calibration.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/atomic_file.hpp"
+#include "flyloc/io/camera_file.hpp"
+#include "flyloc/io/telemetry.hpp"
 
 namespace flyloc::cli {
 namespace {
@@ -23,6 +28,14 @@ struct CameraArgs {
   std::string board, out;
   double square_m = 0.0;
   bool fix_aspect = false, zero_tangent = false;
+};
+
+struct BaselineArgs {
+  std::vector<std::string> images;  // one glob per run
+  std::string camera, out;
+  double wall_distance_m = 0.0, tile_m = 0.0;
+  std::optional<double> fps, frame_interval_s;
+  bool quiet = false;
 };
 
 struct RatioArgs {
@@ -86,6 +99,54 @@ void run_camera(const CameraArgs& a) {
   std::printf("wrote %s\n", a.out.c_str());
 }
 
+/// One --images value: a glob (cv::glob) or a file, sorted by name.
+std::vector<std::string> expand_run(const std::string& pattern) {
+  std::vector<cv::String> found;
+  try {
+    cv::glob(pattern, found, false);
+  } catch (const cv::Exception&) {
+    found.clear();
+  }
+  if (found.empty()) throw InputError("--images", 0, "", fmt::format("no file matches '{}'", pattern));
+  std::sort(found.begin(), found.end());
+  if (found.size() == 1)
+    throw InputError("--images", 0, "",
+                     fmt::format("'{}' matches one image; a run needs its whole sequence: quote the glob so "
+                                 "that each --images is one run, e.g. --images 'run1/frames/*.png'",
+                                 pattern));
+  return {found.begin(), found.end()};
+}
+
+void run_baseline(const BaselineArgs& a) {
+  if (a.fps && a.frame_interval_s) throw InputError("--fps", 0, "", "give --fps or --frame-interval-s, not both");
+  calibration::BaselineOptions o;
+  o.wall_distance_m = a.wall_distance_m;
+  o.tile_width_m = a.tile_m;
+  if (a.fps) {
+    if (!(*a.fps > 0)) throw InputError("--fps", 0, "", "must be positive");
+    o.frame_interval_s = 1.0 / *a.fps;
+  }
+  if (a.frame_interval_s) {
+    if (!(*a.frame_interval_s > 0)) throw InputError("--frame-interval-s", 0, "", "must be positive");
+    o.frame_interval_s = *a.frame_interval_s;
+  }
+  if (!(a.wall_distance_m >= 0)) throw InputError("--wall-distance-m", 0, "", "must be positive");
+  if (!(a.tile_m >= 0)) throw InputError("--tile-m", 0, "", "must be positive");
+  if (a.wall_distance_m == 0 && a.tile_m == 0)
+    throw InputError("--wall-distance-m", 0, "", "the metric scale needs --wall-distance-m or --tile-m");
+  const CameraModel camera = io::read_camera_file(a.camera);
+  std::vector<calibration::WallSequence> runs;
+  for (const auto& pattern : a.images) runs.push_back(calibration::read_wall_sequence(expand_run(pattern), pattern));
+  Progress progress("calibrate baseline");
+  o.progress = [&progress](int done, int total) { progress.update(done, total); };
+  const calibration::BaselineCalibration cal = calibration::calibrate_baselines(runs, camera, o);
+  io::write_baselines(a.out, cal.telemetry());
+  if (a.quiet) return;
+  std::printf("%s", calibration::baseline_report(cal).c_str());
+  std::printf("wrote %s (%zu images, %zu runs averaged, %.3f m flown)\n", a.out.c_str(), cal.frames.size(),
+              cal.runs.size(), cal.baseline_m.empty() ? 0.0 : cal.baseline_m.back());
+}
+
 void run_ratio(const RatioArgs& a) {
   double R = 0.0;
   try {
@@ -109,7 +170,7 @@ void run_ratio(const RatioArgs& a) {
 }  // namespace
 
 void add_calibrate(CLI::App& app) {
-  auto* cal = app.add_subcommand("calibrate", "Camera intrinsics (docs/calibration.md)");
+  auto* cal = app.add_subcommand("calibrate", "Camera intrinsics and baselines (docs/calibration.md)");
   cal->require_subcommand(1);
 
   auto ca = std::make_shared<CameraArgs>();
@@ -134,6 +195,24 @@ void add_calibrate(CLI::App& app) {
   ratio->add_option("--image-height", ra->height, "image height, px (with --out)");
   ratio->add_option("--out", ra->out, "paper-model camera file to write (image size, R_px)");
   ratio->callback([ra] { run_ratio(*ra); });
+
+  auto ba = std::make_shared<BaselineArgs>();
+  auto* base = cal->add_subcommand(
+      "baseline", "The paper's baselines (Procedure 1) from flights along a tiled wall -> baselines.csv");
+  base->add_option("--images", ba->images,
+                   "one run's images as a quoted glob, e.g. 'run1/frames/*.png'; repeat for each run")
+      ->required();
+  base->add_option("--camera", ba->camera, "camera file (docs/formats.md)")->required();
+  base->add_option("--wall-distance-m", ba->wall_distance_m,
+                   "camera (first image) to the wall plane, m: the metric scale");
+  base->add_option("--tile-m", ba->tile_m,
+                   "tile period along the wall (tile + joint), m: the scale without --wall-distance-m, "
+                   "else a check");
+  base->add_option("--fps", ba->fps, "images per second (default 5: the paper's 200 ms)");
+  base->add_option("--frame-interval-s", ba->frame_interval_s, "time between images, s (instead of --fps)");
+  base->add_option("--out", ba->out, "baselines.csv to write")->required();
+  base->add_flag("--quiet", ba->quiet, "print nothing");
+  base->callback([ba] { run_baseline(*ba); });
 }
 
 }  // namespace flyloc::cli

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
@@ -25,6 +26,9 @@ struct RenderArgs {
   std::string out, video, format = "png";
   bool no_clutter = false, quiet = false;
   double noise = 3.0;
+  std::optional<double> wall_distance_m;  // a tiled wall for baseline calibration
+  double wall_tile_m = 0.4;
+  std::uint64_t wall_seed = 1;
 };
 
 void run(const RenderArgs& a) {
@@ -34,6 +38,17 @@ void run(const RenderArgs& a) {
   ro.seed = sc.seed;
   ro.clutter = !a.no_clutter;
   ro.noise_sigma = a.noise;
+  if (a.wall_distance_m) {
+    ro.wall.enabled = true;
+    ro.wall.distance_m = *a.wall_distance_m;
+    ro.wall.tile_width_m = a.wall_tile_m;
+    ro.wall.tile_height_m = a.wall_tile_m / 2;
+    ro.wall.pattern_seed = a.wall_seed;
+    if (const auto bad = ro.wall.validate(); !bad.empty()) {
+      const bool tile = bad.rfind("distance_m", 0) != 0;
+      throw InputError(tile ? "--wall-tile-m" : "--wall-distance-m", 0, "", bad);
+    }
+  }
   if (const auto bad = ro.validate(); !bad.empty()) throw InputError("--noise", 0, "", bad);
   const render::Renderer renderer(ro);
   const sim::SimulationOutput sim = sim::simulate(sc);
@@ -81,6 +96,13 @@ void add_render(CLI::App& app) {
   c->add_option("--format", a->format, "frame files: png (lossless) or jpg")->capture_default_str();
   c->add_option("--noise", a->noise, "sensor noise, grey levels")->capture_default_str();
   c->add_flag("--no-clutter", a->no_clutter, "no poles and trees");
+  c->add_option("--wall-distance-m", a->wall_distance_m,
+                "draw a tiled wall this far ahead of the first camera position, parallel to the flight "
+                "(baseline calibration); it hides what is behind it");
+  c->add_option("--wall-tile-m", a->wall_tile_m, "the wall's tile period along it, m (rows half as high)")
+      ->capture_default_str();
+  c->add_option("--wall-seed", a->wall_seed, "the wall pattern's seed (the same wall for every run)")
+      ->capture_default_str();
   c->add_flag("--quiet", a->quiet, "print nothing");
   c->callback([a] { run(*a); });
 }

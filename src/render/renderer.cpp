@@ -13,6 +13,7 @@
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "ground.hpp"
+#include "wall.hpp"
 
 namespace flyloc::render {
 namespace {
@@ -68,6 +69,7 @@ struct Renderer::Impl {
   RenderOptions options;
   SpriteSet sprites;
   detail::GroundTexture ground;
+  detail::WallTexture wall;
   std::vector<std::int8_t> noise;  // kNoiseTableSize draws of round(N(0, noise_sigma^2))
   mutable std::mutex mutex;
   mutable std::vector<std::shared_ptr<const BearingMap>> bearing_maps;
@@ -75,7 +77,8 @@ struct Renderer::Impl {
   explicit Impl(const RenderOptions& o)
       : options(o),
         sprites(load_sprites(SpriteOptions{.vtest_path = o.vtest_path, .cache_dir = o.sprite_cache_dir})),
-        ground(o.seed) {
+        ground(o.seed),
+        wall(o.wall, o.wall.pattern_seed) {
     if (o.noise_sigma > 0) {
       Random rng(mix64(o.seed ^ 0x6e6f6973655441ULL));
       noise.resize(kNoiseTableSize);
@@ -121,7 +124,8 @@ struct Renderer::Impl {
     return m;
   }
 
-  void draw_background(const CameraModel& cam, const Pose3& T_world_cam, cv::Mat& img) const;
+  void draw_background(const CameraModel& cam, const Pose3& T_world_cam,
+                       const std::optional<detail::WallGeometry>& wall_geom, cv::Mat& img) const;
   std::vector<Clutter> make_clutter(const sim::SimulationOutput& sim) const;
 };
 
@@ -182,7 +186,8 @@ struct Placed {  // one pedestrian, warped into the image
 
 }  // namespace
 
-void Renderer::Impl::draw_background(const CameraModel& cam, const Pose3& T_world_cam, cv::Mat& img) const {
+void Renderer::Impl::draw_background(const CameraModel& cam, const Pose3& T_world_cam,
+                                     const std::optional<detail::WallGeometry>& wall_geom, cv::Mat& img) const {
   const int W = cam.width(), H = cam.height();
   std::shared_ptr<const BearingMap> map;
   if (cam.has_distortion()) map = bearing_map(cam);
@@ -192,25 +197,41 @@ void Renderer::Impl::draw_background(const CameraModel& cam, const Pose3& T_worl
   const bool above = c.z() > 0;
 
   // The look of one ray d (world, not normalised), computed in full.
+  enum Kind : int { kSky, kGround, kWall };
   struct Shade {
-    bool ground;
-    double a, b;  // ground: mip level and fog; sky: gradient position
+    int kind;
+    double a, b;  // ground: mip level and fog; sky: gradient position; wall: footprint and fog
   };
   auto shade_of = [&](const Vec3& d) -> Shade {
     const double dn = d.norm();
+    if (wall_geom) {
+      if (const auto hit = detail::intersect_wall(*wall_geom, c, d)) {
+        const double range = hit->t * dn;
+        // Footprint on the wall: range/f across, stretched by 1/cos(incidence) along the
+        // slant; their geometric mean, as for the ground.
+        const double footprint = range / fx / std::sqrt(std::max(hit->cos_incidence, 1e-3));
+        return {kWall, footprint, 1.0 - std::exp(-range / kFogDistanceM)};
+      }
+    }
     if (above && d.z() < -1e-12) {
       const double t = -c.z() / d.z();
       const double range = t * dn;
       // Pixel footprint on the ground: range/f across, stretched by 1/sin(grazing) along; the
       // geometric mean of the two picks the mip level.
       const double footprint = range / fx * std::sqrt(dn / -d.z());
-      return {true, ground.lod(footprint), 1.0 - std::exp(-range / kFogDistanceM)};
+      return {kGround, ground.lod(footprint), 1.0 - std::exp(-range / kFogDistanceM)};
     }
-    return {false, std::pow(std::max(0.0, d.z() / dn), 0.6), 0};
+    return {kSky, std::pow(std::max(0.0, d.z() / dn), 0.6), 0};
   };
   auto paint = [&](const Vec3& d, const Shade& s, std::uint8_t* px) {
     float col[3];
-    if (s.ground) {
+    if (s.kind == kWall) {
+      const double nd = wall_geom->normal.dot(d);
+      const Vec3 p = c + (wall_geom->in_front(c) / nd) * d;
+      wall.sample(wall_geom->along.dot(p - wall_geom->c0), p.z(), s.a, col);
+      const auto fog = static_cast<float>(s.b);
+      for (int k = 0; k < 3; ++k) col[k] += (kHaze[k] - col[k]) * fog;
+    } else if (s.kind == kGround) {
       const double t = -c.z() / d.z();
       ground.sample_lod(c.x() + t * d.x(), c.y() + t * d.y(), s.a, col);
       const auto fog = static_cast<float>(s.b);
@@ -243,7 +264,7 @@ void Renderer::Impl::draw_background(const CameraModel& cam, const Pose3& T_worl
         const int u1 = std::min(u0 + kBlock, W - 1);
         const Shade s0 = shade_of(d0 + u0 * du), s1 = shade_of(d0 + u1 * du);
         const int end = std::min(u0 + kBlock, W);
-        if (s0.ground != s1.ground) {
+        if (s0.kind != s1.kind) {
           for (int u = u0; u < end; ++u) {
             const Vec3 d = d0 + u * du;
             paint(d, shade_of(d), out + 3 * u);
@@ -253,7 +274,7 @@ void Renderer::Impl::draw_background(const CameraModel& cam, const Pose3& T_worl
         const double span = std::max(1, u1 - u0);
         for (int u = u0; u < end; ++u) {
           const double w = (u - u0) / span;
-          const Shade s{s0.ground, s0.a + (s1.a - s0.a) * w, s0.b + (s1.b - s0.b) * w};
+          const Shade s{s0.kind, s0.a + (s1.a - s0.a) * w, s0.b + (s1.b - s0.b) * w};
           paint(d0 + u * du, s, out + 3 * u);
         }
       }
@@ -274,6 +295,7 @@ std::vector<Clutter> Renderer::Impl::make_clutter(const sim::SimulationOutput& s
   const Vec3 side(fwd.y(), -fwd.x(), 0);  // camera right at zero roll
   const double s1 = (c1 - c0).dot(side);
   const double a_lo = std::min(0.0, s1) - 20, a_hi = std::max(0.0, s1) + 20;
+  const auto wall_geom = detail::wall_geometry(options.wall, sim.true_telemetry);
   Random rng(mix64(options.seed ^ 0x636c7574746572ULL));
   for (int i = 0; i < options.clutter_count; ++i) {
     Clutter item;
@@ -308,6 +330,9 @@ std::vector<Clutter> Renderer::Impl::make_clutter(const sim::SimulationOutput& s
       item.height = rng.uniform(2.5, 7.0);
       item.colour = rng.uniform() < 0.5 ? bgr(130, 130, 128) * shade : bgr(52, 78, 100) * shade;
     }
+    // Behind the wall (or cut by its plane): hidden. The draws above are the same with and
+    // without a wall, so the clutter in front of it does not change.
+    if (wall_geom && wall_geom->in_front(item.base) <= item.radius + (item.crown.empty() ? 0.0 : 2.0)) ok = false;
     if (ok) items.push_back(std::move(item));
   }
   return items;
@@ -318,6 +343,21 @@ std::string RenderOptions::validate() const {
   if (!(noise_sigma >= 0) || !std::isfinite(noise_sigma)) return "noise_sigma must be finite and >= 0";
   if (!(exposure_fraction >= 0 && exposure_fraction <= 1)) return "exposure_fraction must be in [0, 1]";
   if (vtest_path.empty()) return "vtest_path must not be empty";
+  if (const std::string e = wall.validate(); !e.empty()) return "wall." + e;
+  return "";
+}
+
+std::string WallOptions::validate() const {
+  auto positive = [](double x) { return std::isfinite(x) && x > 0; };
+  if (!enabled) return "";
+  if (!positive(distance_m)) return "distance_m must be finite and > 0";
+  if (!positive(tile_width_m) || !(tile_width_m <= 100)) return "tile_width_m must be in (0, 100] m";
+  if (!positive(tile_height_m) || !(tile_height_m <= 100)) return "tile_height_m must be in (0, 100] m";
+  if (!(std::isfinite(joint_m) && joint_m >= 0 && joint_m < std::min(tile_width_m, tile_height_m) / 2))
+    return "joint_m must be >= 0 and below half the tile size";
+  if (!positive(height_m)) return "height_m must be finite and > 0";
+  if (!(joint_jitter >= 0 && joint_jitter <= 0.25)) return "joint_jitter must be in [0, 0.25]";
+  if (!(shade_variation >= 0 && shade_variation <= 0.9)) return "shade_variation must be in [0, 0.9]";
   return "";
 }
 
@@ -346,7 +386,8 @@ RenderedFrame Renderer::render(const sim::Scenario& scenario, const sim::Simulat
   out.image = ImageBGR(cam.width(), cam.height());
   cv::Mat img(cam.height(), cam.width(), CV_8UC3, out.image.data.data());
   cv::Mat owner(img.size(), CV_16U, cv::Scalar(0));
-  impl_->draw_background(cam, T_world_cam, img);
+  const auto wall_geom = detail::wall_geometry(opt.wall, sim.true_telemetry);
+  impl_->draw_background(cam, T_world_cam, wall_geom, img);
 
   // ---- scene objects, far to near ----
   struct Item {
@@ -371,6 +412,7 @@ RenderedFrame Renderer::render(const sim::Scenario& scenario, const sim::Simulat
     }
     const Vec3 foot(row.p_world.x(), row.p_world.y(), 0), centre = foot + Vec3(0, 0, h / 2),
         head = foot + Vec3(0, 0, h);
+    if (wall_geom && wall_geom->in_front(centre) <= 0) continue;  // behind the wall: hidden
     double depth = 0;
     const auto pc = to_px(cam, T_cam_world, centre, &depth);
     const auto pf = to_px(cam, T_cam_world, foot), ph = to_px(cam, T_cam_world, head);
@@ -552,6 +594,9 @@ RenderedFrame Renderer::render(const sim::Scenario& scenario, const sim::Simulat
       const Vec3 d = T_world_cam.rotate(*b);
       double range = kBlurDepthCapM;
       if (d.z() < -1e-9 && T_world_cam.t.z() > 0) range = std::min(range, -T_world_cam.t.z() / d.z());
+      if (wall_geom) {
+        if (const auto hit = detail::intersect_wall(*wall_geom, T_world_cam.t, d)) range = std::min(range, hit->t);
+      }
       const Vec3 X = T_world_cam.t + range * d;
       const auto p_other = cam.project(other->T_world_cam.inverse() * X);
       if (p_other) {

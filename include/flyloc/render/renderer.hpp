@@ -1,6 +1,6 @@
 #pragma once
 /// The renderer: pixels for a simulated flight. Sky and a procedural ground plane (z = 0), optional
-/// seeded clutter (poles, trees), pedestrian sprites cut from real footage placed at the targets'
+/// seeded clutter (poles, trees), an optional tiled wall (baseline calibration), pedestrian sprites cut from real footage placed at the targets'
 /// true positions, motion blur and sensor noise; plus the true box of every pasted sprite.
 /// Model, conventions, cache and options: docs/renderer.md. No OpenCV types in this header.
 ///
@@ -19,6 +19,28 @@
 
 namespace flyloc::render {
 
+/// A vertical wall with a brick pattern, parallel to the flight line, for baseline calibration
+/// (the paper's Procedure 1; docs/renderer.md sec. 2.1, docs/calibration.md). The wall plane is
+/// at `distance_m` from the camera centre at the first image, measured along the horizontal
+/// projection of that image's optical axis, and faces the camera. Rows of tiles (running bond:
+/// odd rows offset by half a tile) start at the ground; every tile has its own shade and every
+/// row a small horizontal joint offset, so the pattern is not exactly periodic.
+struct WallOptions {
+  bool enabled = false;
+  double distance_m = 5.0;      ///< camera centre (first image) to the wall plane, m
+  double tile_width_m = 0.40;   ///< tile period along the wall (tile + one joint), m
+  double tile_height_m = 0.20;  ///< row period (tile + one joint), m
+  double joint_m = 0.015;       ///< mortar joint width, m
+  double height_m = 12.0;       ///< top of the wall above the ground (z = 0), m
+  double joint_jitter = 0.08;   ///< per-row joint offset, fraction of tile_width_m (+-)
+  double shade_variation = 0.25;  ///< per-tile brightness factor in [1 - v, 1 + v]
+  /// The wall's own pattern (shades, jitter, surface noise); independent of RenderOptions::seed
+  /// so that runs with different sensor noise see the same wall.
+  std::uint64_t pattern_seed = 1;
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid; else names the field
+};
+
 struct RenderOptions {
   std::uint64_t seed = 1;
   bool clutter = true;
@@ -27,6 +49,9 @@ struct RenderOptions {
   double exposure_fraction = 0.3;   ///< shutter open time / frame interval (0: no motion blur)
   std::string sprite_cache_dir;     ///< empty: default_cache_dir()
   std::string vtest_path = kDefaultVtestPath;
+  /// Off by default. With a wall, clutter and pedestrians behind the wall plane are not drawn
+  /// (and not reported).
+  WallOptions wall;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid; else names the field
 };
