@@ -1,7 +1,10 @@
 // flyloc localize: camera + telemetry (or baselines) + detections -> result JSON.
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
+#include <map>
 #include <memory>
 
 #include "common.hpp"
@@ -14,7 +17,10 @@
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "flyloc/pipeline/telemetry_sync.hpp"
 #include "flyloc/pipeline/track_localize.hpp"
+#include "flyloc/pipeline/wind.hpp"
+#include "flyloc/report/html.hpp"
 
 namespace flyloc::cli {
 namespace {
@@ -22,15 +28,152 @@ namespace {
 struct LocalizeArgs {
   std::string camera, telemetry, baselines, direction = "left", detections, out;
   std::string method = "mle", frames, origin, loss = "none";
+  // Telemetry at its own rates (docs/formats.md, "Telemetry streams"): the two streams, and the
+  // frame times (a frames file, or --fps with --first-frame-time-s).
+  std::string gps, attitude, frame_times;
+  std::optional<double> fps, first_frame_time_s;  // --fps also times --images (default 5)
+  std::optional<std::string> sync;                // frame | time; default below
+  double time_offset_s = 0;                       // camera clock minus telemetry clock
   // Pixels in: a video or images, a detector, the tracker.
-  std::string video, images, detector = "hog", model, detections_out, sync = "frame", target = "all";
-  double fps = 5.0, time_offset_s = 0, min_height_px = 60.0;
+  std::string video, images, detector = "hog", model, detections_out, target = "all";
+  double min_height_px = 60.0;
   bool full_frame = false;
   std::optional<int> at_frame;
   double pixel_sigma = 3.0, loss_scale = 2.0, max_range_sigma_ratio = 1.0;
   bool quiet = false;
   std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
+  std::string report, truth;      // HTML report (docs/report.md), truth for its errors
+  double wind_mps = 0;            // wind along the flight line, corrects --baselines
 };
+
+constexpr double kImagesFps = 5.0;  // --fps default for --images
+
+// Which flags give the camera poses: exactly one source, and flags that belong together.
+void check_pose_flags(const LocalizeArgs& a) {
+  const int sources = !a.telemetry.empty() + !a.baselines.empty() + (!a.gps.empty() || !a.attitude.empty());
+  if (sources == 0) {
+    throw InputError("--telemetry", 0, "",
+                     "camera poses are needed: give --telemetry, --baselines, or --gps and --attitude");
+  }
+  if (sources > 1) {
+    throw InputError(!a.baselines.empty() ? "--baselines" : "--gps", 0, "",
+                     "give one source of camera poses: --telemetry, --baselines, or --gps and --attitude");
+  }
+  if (a.gps.empty() != a.attitude.empty()) {
+    throw InputError(a.gps.empty() ? "--attitude" : "--gps", 0, "",
+                     "--gps (positions) and --attitude (orientations) go together");
+  }
+  if (a.direction != "left" && a.direction != "right") {
+    throw InputError("--direction", 0, "", "must be left or right");
+  }
+  if (a.sync && *a.sync != "frame" && *a.sync != "time") {
+    throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", *a.sync));
+  }
+  if (!std::isfinite(a.time_offset_s)) throw InputError("--time-offset-s", 0, "", "must be finite");
+  if (!a.truth.empty() && a.report.empty()) throw InputError("--truth", 0, "", "is read for --report");
+  if (!std::isfinite(a.wind_mps)) throw InputError("--wind-mps", 0, "", "must be finite");
+  if (a.wind_mps != 0 && a.baselines.empty()) {
+    throw InputError("--wind-mps", 0, "", "corrects calibrated --baselines for the wind; measured "
+                                          "positions (--telemetry, --gps) already include it");
+  }
+  if (a.fps && !(*a.fps > 0 && std::isfinite(*a.fps))) {
+    throw InputError("--fps", 0, "", "must be a positive number of frames per second");
+  }
+  if (a.first_frame_time_s && !std::isfinite(*a.first_frame_time_s)) {
+    throw InputError("--first-frame-time-s", 0, "", "must be finite");
+  }
+  const bool pixels = !a.video.empty() || !a.images.empty();
+  if (pixels && (!a.gps.empty() || !a.frame_times.empty() || a.first_frame_time_s)) {
+    throw InputError(!a.gps.empty() ? "--gps" : !a.frame_times.empty() ? "--frame-times" : "--first-frame-time-s",
+                     0, "", "works with --detections; with --video or --images give --telemetry "
+                            "(and --sync time to interpolate it)");
+  }
+}
+
+// The detections path interpolates streams at frame times when given streams or frame times, or
+// --sync time; it matches telemetry rows by frame number otherwise.
+bool interpolates(const LocalizeArgs& a) {
+  const bool by_time = !a.gps.empty() || !a.frame_times.empty();
+  if (by_time && a.sync == "frame") {
+    throw InputError("--sync", 0, "", "--gps/--attitude and --frame-times interpolate by time: drop --sync frame");
+  }
+  const bool yes = by_time || a.sync == "time";
+  if (!yes && (a.fps || a.first_frame_time_s || a.time_offset_s != 0)) {
+    throw InputError(a.fps ? "--fps" : a.first_frame_time_s ? "--first-frame-time-s" : "--time-offset-s", 0, "",
+                     "frame times and the time offset are for interpolated telemetry: add --sync "
+                     "time (or give --gps and --attitude)");
+  }
+  if (yes && !a.baselines.empty()) {
+    throw InputError("--baselines", 0, "", "baselines are per frame; interpolating needs --telemetry, "
+                                           "or --gps and --attitude");
+  }
+  return yes;
+}
+
+std::optional<Geodetic> origin_flag(const LocalizeArgs& a) {
+  if (a.origin.empty()) return std::nullopt;
+  return parse_origin(a.origin, "--origin");
+}
+
+// telemetry.csv (a pose per frame) or baselines.csv.
+Telemetry read_per_frame_poses(const LocalizeArgs& a) {
+  if (!a.gps.empty()) {
+    throw InputError("--gps", 0, "", "--gps and --attitude are interpolated at frame times: "
+                                     "give --frame-times or --fps");
+  }
+  if (!a.telemetry.empty()) return io::read_telemetry(a.telemetry, {.origin = origin_flag(a)});
+  const bool left = a.direction == "left";
+  Telemetry t = io::read_baselines(a.baselines, left ? sim::Side::kLeft : sim::Side::kRight);
+  t.origin = origin_flag(a);
+  // The paper's wind multiplier (sec. 7.2): still-air baselines stretched by w (t - t0).
+  return correct_baselines_for_wind(std::move(t), a.wind_mps, left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0));
+}
+
+// The streams interpolated at the times of the frames that have detections (and --at-frame).
+Telemetry interpolated_poses(const LocalizeArgs& a, std::span<const Detection> detections) {
+  if (!a.frame_times.empty() && a.fps) {
+    throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
+  }
+  if (a.first_frame_time_s && !a.fps) {
+    throw InputError("--first-frame-time-s", 0, "", "goes with --fps");
+  }
+  if (a.frame_times.empty() && !a.fps) {
+    throw InputError("--frame-times", 0, "", "interpolating the telemetry needs each frame's time: "
+                                             "give --frame-times FILE or --fps F");
+  }
+  const io::TelemetryReadOptions read{.origin = origin_flag(a)};
+  const TelemetryStreams streams =
+      a.gps.empty() ? io::read_telemetry_streams(a.telemetry, io::StreamContent::kBoth, read)
+                    : io::read_telemetry_streams(a.gps, a.attitude, read);
+  // The frames that need a pose, each with where it was asked for (for messages).
+  std::map<int, std::pair<std::string, int>> needed;
+  for (const Detection& d : detections) needed.try_emplace(d.frame, a.detections, d.source_line);
+  if (a.at_frame) needed.try_emplace(*a.at_frame, "--at-frame", 0);
+  std::vector<FrameTime> times;
+  if (a.fps) {
+    std::vector<int> frames;
+    for (const auto& [frame, from] : needed) frames.push_back(frame);
+    times = frame_times_from_rate(frames, *a.fps, a.first_frame_time_s.value_or(0.0));
+  } else {
+    std::map<int, FrameTime> listed;
+    for (const FrameTime& f : io::read_frame_times(a.frame_times)) listed.emplace(f.frame, f);
+    for (const auto& [frame, from] : needed) {
+      const auto it = listed.find(frame);
+      if (it == listed.end()) {
+        throw InputError(from.first, from.second, from.second > 0 ? "frame" : "",
+                         fmt::format("frame {} has no time in {}", frame, a.frame_times));
+      }
+      times.push_back(it->second);
+    }
+  }
+  return sync_telemetry(streams, times, a.time_offset_s, a.frame_times.empty() ? "--fps" : a.frame_times);
+}
+
+// The geo formats need the WGS84 tie: fail before any work or any file.
+void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
+  if (!a.geojson.empty()) (void)io::geo_origin({}, telemetry, "--geojson");
+  if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
+}
 
 void run(const LocalizeArgs& a) {
   LocalizeOptions opt;
@@ -61,28 +204,14 @@ void run(const LocalizeArgs& a) {
   if (const auto bad = opt.validate(); !bad.empty()) throw InputError(bad);
 
   const CameraModel camera = io::read_camera_file(a.camera);
-  Telemetry telemetry;
-  if (!a.telemetry.empty() && !a.baselines.empty()) {
-    throw InputError("--baselines", 0, "", "give either --telemetry or --baselines, not both");
-  }
-  if (a.direction != "left" && a.direction != "right") {
-    throw InputError("--direction", 0, "", "must be left or right");
-  }
-  if (!a.telemetry.empty()) {
-    io::TelemetryReadOptions t;
-    if (!a.origin.empty()) t.origin = parse_origin(a.origin, "--origin");
-    telemetry = io::read_telemetry(a.telemetry, t);
-  } else if (!a.baselines.empty()) {
-    telemetry = io::read_baselines(a.baselines, a.direction == "left" ? sim::Side::kLeft : sim::Side::kRight);
-    if (!a.origin.empty()) telemetry.origin = parse_origin(a.origin, "--origin");
-  } else {
-    throw InputError("--telemetry", 0, "", "camera poses are needed: give --telemetry or --baselines");
-  }
-  // The geo formats need the WGS84 tie: fail before any work or any file.
-  if (!a.geojson.empty()) (void)io::geo_origin({}, telemetry, "--geojson");
-  if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
+  check_pose_flags(a);
+  const bool pixels = !a.video.empty() || !a.images.empty();
   LocalizeResult result;
-  if (!a.video.empty() || !a.images.empty()) {
+  Telemetry telemetry;
+  std::vector<Detection> tracks, raw;  // what the report draws
+  if (pixels) {
+    telemetry = read_per_frame_poses(a);
+    check_geo_flags(a, telemetry);
     if (!a.video.empty() && !a.images.empty()) {
       throw InputError("--images", 0, "", "give either --video or --images, not both");
     }
@@ -94,9 +223,13 @@ void run(const LocalizeArgs& a) {
     to.localize = opt;
     to.longest_track_only = longest;
     to.restrict_to_predictions = !a.full_frame;
-    if (a.sync == "frame") to.sync = FrameSync::kFrame;
-    else if (a.sync == "time") to.sync = FrameSync::kTime;
-    else throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", a.sync));
+    const std::string sync = a.sync.value_or("frame");
+    if (sync == "frame") to.sync = FrameSync::kFrame;
+    else if (sync == "time") to.sync = FrameSync::kTime;
+    else throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", sync));
+    if (to.sync == FrameSync::kFrame && a.time_offset_s != 0) {
+      throw InputError("--time-offset-s", 0, "", "the time offset needs --sync time");
+    }
     to.time_offset_s = a.time_offset_s;
     detection::DetectorOptions d;
     d.kind = a.detector;
@@ -109,12 +242,15 @@ void run(const LocalizeArgs& a) {
     }
     if (const auto bad = d.validate(); !bad.empty()) throw InputError("--detector", 0, "", bad);
     auto detector = detection::make_detector(d);
-    auto frames = a.video.empty() ? io::open_images(a.images, a.fps) : io::open_video(a.video);
+    auto frames = a.video.empty() ? io::open_images(a.images, a.fps.value_or(kImagesFps))
+                                  : io::open_video(a.video);
     Progress progress("localize");
     const auto r = track_and_localize(*frames, *detector, camera, telemetry, to,
                                       [&](int done, int total) { progress.update(done, total); });
     if (!a.detections_out.empty()) io::write_detections(a.detections_out, r.tracks);
     result = r.result;
+    tracks = r.tracks;
+    raw = r.raw;
     if (result.targets.empty() && !a.quiet) {
       std::fprintf(stderr, "flyloc: no target was tracked in %d frames (%zu detections)\n", r.frames,
                    r.raw.size());
@@ -123,14 +259,36 @@ void run(const LocalizeArgs& a) {
     if (a.detections.empty()) {
       throw InputError("--detections", 0, "", "give --detections, or --video / --images");
     }
-    const auto detections = io::read_detections(a.detections);
-    result = localize({camera, telemetry, detections, a.detections}, opt);
+    tracks = io::read_detections(a.detections);
+    telemetry = interpolates(a) ? interpolated_poses(a, tracks) : read_per_frame_poses(a);
+    check_geo_flags(a, telemetry);
+    result = localize({camera, telemetry, tracks, a.detections}, opt);
   }
   // The extra outputs appear only if every one of them could be written (and the JSON was).
   io::OutputTransaction extra;
   if (!a.geojson.empty()) extra.add(a.geojson, io::result_to_geojson(result, telemetry));
   if (!a.kml.empty()) extra.add(a.kml, io::result_to_kml(result, telemetry));
   if (!a.csv.empty()) extra.add(a.csv, io::result_to_csv(result));
+  if (!a.report.empty()) {
+    report::LocalizationReportInput ri{.result = result, .telemetry = telemetry};
+    ri.camera = &camera;
+    ri.detections = tracks;
+    ri.raw_detections = raw;
+    ri.pixel_sigma = opt.pixel_sigma;
+    ri.subtitle = fmt::format("flyloc localize, method {}", a.method);
+    for (const auto& [what, file] : {std::pair<std::string, std::string>{"camera", a.camera},
+                                     {"telemetry", a.telemetry}, {"baselines", a.baselines},
+                                     {"gps", a.gps}, {"attitude", a.attitude},
+                                     {"detections", a.detections}, {"video", a.video},
+                                     {"images", a.images}, {"truth", a.truth}}) {
+      if (!file.empty()) ri.inputs.emplace_back(what, file);
+    }
+    Progress progress("report");
+    extra.add(a.report, report::localization_report_html(
+                            ri, {.video = a.video, .images = a.images, .fps = a.fps.value_or(kImagesFps),
+                                 .truth = a.truth},
+                            [&](int d, int n) { progress.update(d, n); }));
+  }
   if (a.out.empty() || a.out == "-") {
     std::fputs(io::result_to_json(result).c_str(), stdout);
   } else {
@@ -146,20 +304,33 @@ void add_localize(CLI::App& app) {
   auto a = std::make_shared<LocalizeArgs>();
   auto* c = app.add_subcommand("localize", "Localize the targets of a detections file (docs/cli.md)");
   c->add_option("--camera", a->camera, "camera file (OpenCV YAML or paper model)")->required();
-  c->add_option("--telemetry", a->telemetry, "telemetry CSV: camera pose per frame");
+  c->add_option("--telemetry", a->telemetry,
+                "telemetry CSV: camera pose per frame; with --sync time or frame times, streams "
+                "(rows may leave the position or the attitude empty)");
   c->add_option("--baselines", a->baselines, "paper-style baselines CSV instead of telemetry");
   c->add_option("--direction", a->direction, "flight direction with --baselines: left|right")
       ->capture_default_str();
+  c->add_option("--gps", a->gps, "position stream CSV (time_s + x/y/z or lat/lon/alt), with --attitude");
+  c->add_option("--attitude", a->attitude,
+                "attitude stream CSV (time_s + quaternion or yaw/pitch/roll), with --gps");
+  c->add_option("--frame-times", a->frame_times, "frames CSV (frame,time_s): frame times on the camera clock");
+  c->add_option("--first-frame-time-s", a->first_frame_time_s,
+                "with --fps: the camera time of frame 1 (default 0)");
   c->add_option("--detections", a->detections, "MOTChallenge detections CSV");
   c->add_option("--video", a->video, "video file: detect, track and localize every confirmed track");
   c->add_option("--images", a->images, "images glob instead of a video, e.g. 'run/frames/*.png'");
-  c->add_option("--fps", a->fps, "frame rate of --images (frame times)")->capture_default_str();
+  c->add_option("--fps", a->fps,
+                "frame rate: frame times of --images (default 5), or of the detections' frames "
+                "(time = first-frame-time + (frame - 1) / fps)");
   c->add_option("--detector", a->detector, "hog|haar|dnn|mot")->capture_default_str();
   c->add_option("--model", a->model, "ONNX model for --detector dnn");
   c->add_option("--min-height-px", a->min_height_px, "smallest person to detect, px")->capture_default_str();
   c->add_option("--detections-out", a->detections_out, "write the tracked detections (MOT)");
-  c->add_option("--sync", a->sync, "match frames to telemetry by frame or time")->capture_default_str();
-  c->add_option("--time-offset-s", a->time_offset_s, "camera clock minus telemetry clock, s");
+  c->add_option("--sync", a->sync,
+                "match frames to telemetry by frame or time (default frame; time with --gps or "
+                "--frame-times)");
+  c->add_option("--time-offset-s", a->time_offset_s,
+                "camera clock minus telemetry clock, s: telemetry time = frame time - offset");
   c->add_flag("--full-frame", a->full_frame, "search every frame whole (no predicted regions)");
   c->add_option("--out", a->out, "result JSON file (default: JSON to stdout)");
   c->add_option("--method", a->method, "paper|stereo|parallel|linear|mle")->capture_default_str();
@@ -178,6 +349,12 @@ void add_localize(CLI::App& app) {
                 "also write the result as GeoJSON (needs a geodetic origin)");
   c->add_option("--kml", a->kml, "also write the result as KML (needs a geodetic origin)");
   c->add_option("--csv", a->csv, "also write the result as CSV, one row per target");
+  c->add_option("--report", a->report,
+                "also write a self-contained HTML report: map, targets, frames (docs/report.md)");
+  c->add_option("--truth", a->truth, "truth CSV: the report shows the errors against it");
+  c->add_option("--wind-mps", a->wind_mps,
+                "wind along the flight line, m/s (positive: tail wind): corrects --baselines by "
+                "the paper's multiplier, b + w t");
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
   c->callback([a] { run(*a); });
 }

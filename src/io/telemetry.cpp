@@ -12,49 +12,32 @@
 #include "flyloc/geodesy/local_frame.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/csv.hpp"
+#include "telemetry_columns.hpp"
 
 namespace flyloc::io {
 namespace {
 
-using Group = std::array<const char*, 3>;
-constexpr Group kXyz{"x_m", "y_m", "z_m"};
-constexpr Group kLla{"lat_deg", "lon_deg", "alt_m"};
-constexpr Group kYpr{"yaw_deg", "pitch_deg", "roll_deg"};
-constexpr std::array<const char*, 4> kQuat{"qw", "qx", "qy", "qz"};
-constexpr double kMaxQuaternionNormError = 1e-3;
+using detail::find_all;
+using detail::first_missing;
+using detail::kLla;
+using detail::kQuat;
+using detail::kXyz;
+using detail::kYpr;
+using detail::read_vec3;
 constexpr const char* kTelemetryNeeds =
     "telemetry needs frame, time_s; x_m,y_m,z_m or lat_deg,lon_deg,alt_m; qw,qx,qy,qz or "
     "yaw_deg,pitch_deg,roll_deg";
 constexpr const char* kBaselinesNeeds = "baselines need frame, time_s, baseline_m";
 
+// A per-frame row needs its whole pose: an empty field is most likely a file of streams.
 template <std::size_t N>
-std::optional<std::array<std::size_t, N>> find_all(const CsvFile& csv,
-                                                   const std::array<const char*, N>& names) {
-  std::array<std::size_t, N> cols{};
-  for (std::size_t i = 0; i < N; ++i) {
-    const auto c = csv.find(names[i]);
-    if (!c) return std::nullopt;
-    cols[i] = *c;
-  }
-  return cols;
-}
-
-// Neither form of a quantity is complete: the first missing column of the form the user seems
-// to have attempted (the first form if neither is started), for the error message.
-template <std::size_t N, std::size_t M>
-std::string first_missing(const CsvFile& csv, const std::array<const char*, N>& a,
-                          const std::array<const char*, M>& b) {
-  const auto started = [&](const auto& g) {
-    return std::any_of(g.begin(), g.end(), [&](const char* n) { return csv.has(n); });
-  };
-  const auto missing_in = [&](const auto& g) {
-    return *std::find_if(g.begin(), g.end(), [&](const char* n) { return !csv.has(n); });
-  };
-  return !started(a) && started(b) ? missing_in(b) : missing_in(a);
-}
-
-Vec3 read_vec3(const CsvFile& csv, const CsvRow& row, const std::array<std::size_t, 3>& cols) {
-  return {csv.number(row, cols[0]), csv.number(row, cols[1]), csv.number(row, cols[2])};
+void require_filled(const CsvFile& csv, const CsvRow& row, const std::array<std::size_t, N>& cols) {
+  if (detail::count_empty(row, cols) == 0) return;
+  throw InputError(csv.path(), row.line, csv.column_name(detail::first_empty(row, cols)),
+                   "empty field: a per-frame telemetry row needs its frame, time and whole pose (a "
+                   "file whose rows "
+                   "leave the position or the attitude empty holds streams at their own rates, "
+                   "read with frame times: docs/formats.md, \"Telemetry streams\")");
 }
 
 // Frames and times must increase strictly; `samples` holds the rows read so far.
@@ -96,28 +79,25 @@ Telemetry read_telemetry(const std::string& path, const TelemetryReadOptions& op
   std::optional<LocalFrame> frame;  // for lat/lon positions, made at the origin
   for (const CsvRow& row : csv.rows()) {
     CameraSample s;
+    require_filled(csv, row, std::array{frame_col, time_col});
     s.frame = csv.integer(row, frame_col);
     s.time_s = csv.number(row, time_col);
     if (xyz) {
+      require_filled(csv, row, *xyz);
       s.T_world_cam.t = read_vec3(csv, row, *xyz);
     } else {
+      require_filled(csv, row, *lla);
       const Vec3 g = read_vec3(csv, row, *lla);
       if (!telemetry.origin) telemetry.origin = Geodetic{g.x(), g.y(), g.z()};
       if (!frame) frame.emplace(*telemetry.origin);
       s.T_world_cam.t = frame->to_enu({g.x(), g.y(), g.z()});
     }
     if (quat) {
-      const Quat q(csv.number(row, (*quat)[0]), csv.number(row, (*quat)[1]),
-                   csv.number(row, (*quat)[2]), csv.number(row, (*quat)[3]));
-      if (std::abs(q.norm() - 1) > kMaxQuaternionNormError) {
-        throw InputError(
-            path, row.line, "qw",
-            fmt::format("(qw,qx,qy,qz) has norm {}; must be a unit quaternion", q.norm()));
-      }
-      s.T_world_cam.R = q.normalized().toRotationMatrix();
+      require_filled(csv, row, *quat);
+      s.T_world_cam.R = detail::read_quaternion(csv, row, *quat).toRotationMatrix();
     } else {
-      const Vec3 a = read_vec3(csv, row, *ypr);
-      s.T_world_cam.R = R_world_cam_from_ypr(deg2rad(a.x()), deg2rad(a.y()), deg2rad(a.z()));
+      require_filled(csv, row, *ypr);
+      s.T_world_cam.R = detail::read_ypr(csv, row, *ypr);
     }
     telemetry.samples.push_back(s);
     check_order(csv, row, telemetry.samples, frame_col, time_col);

@@ -40,7 +40,7 @@ TrackLocalizeResult track_and_localize(FrameSource& frames, detection::Detector&
       if (!s) throw InputError("telemetry", 0, "frame", fmt::format("frame {} has no telemetry row", f->frame));
       pose = *s;
     } else {
-      const double t = f->time_s + opt.time_offset_s;
+      const double t = f->time_s - opt.time_offset_s;  // camera minus telemetry clock
       const auto T = pose_at_time(telemetry, t);
       if (!T) {
         throw InputError("telemetry", 0, "time_s",

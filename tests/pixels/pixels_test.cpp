@@ -205,7 +205,7 @@ TEST(TrackAndLocalize, SyncByTimeMatchesDirectLocalization) {
   std::vector<Frame> frames;
   const double offset = 0.5;  // camera clock minus telemetry clock
   for (const auto& c : s.telemetry.samples) {
-    frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s - offset, ImageBGR(1280, 720)});
+    frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s + offset, ImageBGR(1280, 720)});
   }
   detection::DetectorOptions d;
   d.kind = "mot";

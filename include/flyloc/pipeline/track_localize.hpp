@@ -18,14 +18,14 @@ namespace flyloc {
 
 enum class FrameSync {
   kFrame,  ///< a frame's telemetry row has the same frame number
-  kTime,   ///< the pose at the frame's time (+ time_offset_s), interpolated (pose_at_time)
+  kTime,   ///< the pose at the frame's time - time_offset_s, interpolated (pose_at_time)
 };
 
 struct TrackLocalizeOptions {
   LocalizeOptions localize;  ///< method, pixel sigma, frames, ...; `target`: see below
   tracking::TrackerOptions tracker;
   FrameSync sync = FrameSync::kFrame;
-  double time_offset_s = 0;  ///< camera clock minus telemetry clock
+  double time_offset_s = 0;  ///< camera clock minus telemetry clock: telemetry t = frame t - offset
   /// Search only the tracker's predicted regions at their expected sizes once a track is
   /// confirmed; the whole frame every `full_frame_every` frames to find new targets.
   bool restrict_to_predictions = true;
