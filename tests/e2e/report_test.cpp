@@ -34,7 +34,8 @@ Page load_in_chromium(const Sandbox& box, const std::string& html, const std::st
     if (!mkdtemp(profile.data())) ADD_FAILURE() << "mkdtemp failed";
     const std::string cmd = "timeout 120 " + shell_quote(kChromium) +
                             " --headless --no-sandbox --disable-gpu --no-first-run --disable-background-networking"
-                            " --disable-component-update --disable-sync --hide-scrollbars --user-data-dir=" +
+                            " --disable-component-update --disable-sync --disable-dev-shm-usage --hide-scrollbars"
+                            " --user-data-dir=" +
                             shell_quote(profile) + " " + mode + " " + shell_quote("file://" + html) + " >" +
                             shell_quote(out.string()) + " 2>" + shell_quote(err.string()) + " </dev/null";
     const int status = std::system(cmd.c_str());
