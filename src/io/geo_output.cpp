@@ -1,5 +1,7 @@
 #include "flyloc/io/geo_output.hpp"
 
+#include "flyloc/core/text.hpp"
+
 #include <fmt/format.h>
 
 #include <Eigen/Eigenvalues>
@@ -11,6 +13,7 @@
 #include <vector>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/core/text.hpp"
 #include "flyloc/geodesy/local_frame.hpp"
 #include "flyloc/io/atomic_file.hpp"
 
@@ -124,22 +127,6 @@ Json base_properties(const TargetResult& t, const char* kind) {
 }
 
 // ---------------------------------------------------------------- KML
-
-std::string xml_escape(std::string_view s) {
-  std::string out;
-  out.reserve(s.size());
-  for (const char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string kml_coordinates(const LocalFrame& frame, const std::vector<Vec3>& pts) {
   std::string out;

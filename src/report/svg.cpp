@@ -12,22 +12,6 @@ namespace flyloc::report {
 
 std::string_view version() { return FLYLOC_VERSION; }
 
-std::string xml_escape(std::string_view text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '\'': out += "&#39;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
-
 std::string num(double value, int digits) {
   if (!std::isfinite(value)) return "0";
   std::string s = fmt::format("{:.{}f}", value, digits);

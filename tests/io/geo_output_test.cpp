@@ -328,7 +328,8 @@ XmlCheck check_xml(const std::string& s) {
       if (text[k] != '&') continue;
       const std::size_t semi = text.find(';', k);
       const std::string ent = semi == std::string::npos ? "" : text.substr(k, semi - k + 1);
-      if (ent != "&amp;" && ent != "&lt;" && ent != "&gt;" && ent != "&quot;" && ent != "&apos;") {
+      if (ent != "&amp;" && ent != "&lt;" && ent != "&gt;" && ent != "&quot;" && ent != "&apos;" &&
+          ent != "&#39;") {
         return {"bare & in text", {}};
       }
     }

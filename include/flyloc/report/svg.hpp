@@ -4,14 +4,13 @@
 #include <string>
 #include <string_view>
 
+#include "flyloc/core/text.hpp"  // xml_escape
+
 namespace flyloc::report {
 
 /// Version of flyloc written into generated files (`<meta name='generator'>`, SVG comments);
 /// golden tests replace it before comparing.
 [[nodiscard]] std::string_view version();
-
-/// `text` with &, <, >, ' and " escaped for XML text and attribute values.
-[[nodiscard]] std::string xml_escape(std::string_view text);
 
 /// A coordinate with `digits` decimals, never "-0.0" (so tiny negatives do not flip the bytes).
 [[nodiscard]] std::string num(double value, int digits = 1);
