@@ -1,6 +1,7 @@
 // Flight model: docs/simulator.md sec. 2.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/sim/scenario.hpp"
@@ -71,7 +72,9 @@ double bank_angle(const FlightOptions& f, double t) {
   return std::atan(lateral / kGravity);
 }
 
-CameraSample camera_pose_at(const FlightOptions& f, double t) {
+namespace {
+
+CameraSample pose_at(const FlightOptions& f, const WindField* wind, double t) {
   CameraSample s;
   s.frame = f.first_frame + static_cast<int>(std::lround(t / f.frame_interval_s));
   s.time_s = t;
@@ -82,16 +85,26 @@ CameraSample camera_pose_at(const FlightOptions& f, double t) {
   const double roll = f.direction == Side::kLeft ? -bank : bank;
   s.T_world_cam.R = R_world_cam_from_ypr(deg2rad(f.camera_yaw_deg), deg2rad(f.camera_pitch_deg), roll);
   s.T_world_cam.t = f.start_position + flight_distance(f, t) * flight_direction(f);
-  if (!f.wind.calm()) s.T_world_cam.t += wind_drift(f.wind, t);
+  if (wind) s.T_world_cam.t += wind->drift(t);
   return s;
 }
 
+}  // namespace
+
+CameraSample camera_pose_at(const FlightOptions& f, double t) {
+  if (f.wind.calm()) return pose_at(f, nullptr, t);
+  const WindField wind(f.wind);
+  return pose_at(f, &wind, t);
+}
+
 std::vector<CameraSample> simulate_flight(const FlightOptions& f) {
+  std::optional<WindField> wind;  // gust modes drawn once per flight
+  if (!f.wind.calm()) wind.emplace(f.wind);
   std::vector<CameraSample> samples;
   samples.reserve(static_cast<std::size_t>(std::max(f.num_frames, 0)));
   for (int i = 0; i < f.num_frames; ++i) {
     const int frame = f.first_frame + i;
-    CameraSample s = camera_pose_at(f, frame_time(f, frame));
+    CameraSample s = pose_at(f, wind ? &*wind : nullptr, frame_time(f, frame));
     s.frame = frame;
     samples.push_back(s);
   }

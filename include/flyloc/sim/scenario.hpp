@@ -2,6 +2,7 @@
 /// Measurement-level simulator: a quadrotor flight pattern, target motions, and the detections a
 /// camera would report (pixel noise, dropouts, field of view, optional pose noise).
 /// Conventions: docs/notation.md; model and presets: docs/simulator.md.
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -35,14 +36,32 @@ struct WindOptions {
   [[nodiscard]] std::string validate() const;  ///< like FlightOptions::validate
 };
 
-/// Horizontal drift the wind adds to the camera position at time t (>= 0) since the first image,
-/// ENU m (z = 0). Continuous in t and deterministic for the options: gusts are a sum of
-/// kGustModes random-phase cosines whose frequencies are drawn from the exponential
-/// autocorrelation's (Lorentzian) spectrum, integrated in closed form.
-[[nodiscard]] Vec3 wind_drift(const WindOptions& wind, double t_s);
-/// Wind velocity (steady + gust) at time t, ENU m/s.
-[[nodiscard]] Vec3 wind_velocity(const WindOptions& wind, double t_s);
 inline constexpr int kGustModes = 32;
+
+/// A flight's wind with its gust modes drawn once, for evaluating it at many times. Gusts are a
+/// sum of kGustModes random-phase cosines whose frequencies are drawn from the exponential
+/// autocorrelation's (Lorentzian) spectrum; their integral is closed-form.
+class WindField {
+ public:
+  explicit WindField(const WindOptions& wind);
+  /// Horizontal drift the wind adds to the camera position at time t (>= 0) since the first
+  /// image, ENU m (z = 0). Continuous in t, deterministic for the options.
+  [[nodiscard]] Vec3 drift(double t_s) const;
+  /// Wind velocity (steady + gust) at time t, ENU m/s.
+  [[nodiscard]] Vec3 velocity(double t_s) const;
+
+ private:
+  struct Mode {
+    double omega, phase;
+  };
+  Vec3 steady_;
+  double amplitude_ = 0;
+  std::array<std::array<Mode, kGustModes>, 2> modes_{};  // per horizontal axis
+};
+
+/// WindField(wind).drift(t) and .velocity(t), for a single time.
+[[nodiscard]] Vec3 wind_drift(const WindOptions& wind, double t_s);
+[[nodiscard]] Vec3 wind_velocity(const WindOptions& wind, double t_s);
 
 struct FlightOptions {
   FlightPattern pattern = FlightPattern::kAccelerate;
