@@ -360,7 +360,7 @@ BaselineRun measure_run(const WallSequence& seq, const CameraModel& camera, cons
   const cv::Mat first_grey = key_grey;
   std::vector<std::size_t> good = {0};
   run.keyframes = 1;
-  run.frames[0] = {frame_of(0), true, 0, 0, 0, 0, frame_of(0), 0, 0, {}};
+  run.frames[0] = {frame_of(0), true, 0, 0, 0, 0, 0, frame_of(0), 0, 0, {}};
   for (std::size_t i = 1; i < n; ++i) {
     // Prediction in image-0 terms: constant image velocity from the last two good images.
     cv::Matx33d pred = *S0[good.back()];
@@ -449,6 +449,17 @@ BaselineRun measure_run(const WallSequence& seq, const CameraModel& camera, cons
                        "no tile period shows in the first image along the flight line; give the wall distance");
     run.wall_distance_m = run.tile_distance_m;
   }
+  // Roll. The drone flies level, so the flight line is the image of the horizontal flight
+  // direction: a camera rolled by phi (x axis turned down) sees it at -phi (mod 180 deg) in the
+  // first image. A similarity image 0 -> image i turns directions by phi_0 - phi_i.
+  const double line_deg = run.flight_angle_deg - 180.0 * std::round(run.flight_angle_deg / 180.0);
+  const double roll0_deg = -line_deg;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!S0[i]) continue;
+    const cv::Matx33d& S = *S0[i];
+    run.frames[i].roll_deg = roll0_deg - std::atan2(S(1, 0), S(0, 0)) * 180.0 / kPi;
+  }
+
   const double scale = run.wall_distance_m / f;
   double ss = 0;
   int count = 0;
@@ -493,12 +504,13 @@ BaselineCalibration calibrate_baselines(const std::vector<WallSequence>& runs, c
   }
   std::vector<double> mean(n);
   for (std::size_t i = 0; i < n; ++i) {
-    double s = 0, s2 = 0;
+    double s = 0, s2 = 0, roll = 0;
     int k = 0;
     for (const auto& r : cal.runs) {
       if (!r.frames[i].ok) continue;
       s += r.frames[i].displacement_m;
       s2 += r.frames[i].displacement_m * r.frames[i].displacement_m;
+      roll += r.frames[i].roll_deg;
       ++k;
     }
     if (k == 0) {
@@ -514,6 +526,7 @@ BaselineCalibration calibrate_baselines(const std::vector<WallSequence>& runs, c
     cal.mean_m.push_back(mean[i]);
     cal.spread_m.push_back(k > 1 ? std::sqrt(std::max(0.0, (s2 - s * s / k) / (k - 1))) : 0.0);
     cal.runs_used.push_back(k);
+    cal.roll_deg.push_back(roll / k);
   }
   cal.baseline_m = isotonic(mean);
   cal.baseline_m.front() = std::max(cal.baseline_m.front(), 0.0);
@@ -526,10 +539,11 @@ BaselineCalibration calibrate_baselines(const std::vector<WallSequence>& runs, c
 
 Telemetry BaselineCalibration::telemetry(sim::Side direction) const {
   const double sign = direction == sim::Side::kLeft ? -1.0 : 1.0;
-  const Mat3 R = R_world_cam_from_ypr(0, 0, 0);
   Telemetry t;
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    t.samples.push_back(CameraSample{frames[i], time_s[i], Pose3{R, Vec3(sign * baseline_m[i], 0, 0)}});
+    const double roll = i < roll_deg.size() ? deg2rad(roll_deg[i]) : 0.0;
+    t.samples.push_back(CameraSample{frames[i], time_s[i],
+                                     Pose3{R_world_cam_from_ypr(0, 0, roll), Vec3(sign * baseline_m[i], 0, 0)}});
   }
   return t;
 }
@@ -556,12 +570,12 @@ std::string baseline_report(const BaselineCalibration& cal) {
       s += "\n";
     }
   }
-  s += "frame   time_s  baseline_m    mean_m  spread_m  runs";
+  s += "frame   time_s  baseline_m    mean_m  spread_m  roll_deg  runs";
   for (std::size_t r = 0; r < cal.runs.size(); ++r) s += fmt::format("   run{:<3}", r + 1);
   s += "\n";
   for (std::size_t i = 0; i < cal.frames.size(); ++i) {
-    s += fmt::format("{:5} {:8.3f} {:11.4f} {:9.4f} {:9.4f} {:5}", cal.frames[i], cal.time_s[i], cal.baseline_m[i],
-                     cal.mean_m[i], cal.spread_m[i], cal.runs_used[i]);
+    s += fmt::format("{:5} {:8.3f} {:11.4f} {:9.4f} {:9.4f} {:9.3f} {:5}", cal.frames[i], cal.time_s[i],
+                     cal.baseline_m[i], cal.mean_m[i], cal.spread_m[i], cal.roll_deg[i], cal.runs_used[i]);
     for (const auto& run : cal.runs) {
       s += run.frames[i].ok ? fmt::format(" {:8.4f}", run.frames[i].displacement_m) : std::string("   failed");
     }

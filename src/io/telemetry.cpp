@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
@@ -141,8 +142,8 @@ Telemetry read_baselines(const std::string& path, sim::Side direction) {
   const std::size_t frame_col = csv.require("frame", kBaselinesNeeds);
   const std::size_t time_col = csv.require("time_s", kBaselinesNeeds);
   const std::size_t baseline_col = csv.require("baseline_m", kBaselinesNeeds);
+  const std::optional<std::size_t> roll_col = csv.find("roll_deg");  // optional: level without it
   const double sign = direction == sim::Side::kLeft ? -1.0 : 1.0;
-  const Mat3 R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
   Telemetry telemetry;
   double previous = -std::numeric_limits<double>::infinity();
   for (const CsvRow& row : csv.rows()) {
@@ -156,7 +157,12 @@ Telemetry read_baselines(const std::string& path, sim::Side direction) {
           fmt::format("a cumulative distance cannot decrease: {} after {}", b, previous));
     }
     previous = b;
-    s.T_world_cam = {R, Vec3(sign * b, 0, 0)};
+    const double roll = roll_col ? csv.number(row, *roll_col) : 0.0;
+    if (std::abs(roll) >= 90) {
+      throw InputError(path, row.line, "roll_deg", fmt::format("a roll of {} deg is not a flight", roll));
+    }
+    // Looking north, flying along x; the camera rolls with the airframe when roll_deg is given.
+    s.T_world_cam = {R_world_cam_from_ypr(0, 0, deg2rad(roll)), Vec3(sign * b, 0, 0)};
     telemetry.samples.push_back(s);
     check_order(csv, row, telemetry.samples, frame_col, time_col);
   }
@@ -164,12 +170,20 @@ Telemetry read_baselines(const std::string& path, sim::Side direction) {
 }
 
 std::string baselines_to_csv(const Telemetry& telemetry) {
-  std::string out = "frame,time_s,baseline_m\n";
+  // The roll column only when the camera rolls: a level flight's file stays the paper's three.
+  std::vector<double> roll;
+  bool rolls = false;
+  for (const CameraSample& s : telemetry.samples) {
+    roll.push_back(rad2deg(ypr_from_R_world_cam(s.T_world_cam.R).roll_rad));
+    rolls = rolls || std::abs(roll.back()) > 1e-9;
+  }
+  std::string out = rolls ? "frame,time_s,baseline_m,roll_deg\n" : "frame,time_s,baseline_m\n";
   double distance = 0;
   for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
     const CameraSample& s = telemetry.samples[i];
     if (i > 0) distance += (s.T_world_cam.t - telemetry.samples[i - 1].T_world_cam.t).norm();
-    out += fmt::format("{},{},{}\n", s.frame, s.time_s, distance);
+    out += fmt::format("{},{},{}", s.frame, s.time_s, distance);
+    out += rolls ? fmt::format(",{}\n", roll[i]) : "\n";
   }
   return out;
 }

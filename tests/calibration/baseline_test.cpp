@@ -329,6 +329,7 @@ render::RenderOptions wall_render(std::uint64_t seed) {
 struct RenderedRun {
   WallSequence sequence;
   std::vector<double> true_m;  // along-track displacement since the first image
+  std::vector<double> true_roll_deg;
 };
 
 RenderedRun render_run(const sim::Scenario& s, const render::Renderer& renderer) {
@@ -341,6 +342,7 @@ RenderedRun render_run(const sim::Scenario& s, const render::Renderer& renderer)
     r.sequence.images.push_back(renderer.render(s, out, c.frame).image);
     r.sequence.frames.push_back(c.frame);
     r.true_m.push_back((c.T_world_cam.t - c0).dot(dir));
+    r.true_roll_deg.push_back(rad2deg(ypr_from_R_world_cam(c.T_world_cam.R).roll_rad));
   }
   return r;
 }
@@ -362,12 +364,13 @@ TEST(BaselineCalibration, FiveRenderedRunsOfThePapersFlightWithinTwoPercent) {
   // against 2 % of 15.5 m = 31 cm.
   const render::Renderer renderer(wall_render(1));
   std::vector<WallSequence> runs;
-  std::vector<std::vector<double>> truth;
+  std::vector<std::vector<double>> truth, true_roll;
   for (std::uint64_t r = 1; r <= 5; ++r) {
     const render::Renderer run_renderer(wall_render(r));
     RenderedRun rr = render_run(wall_flight(100 + r, 0.15, false), run_renderer);
     runs.push_back(std::move(rr.sequence));
     truth.push_back(std::move(rr.true_m));
+    true_roll.push_back(std::move(rr.true_roll_deg));
   }
   const CameraModel cam = CameraModel::paper(kWidth, kHeight, kFocalPx);
   const BaselineCalibration cal = calibrate_baselines(runs, cam, scale_from(kWallDistanceM));
@@ -397,6 +400,15 @@ TEST(BaselineCalibration, FiveRenderedRunsOfThePapersFlightWithinTwoPercent) {
       worst = std::max(worst, err);
       EXPECT_LE(err, key_links[i] * 1.0 * px_m) << "run " << r + 1 << " frame " << run.frames[i].frame;
     }
+    // Roll (7.7 deg: the airframe's bank). The first image's comes from the flight line's tilt:
+    // with each link's centre within 1 px, the line's end is off by at most (links) px over the
+    // flight's length in pixels; each link's rotation is off by at most 1 px over the half
+    // width (the corners lie within it). Ignoring the roll would be 7.7 deg off.
+    const double flown_px = flown / px_m;
+    for (std::size_t i = 0; i < n; ++i) {
+      const double bound_deg = rad2deg(key_links.back() / flown_px + key_links[i] / (kWidth / 2.0));
+      EXPECT_NEAR(run.frames[i].roll_deg, true_roll[r][i], bound_deg) << "run " << r + 1 << " frame " << i + 1;
+    }
     EXPECT_LE(worst, 0.02 * flown) << "run " << r + 1;
     if (verbose()) {
       std::printf("run %zu: flown %.3f m, worst error %.4f m (%.3f %%), %d keyframes, angle %.2f deg, "
@@ -412,6 +424,7 @@ TEST(BaselineCalibration, FiveRenderedRunsOfThePapersFlightWithinTwoPercent) {
   const Telemetry t = cal.telemetry(sim::Side::kLeft);
   ASSERT_EQ(t.samples.size(), n);
   EXPECT_NEAR(t.samples.back().T_world_cam.t.x(), -cal.baseline_m.back(), 1e-12);
+  EXPECT_NEAR(rad2deg(ypr_from_R_world_cam(t.samples.back().T_world_cam.R).roll_rad), cal.roll_deg.back(), 1e-9);
   if (verbose()) {
     std::printf("averaged: distance %.3f m (truth %.3f m), worst error %.4f m (%.3f %%), spread at the end %.3f m\n",
                 cal.mean_m.back(), mean_truth.back(), worst_avg, 100 * worst_avg / mean_truth.back(),
@@ -447,11 +460,10 @@ TEST(BaselineCalibration, TileSizeGivesTheScaleWithoutTheWallDistance) {
 
 TEST(BaselineCalibration, LocalizeWithCalibratedBaselinesMatchesTruePoses) {
   // The paper's use: calibrate once (5 runs), then fly the same pattern at a target and use the
-  // calibrated baselines instead of telemetry. Here: 5 calm wall runs with the camera level
-  // (baselines.csv describes a level camera; a banked camera's roll is not in the file, and
-  // ignoring it is a separate, larger error, README "Camera roll"), then the paper's 45 deg
-  // target at measurement level (3 px) on the same flight, localized by mle with (a) the true
-  // poses and (b) io::read_baselines of the written file.
+  // calibrated baselines instead of telemetry. Here: 5 calm wall runs of the paper's flight, the
+  // camera banked with the airframe (baselines.csv carries the measured roll), then the paper's
+  // 45 deg target at measurement level (3 px) on the same flight, localized by mle with (a) the
+  // true poses and (b) io::read_baselines of the written file.
   //
   // Bound, first order: the target's depth comes from the non-affine part of the camera's path
   // (a constant offset moves the whole solution rigidly, and a drift linear in time is absorbed
@@ -463,12 +475,13 @@ TEST(BaselineCalibration, LocalizeWithCalibratedBaselinesMatchesTruePoses) {
   // sigma (sqrt of the trace of its horizontal covariance, which the statistical tests hold to
   // the CRLB): "as well as with true poses" means the difference is a fraction of that noise.
   std::vector<WallSequence> runs;
-  std::vector<double> truth;
+  std::vector<double> truth, true_roll;
   for (std::uint64_t r = 1; r <= 5; ++r) {
     const render::Renderer renderer(wall_render(20 + r));
-    RenderedRun rr = render_run(wall_flight(1, 0.0, true), renderer);
+    RenderedRun rr = render_run(wall_flight(1, 0.0, false), renderer);
     runs.push_back(std::move(rr.sequence));
     truth = rr.true_m;
+    true_roll = rr.true_roll_deg;
   }
   const CameraModel wall_cam = CameraModel::paper(kWidth, kHeight, kFocalPx);
   const BaselineCalibration cal = calibrate_baselines(runs, wall_cam, scale_from(kWallDistanceM));
@@ -480,8 +493,11 @@ TEST(BaselineCalibration, LocalizeWithCalibratedBaselinesMatchesTruePoses) {
 
   // Calibration error and the path's acceleration content A.
   const std::size_t n = truth.size();
-  double max_delta = 0;
-  for (std::size_t i = 0; i < n; ++i) max_delta = std::max(max_delta, std::abs(cal.baseline_m[i] - truth[i]));
+  double max_delta = 0, max_roll_err = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    max_delta = std::max(max_delta, std::abs(cal.baseline_m[i] - truth[i]));
+    max_roll_err = std::max(max_roll_err, deg2rad(std::abs(cal.roll_deg[i] - true_roll[i])));
+  }
   double st = 0, stt = 0, sb = 0, stb = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i);
@@ -497,7 +513,6 @@ TEST(BaselineCalibration, LocalizeWithCalibratedBaselinesMatchesTruePoses) {
     A = std::max(A, std::abs(truth[i] - (icpt + slope * static_cast<double>(i))));
 
   sim::Scenario target = sim::paper_scenario({.direction_deg = 45});
-  target.flight.stabilised = true;
   const sim::SimulationOutput out = sim::simulate(target);
   LocalizeOptions lo;
   lo.method = Method::kMle;
@@ -517,11 +532,13 @@ TEST(BaselineCalibration, LocalizeWithCalibratedBaselinesMatchesTruePoses) {
   const Vec2 pa = a.state.position.head<2>() - start.head<2>(), pb = b.state.position.head<2>();
   const double dp = (pa - pb).norm();
   const double sigma = std::sqrt(a.state.covariance.topLeftCorner<2, 2>().trace());
-  const double bound = 2 * a.range_m * max_delta / A;
+  // A roll error turns each bearing about its optical axis, by at most the roll error: at the
+  // range that moves the solution by at most range * max|roll error| (first order).
+  const double bound = 2 * a.range_m * (max_delta / A + max_roll_err);
   if (verbose()) {
-    std::printf("calibration: max |delta| %.4f m, A %.3f m; range %.2f m; |dp| %.4f m; bound %.4f m; "
-                "1 sigma %.3f m\n",
-                max_delta, A, a.range_m, dp, bound, sigma);
+    std::printf("calibration: max |delta| %.4f m, A %.3f m, max roll error %.4f deg; range %.2f m; |dp| %.4f m; "
+                "bound %.4f m; 1 sigma %.3f m\n",
+                max_delta, A, rad2deg(max_roll_err), a.range_m, dp, bound, sigma);
   }
   EXPECT_LE(dp, bound);
   EXPECT_LE(dp, 0.25 * sigma);

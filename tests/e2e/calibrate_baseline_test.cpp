@@ -44,7 +44,8 @@ TEST(CalibrateBaseline, RenderedWallFlightsGiveTheTelemetrysDistances) {
   // (the library test measures 0.03 %).
   const Table ta = Table::read(a + "/telemetry.csv"), tb = Table::read(b + "/telemetry.csv");
   const Table cal = Table::read(out);
-  ASSERT_EQ(cal.header, (std::vector<std::string>{"frame", "time_s", "baseline_m"}));
+  // The camera banks with the airframe: the calibration measures the roll too.
+  ASSERT_EQ(cal.header, (std::vector<std::string>{"frame", "time_s", "baseline_m", "roll_deg"}));
   ASSERT_EQ(cal.rows.size(), ta.rows.size());
   ASSERT_EQ(cal.rows.size(), tb.rows.size());
   auto flown_to = [](const Table& t, std::size_t i) { return t.number(0, "x_m") - t.number(i, "x_m"); };
@@ -57,6 +58,8 @@ TEST(CalibrateBaseline, RenderedWallFlightsGiveTheTelemetrysDistances) {
     EXPECT_NEAR(cal.number(i, "time_s"), 0.2 * static_cast<double>(i), 1e-9);
     EXPECT_NEAR(cal.number(i, "baseline_m"), 0.5 * (flown_to(ta, i) + flown_to(tb, i)), 0.02 * flown)
         << "row " << i;
+    // Within the library test's bound for a few keyframe links (< 0.5 deg; the bank is 7.7).
+    EXPECT_NEAR(cal.number(i, "roll_deg"), ta.number(i, "roll_deg"), 0.5) << "row " << i;
   }
 
   // The file is what localize --baselines reads: it localizes the paper's target from the

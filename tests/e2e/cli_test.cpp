@@ -302,17 +302,15 @@ TEST(Localize, WithOutAndNoQuietPrintsATable) {
 // ---------------------------------------------------------------------------------------------
 // 3. Baselines instead of telemetry
 
-// The paper preset's camera rolls with the airframe (bank ~7.7 deg while accelerating), which a
-// baselines file cannot express: read_baselines assumes a level camera looking north. So the two
-// pose sources agree only on a stabilised flight; we make one by editing the preset's
-// scenario.json. Baselines also put the first camera at (0,0,0) while simulate starts it at
+// A stabilised (level) flight, made by editing the preset's scenario.json: the paper's three
+// columns, no roll_deg. Baselines also put the first camera at (0,0,0) while simulate starts it at
 // (0,0,1.5): every camera centre is shifted by the same vector, and bearings are invariant to
 // that, so the estimate shifts by exactly (0,0,-1.5); we compare x, y directly and z + 1.5.
 TEST(Baselines, AgreeWithTelemetryOnAStabilisedLevelFlight) {
   Sandbox sb;
   const std::string paper = sb.simulate("paper", 3, "paper");
   ASSERT_FALSE(HasFailure());
-  // Why the preset itself is not used: its telemetry has a nonzero roll.
+  // The preset itself rolls (see the next test).
   const Table tel = Table::read(paper + "/telemetry.csv");
   EXPECT_GT(std::abs(tel.number(0, "roll_deg")), 1.0);
   EXPECT_EQ(tel.number(0, "z_m"), 1.5);
@@ -325,6 +323,7 @@ TEST(Baselines, AgreeWithTelemetryOnAStabilisedLevelFlight) {
   ASSERT_EQ(sim_run.code, 0) << sim_run;
   const std::string sim = sb.path("sim");
   EXPECT_EQ(Table::read(sim + "/telemetry.csv").number(0, "roll_deg"), 0.0);
+  EXPECT_EQ(read_lines(sim + "/baselines.csv").front(), "frame,time_s,baseline_m");
 
   for (const std::string method : {"mle", "paper", "linear"}) {
     SCOPED_TRACE(method);
@@ -347,21 +346,26 @@ TEST(Baselines, AgreeWithTelemetryOnAStabilisedLevelFlight) {
   }
 }
 
-TEST(Baselines, OnTheRollingPaperPresetStillGiveAnEstimate) {
+// With the camera rolling, simulate's baselines.csv carries the roll (optional roll_deg, as the
+// baseline calibration measures it), so baselines and telemetry give the same estimate there too.
+TEST(Baselines, CarryTheRollOfTheRollingPaperPreset) {
   Sandbox sb;
   const std::string sim = sb.simulate("paper", 3);
   ASSERT_FALSE(HasFailure());
+  const Table b = Table::read(sim + "/baselines.csv");
+  EXPECT_NEAR(b.number(0, "roll_deg"), Table::read(sim + "/telemetry.csv").number(0, "roll_deg"), 1e-9);
+  const Localized t = localize(sb, sim, "mle", {}, "telemetry.json");
+  ASSERT_EQ(t.run.code, 0) << t.run;
   const Outcome r = sb.run({"localize", "--camera", sim + "/camera.yaml", "--baselines",
                         sim + "/baselines.csv", "--direction", "left", "--detections",
                         sim + "/detections.txt", "--out", sb.path("r.json"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r;
-  const Json t = Json::parse(read_text(sb.path("r.json"))).at("targets").at(0);
-  EXPECT_EQ(t.at("status"), "ok") << t;
-  EXPECT_EQ(frames_used(t).size(), 40u);
-  // The ignored 7.7 deg roll biases it, but it stays in the right neighbourhood (horizontally;
-  // baselines put the camera 1.5 m lower).
-  const Vec truth = truth_position(sim + "/truth.csv", 1, 40);
-  EXPECT_LT(horizontal_distance(vec(t.at("position_m")), truth), 2.0);
+  const Json bt = Json::parse(read_text(sb.path("r.json"))).at("targets").at(0);
+  ASSERT_EQ(bt.at("status"), "ok") << bt;
+  const Vec pt = vec(t.target.at("position_m")), pb = vec(bt.at("position_m"));
+  EXPECT_NEAR(pb[0], pt[0], 1e-6);
+  EXPECT_NEAR(pb[1], pt[1], 1e-6);
+  EXPECT_NEAR(pb[2] + 1.5, pt[2], 1e-6);  // baselines put the camera 1.5 m lower
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -247,6 +247,28 @@ TEST(Baselines, RoundTripWritesPathLength) {
   EXPECT_EQ(back.samples[2].T_world_cam.t, Vec3(7, 0, 0));
 }
 
+// roll_deg (optional): the camera's roll with the airframe, measured by the baseline
+// calibration; written only when some roll is not zero, so a level flight's file is unchanged.
+TEST(Baselines, OptionalRollColumn) {
+  const TempDir dir;
+  const auto path = dir.write("r.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,-7.7\n2,0.2,0.05,-7.5\n");
+  const Telemetry t = read_baselines(path, sim::Side::kLeft);
+  ASSERT_EQ(t.samples.size(), 2U);
+  EXPECT_LT((t.samples[1].T_world_cam.R - R_world_cam_from_ypr(0, 0, deg2rad(-7.5))).norm(), 1e-15);
+  EXPECT_EQ(t.samples[1].T_world_cam.t, Vec3(-0.05, 0, 0));
+  const std::string text = baselines_to_csv(t);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "frame,time_s,baseline_m,roll_deg");
+  const Telemetry back = read_baselines(dir.write("back.csv", text), sim::Side::kLeft);
+  EXPECT_LT((back.samples[1].T_world_cam.R - t.samples[1].T_world_cam.R).norm(), 1e-12);
+  EXPECT_NEAR(back.samples[1].T_world_cam.t.x(), -0.05, 1e-15);
+  expect_input_error([&] { (void)read_baselines(dir.write("bad.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,x\n"),
+                                               sim::Side::kLeft); },
+                     dir.path("bad.csv"), 2, "roll_deg");
+  expect_input_error([&] { (void)read_baselines(dir.write("big.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,95\n"),
+                                               sim::Side::kLeft); },
+                     dir.path("big.csv"), 2, "roll_deg");
+}
+
 TEST(Baselines, Errors) {
   const TempDir dir;
   const auto fails = [&](const std::string& name, const std::string& content, int line,

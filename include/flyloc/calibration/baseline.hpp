@@ -97,6 +97,9 @@ struct FrameMeasurement {
   double e_x_px = 0, e_y_px = 0;  ///< this image's principal point in the first image, minus it
   double displacement_m = 0;      ///< along the flight line since the first image (NaN if !ok)
   double cross_track_m = 0;       ///< across it (in the wall plane), m
+  /// Camera roll (core/rotation.hpp convention), deg: the first image's from the tilt of the
+  /// flight line in it (the drone flies level), the others' from the registration's rotation.
+  double roll_deg = 0;
   int keyframe = 0;               ///< frame number of the keyframe it was registered against
   int inliers = 0;
   double rms_px = 0;
@@ -122,11 +125,12 @@ struct BaselineCalibration {
   std::vector<double> baseline_m;   ///< mean over the runs, made non-decreasing (below)
   std::vector<double> mean_m;       ///< plain mean over the runs that registered the image
   std::vector<double> spread_m;     ///< run-to-run standard deviation (0 with one run)
+  std::vector<double> roll_deg;     ///< mean camera roll over the runs that registered the image
   std::vector<int> runs_used;       ///< runs that registered the image
   int monotone_adjusted = 0;        ///< images whose mean was changed to make it non-decreasing
 
-  /// Telemetry whose baselines_to_csv is this calibration: a level camera looking north at
-  /// (-b, 0, 0) (kLeft) or (+b, 0, 0) (kRight), as io::read_baselines reads it back.
+  /// Telemetry whose baselines_to_csv is this calibration: a camera looking north at (-b, 0, 0)
+  /// (kLeft) or (+b, 0, 0) (kRight), rolled by roll_deg, as io::read_baselines reads it back.
   [[nodiscard]] Telemetry telemetry(sim::Side direction = sim::Side::kLeft) const;
 };
 

@@ -32,11 +32,13 @@ struct TelemetryReadOptions {
 void write_telemetry(const std::string& path, const Telemetry& telemetry);
 
 /// Reads baselines.csv (frame,time_s,baseline_m: cumulative distance flown since the first
-/// image). The camera looks north, level, and flies west (kLeft: position (-b, 0, 0)) or east
-/// (kRight: (+b, 0, 0)).
+/// image; optional roll_deg: the camera's roll with the airframe). The camera looks north, level
+/// (or rolled by roll_deg), and flies west (kLeft: position (-b, 0, 0)) or east (kRight:
+/// (+b, 0, 0)).
 [[nodiscard]] Telemetry read_baselines(const std::string& path, sim::Side direction);
 
-/// baselines.csv text: baseline_m = length of the camera path from the first sample.
+/// baselines.csv text: baseline_m = length of the camera path from the first sample; roll_deg
+/// (the camera roll, core/rotation.hpp) only when some sample's roll is not zero.
 [[nodiscard]] std::string baselines_to_csv(const Telemetry& telemetry);
 void write_baselines(const std::string& path, const Telemetry& telemetry);
 
