@@ -35,7 +35,8 @@ bench: build
 sanitize: deps
 	cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DFLYLOC_SANITIZE=address,undefined -DFLYLOC_BUILD_BENCHMARKS=OFF
 	cmake --build build-asan -j $(JOBS)
-	ctest --test-dir build-asan -LE slow --output-on-failure -j $(JOBS)
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:fast_unwind_on_malloc=0 \
+	  ctest --test-dir build-asan -LE slow --output-on-failure -j $(JOBS)
 
 clean:
 	rm -rf $(BUILD) build-asan
