@@ -1,6 +1,7 @@
 // Dispatch: frame selection, the reference frame, and the checks every method's answer must pass
 // before it is reported as a number (observability, range uncertainty, in front of the camera).
 #include "flyloc/estimation/estimators.hpp"
+#include "flyloc/estimation/metrics.hpp"
 
 #include <algorithm>
 #include <array>
@@ -156,12 +157,10 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   e.state.covariance = 0.5 * (cov + cov.transpose());
   const Vec3 los = e.state.position - p.ref.camera_position;
   e.range_m = los.norm();
-  const double range_sigma =
-      std::sqrt(std::max(0.0, double(los.normalized().transpose() *
-                                     e.state.covariance.topLeftCorner<3, 3>() * los.normalized())));
-  if (!(range_sigma <= opt.max_range_sigma_ratio * e.range_m)) {
+  const double sigma_r = range_sigma(e.state, p.ref.camera_position);
+  if (!(sigma_r <= opt.max_range_sigma_ratio * e.range_m)) {
     e.status = Status::kUnobservable;
-    e.message = fmt::format("the range is not determined: 1-sigma {:.3g} m at {:.3g} m", range_sigma,
+    e.message = fmt::format("the range is not determined: 1-sigma {:.3g} m at {:.3g} m", sigma_r,
                             e.range_m);
     return e;
   }
@@ -175,7 +174,7 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     }
   }
   e.message = fmt::format("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}", p.obs.size(),
-                          e.range_m, range_sigma, sol.message);
+                          e.range_m, sigma_r, sol.message);
   return e;
 }
 

@@ -1,5 +1,6 @@
 #include "flyloc/estimation/metrics.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace flyloc {
@@ -12,6 +13,11 @@ double paper_depth_error(const Vec3& p_est, const Vec3& p_true, const Vec3& c1) 
 
 double horizontal_error(const Vec3& p_est, const Vec3& p_true) {
   return (p_est - p_true).head<2>().norm();
+}
+
+double range_sigma(const TargetState& state, const Vec3& camera) {
+  const Vec3 u = (state.position - camera).normalized();
+  return std::sqrt(std::max(0.0, double(u.transpose() * state.covariance.topLeftCorner<3, 3>() * u)));
 }
 
 }  // namespace flyloc

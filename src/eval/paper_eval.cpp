@@ -207,10 +207,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
         const Estimate e = estimate(methods[m], s.obs, raw);
         if (!e.ok()) continue;
         ++tally[m].returned;
-        const Vec3 los = e.state.position - s.obs.back().camera_position();
-        const double sr = std::sqrt(double(los.normalized().transpose() *
-                                           e.state.covariance.topLeftCorner<3, 3>() * los.normalized()));
-        if (sr > e.range_m) ++tally[m].flagged;
+        if (range_sigma(e.state, s.obs.back().camera_position()) > e.range_m) ++tally[m].flagged;
         tally[m].depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
         tally[m].pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
       }

@@ -8,6 +8,7 @@
 
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/pipeline/frames.hpp"
 
 namespace flyloc {
 namespace {
@@ -83,6 +84,17 @@ std::optional<Quat> attitude_at_time(std::span<const AttitudeSample> attitudes, 
   if (!k) return std::nullopt;
   // Eigen's slerp takes the shorter arc (it flips b when the dot product is negative).
   return k->a->q_world_cam.slerp(k->w, k->b->q_world_cam).normalized();
+}
+
+// frames.hpp: per-frame telemetry at any time in its span, by the same rules as the streams.
+std::optional<Pose3> pose_at_time(const Telemetry& telemetry, double t) {
+  const auto k = bracket(std::span<const CameraSample>(telemetry.samples), t);
+  if (!k) return std::nullopt;
+  const Pose3 &a = k->a->T_world_cam, &b = k->b->T_world_cam;
+  Pose3 T;
+  T.t = (1 - k->w) * a.t + k->w * b.t;
+  T.R = Quat(a.R).slerp(k->w, Quat(b.R)).normalized().toRotationMatrix();
+  return T;
 }
 
 Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameTime> frames,

@@ -88,8 +88,7 @@ Errors errors_of(const Estimate& e, const TargetView& v, const Vec3& c1) {
 double range_sigma(const Estimate& e, const Telemetry& tel) {
   const CameraSample* c = tel.find(e.state.frame);
   if (!e.ok() || !c) return NAN;
-  const Vec3 los = (e.state.position - c->T_world_cam.t).normalized();
-  return std::sqrt(std::max(0.0, double(los.transpose() * e.state.covariance.topLeftCorner<3, 3>() * los)));
+  return flyloc::range_sigma(e.state, c->T_world_cam.t);
 }
 
 std::string key_values(const TargetView& v, const Errors& err, const LocalizationReportInput& in) {

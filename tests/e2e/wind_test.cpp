@@ -2,6 +2,7 @@
 // paper sec. 7.2) and `localize --report`.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -50,10 +51,18 @@ TEST(WindE2E, CorrectedBaselinesMatchTelemetry) {
   // Baselines put the first camera at the origin, the simulated telemetry at 1.5 m height.
   EXPECT_LT(horizontal_distance(vec(fixed["position_m"]), vec(gps["position_m"])), 1e-6);
   const Vec truth = truth_position(sb.path("windy/truth.csv"), 1, gps["frame"].get<int>());
-  EXPECT_LT(horizontal_distance(vec(gps["position_m"]), truth), 1.0);  // ~3 sigma at 3 px
-  const double t_last = gps["time_s"].get<double>();
-  const Vec shift{vec(raw["position_m"])[0] - vec(fixed["position_m"])[0], 0, 0};
-  EXPECT_NEAR(shift[0], 1.0 * t_last, 0.05) << "uncorrected: the drift w t (west is +x shift)";
+  const Json& cov = gps["position_cov_m2"];
+  const double sigma = std::sqrt(cov[0][0].get<double>() + cov[1][1].get<double>());
+  EXPECT_LT(horizontal_distance(vec(gps["position_m"]), truth), 3 * sigma);
+  // The mapping is exact (a reparametrisation of the constant-velocity target), so only the
+  // solver's convergence separates the two: 1e-6 m.
+  const double t0 = 0, t_last = gps["time_s"].get<double>();
+  const Vec pr = vec(raw["position_m"]), pf = vec(fixed["position_m"]);
+  const Vec vr = vec(raw["velocity_mps"]), vf = vec(fixed["velocity_mps"]);
+  EXPECT_NEAR(pr[0] - pf[0], 1.0 * (t_last - t0), 1e-6) << "uncorrected: the drift w t (tail wind to the west)";
+  EXPECT_NEAR(pr[1] - pf[1], 0.0, 1e-6);
+  EXPECT_NEAR(vr[0] - vf[0], 1.0, 1e-6) << "the velocity absorbs w";
+  EXPECT_NEAR(vr[1] - vf[1], 0.0, 1e-6);
 }
 
 TEST(WindE2E, WindWithMeasuredPositionsIsRefused) {

@@ -1,6 +1,7 @@
 #pragma once
-/// Error metrics used by eval and the tests.
+/// Error metrics used by eval, the report and the tests.
 #include "flyloc/core/types.hpp"
+#include "flyloc/estimation/estimate.hpp"
 
 namespace flyloc {
 
@@ -11,5 +12,8 @@ namespace flyloc {
 
 /// Horizontal position error (the paper's eq. 24), m.
 [[nodiscard]] double horizontal_error(const Vec3& p_est, const Vec3& p_true);
+
+/// 1-sigma of the range: the position covariance along the line of sight from `camera`, m.
+[[nodiscard]] double range_sigma(const TargetState& state, const Vec3& camera);
 
 }  // namespace flyloc
