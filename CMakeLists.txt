@@ -13,6 +13,7 @@ endif()
 option(FLYLOC_BUILD_TESTS "Build the tests" ON)
 option(FLYLOC_BUILD_BENCHMARKS "Build the benchmarks" ON)
 set(FLYLOC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined (empty: none)")
+option(FLYLOC_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see make fuzz)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(FlylocWarnings)
@@ -26,8 +27,21 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 
 if(FLYLOC_SANITIZE)
-  add_compile_options(-fsanitize=${FLYLOC_SANITIZE} -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=${FLYLOC_SANITIZE})
+  # -fno-sanitize-recover=all: every finding aborts the program (UBSan would otherwise print and
+  # carry on, and no test could fail on undefined behaviour).
+  add_compile_options(-fsanitize=${FLYLOC_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${FLYLOC_SANITIZE} -fno-sanitize-recover=all)
+endif()
+
+# Fuzzing (fuzz/README.md): every library instrumented for libFuzzer, ASan and UBSan; the fuzz
+# targets add -fsanitize=fuzzer. Asserts stay on (no NDEBUG with the RelWithDebInfo flags make fuzz sets).
+if(FLYLOC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FLYLOC_FUZZ needs clang (CXX=clang++): libFuzzer comes with clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 # Modules, dependencies pointing one way (docs/architecture in README).
@@ -51,6 +65,10 @@ if(FLYLOC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(FLYLOC_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(FLYLOC_BUILD_BENCHMARKS)

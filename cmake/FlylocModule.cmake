@@ -18,4 +18,12 @@ function(flyloc_test)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   flyloc_set_warnings(${T_NAME})
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  # Each test also carries its executable's name as a label, so `ctest -L '^io_test$'` selects one
+  # executable's tests (make sanitize-ci). gtest_discover_tests splits a list-valued property, so the
+  # labels are set by a CTest script that runs after the discovered tests are included.
+  set(_labels_file "${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake")
+  file(WRITE "${_labels_file}" "foreach(_t IN LISTS ${T_NAME}_TESTS)\n"
+       "  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${T_LABELS};${T_NAME}\")\n"
+       "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_labels_file}")
 endfunction()

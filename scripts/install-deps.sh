@@ -18,6 +18,8 @@ packages=(
   chromium               # headless browser: the HTML report's end-to-end test loads it (tests/e2e/report_test.cpp)
   fonts-dejavu-core      # a font for chromium's screenshots (it pulls none with --no-install-recommends)
   gdal-bin               # ogrinfo: an independent reader of our GeoJSON and KML (tests/io/geo_output_test.cpp)
+  libxml2-utils          # xmllint: validates our KML and SVG (tests/io/geo_output_test.cpp)
+  clang libfuzzer-14-dev # make fuzz: libFuzzer targets for every parser (fuzz/)
 )
 
 missing=()

@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "flyloc/calibration/baseline.hpp"
 #include "flyloc/calibration/calibration.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/io/frames.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/telemetry.hpp"
@@ -58,33 +60,29 @@ cv::Size parse_board(const std::string& text) {
   return {cols, rows};
 }
 
-/// Each --images value is a glob (cv::glob) or a file; the names of each are
-/// sorted.
+/// Each --images value is a POSIX glob or a file (io::glob_files); the names of each are sorted.
 std::vector<std::string> expand_images(const std::vector<std::string>& patterns) {
   std::vector<std::string> paths;
   for (const auto& pattern : patterns) {
-    std::vector<cv::String> found;
-    try {
-      cv::glob(pattern, found, false);
-    } catch (const cv::Exception&) {
-      found.clear();
-    }
-    if (found.empty())
-      throw InputError("--images", 0, "", fmt::format("no file matches '{}'", pattern));
-    std::sort(found.begin(), found.end());
+    const auto found = io::glob_files(pattern, "--images");
     paths.insert(paths.end(), found.begin(), found.end());
   }
   return paths;
 }
 
 void run_camera(const CameraArgs& a) {
+  check_output_files({{"--out", a.out}});
   const cv::Size board = parse_board(a.board);
-  if (!(a.square_m > 0.0)) throw InputError("--square-m", 0, "", "must be positive");
+  if (!(a.square_m > 0.0) || !std::isfinite(a.square_m)) {
+    throw InputError("--square-m", 0, "", "must be a positive number");
+  }
   const auto paths = expand_images(a.images);
   const calibration::CalibrationResult r = calibration::calibrate_camera(
       paths, board, a.square_m,
       {.fix_aspect_ratio = a.fix_aspect, .zero_tangent_dist = a.zero_tangent});
-  io::write_file_atomic(a.out, calibration::calibration_to_yaml(r));
+  io::OutputTransaction files;
+  files.add(a.out, calibration::calibration_to_yaml(r));
+  files.commit();
   const auto& c = r.camera;
   std::printf("RMS reprojection error: %.4f px (%zu views used, %zu rejected)\n", r.rms_px,
               r.used_views.size(), r.rejected_views.size());
@@ -99,55 +97,56 @@ void run_camera(const CameraArgs& a) {
   std::printf("wrote %s\n", a.out.c_str());
 }
 
-/// One --images value: a glob (cv::glob) or a file, sorted by name.
+/// One --images value: a POSIX glob of one run's images, in frame order (io::image_sequence).
 std::vector<std::string> expand_run(const std::string& pattern) {
-  std::vector<cv::String> found;
-  try {
-    cv::glob(pattern, found, false);
-  } catch (const cv::Exception&) {
-    found.clear();
-  }
-  if (found.empty()) throw InputError("--images", 0, "", fmt::format("no file matches '{}'", pattern));
-  std::sort(found.begin(), found.end());
+  std::vector<std::string> found;
+  for (const auto& f : io::image_sequence(pattern, "--images")) found.push_back(f.path);
   if (found.size() == 1)
     throw InputError("--images", 0, "",
                      fmt::format("'{}' matches one image; a run needs its whole sequence: quote the glob so "
                                  "that each --images is one run, e.g. --images 'run1/frames/*.png'",
                                  pattern));
-  return {found.begin(), found.end()};
+  return found;
 }
 
 void run_baseline(const BaselineArgs& a) {
+  check_output_files({{"--out", a.out}});
   if (a.fps && a.frame_interval_s) throw InputError("--fps", 0, "", "give --fps or --frame-interval-s, not both");
   calibration::BaselineOptions o;
   o.wall_distance_m = a.wall_distance_m;
   o.tile_width_m = a.tile_m;
   if (a.fps) {
-    if (!(*a.fps > 0)) throw InputError("--fps", 0, "", "must be positive");
+    if (!(*a.fps > 0) || !std::isfinite(*a.fps)) throw InputError("--fps", 0, "", "must be a positive number");
     o.frame_interval_s = 1.0 / *a.fps;
   }
-  if (a.frame_interval_s) {
-    if (!(*a.frame_interval_s > 0)) throw InputError("--frame-interval-s", 0, "", "must be positive");
-    o.frame_interval_s = *a.frame_interval_s;
-  }
-  if (!(a.wall_distance_m >= 0)) throw InputError("--wall-distance-m", 0, "", "must be positive");
-  if (!(a.tile_m >= 0)) throw InputError("--tile-m", 0, "", "must be positive");
+  if (a.frame_interval_s) o.frame_interval_s = *a.frame_interval_s;
   if (a.wall_distance_m == 0 && a.tile_m == 0)
     throw InputError("--wall-distance-m", 0, "", "the metric scale needs --wall-distance-m or --tile-m");
+  check_valid(o.validate(), {{"wall_distance_m", "--wall-distance-m"}, {"tile_width_m", "--tile-m"},
+                             {"frame_interval_s", a.fps ? "--fps" : "--frame-interval-s"}},
+              "calibrate baseline");
   const CameraModel camera = io::read_camera_file(a.camera);
   std::vector<calibration::WallSequence> runs;
   for (const auto& pattern : a.images) runs.push_back(calibration::read_wall_sequence(expand_run(pattern), pattern));
   Progress progress("calibrate baseline");
   o.progress = [&progress](int done, int total) { progress.update(done, total); };
   const calibration::BaselineCalibration cal = calibration::calibrate_baselines(runs, camera, o);
-  io::write_baselines(a.out, cal.telemetry());
+  io::OutputTransaction files;
+  files.add(a.out, io::baselines_to_csv(cal.telemetry()));
+  files.commit();
   if (a.quiet) return;
   std::printf("%s", calibration::baseline_report(cal).c_str());
   std::printf("wrote %s (%zu images, %zu runs averaged, %.3f m flown)\n", a.out.c_str(), cal.frames.size(),
               cal.runs.size(), cal.baseline_m.empty() ? 0.0 : cal.baseline_m.back());
 }
 
-void run_ratio(const RatioArgs& a) {
+void run_ratio(const RatioArgs& a, const CLI::App& c) {
+  if (a.out.empty()) {
+    for (const char* flag : {"--image-width", "--image-height"}) {
+      reject_if_given(c, flag, "is the image size of the camera file --out writes");
+    }
+  }
+  check_output_files({{"--out", a.out}});
   double R = 0.0;
   try {
     R = calibration::ratio_from_measurement(a.depth_m, a.offset_m, a.offset_px);
@@ -163,7 +162,9 @@ void run_ratio(const RatioArgs& a) {
   std::printf("R = p * Z / P = %.8g * %.8g / %.8g = %.4f px\n", a.offset_px, a.depth_m, a.offset_m,
               R);
   if (a.out.empty()) return;
-  io::write_file_atomic(a.out, calibration::paper_camera_to_yaml(a.width, a.height, R));
+  io::OutputTransaction files;
+  files.add(a.out, calibration::paper_camera_to_yaml(a.width, a.height, R));
+  files.commit();
   std::printf("wrote %s (image %dx%d, R_px %.4f)\n", a.out.c_str(), a.width, a.height, R);
 }
 
@@ -194,7 +195,7 @@ void add_calibrate(CLI::App& app) {
   ratio->add_option("--image-width", ra->width, "image width, px (with --out)");
   ratio->add_option("--image-height", ra->height, "image height, px (with --out)");
   ratio->add_option("--out", ra->out, "paper-model camera file to write (image size, R_px)");
-  ratio->callback([ra] { run_ratio(*ra); });
+  ratio->callback([ra, ratio] { run_ratio(*ra, *ratio); });
 
   auto ba = std::make_shared<BaselineArgs>();
   auto* base = cal->add_subcommand(

@@ -76,7 +76,8 @@ std::string row(const Estimate& e, std::span<const TruthRow> truth, int truth_id
 }
 
 std::string measurement_table(const sim::SimulationOutput& sim, const std::vector<Method>& methods,
-                              double sigma_px, const std::string& report_path = {}) {
+                              double sigma_px, io::OutputTransaction* files = nullptr,
+                              const std::string& report_path = {}) {
   std::string s = header();
   const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
   const auto obs = observations_for(in, 1, sigma_px);
@@ -99,7 +100,7 @@ std::string measurement_table(const sim::SimulationOutput& sim, const std::vecto
     ri.pixel_sigma = sigma_px;
     ri.title = "flyloc demo: the paper's scenario, measurement level";
     ri.subtitle = fmt::format("Simulated detections with {} px noise; mle, with the other methods beside it.", sigma_px);
-    io::write_file_atomic(report_path, report::localization_report_html(ri));
+    files->add(report_path, report::localization_report_html(ri));
   }
   return s;
 }
@@ -121,7 +122,8 @@ std::pair<double, double> recall_precision(std::span<const Detection> dets, std:
   return {ratio(truth.size()), ratio(dets.size())};
 }
 
-void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
+// The rendered demo; its files go to `files` (committed by the caller), what they are to `wrote`.
+void run_rendered(const DemoArgs& a, const sim::Scenario& base, io::OutputTransaction& files, std::string& wrote) {
   namespace fs = std::filesystem;
   const sim::Scenario sc = render::ground_targets(base);
   render::RenderOptions ro;
@@ -174,6 +176,11 @@ void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
   std::fputs(row(rp.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
   std::fputs(row(r.result.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
 
+  const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
+  if (!a.out.empty()) {
+    files.create_directories(p("frames"));
+    files.create_directories(p("annotated"));
+  }
   // The rendered demo always writes its report: into --out unless --report says where.
   const std::string report_path =
       !a.report.empty() ? a.report : a.out.empty() ? std::string() : (fs::path(a.out) / "report.html").string();
@@ -192,23 +199,21 @@ void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
     ri.title = "flyloc demo: the paper's scenario";
     ri.subtitle = fmt::format("{} frames {}x{} rendered, HOG + tracking, mle (the paper's method beside it); seed {}.",
                               frames.size(), sim.camera.width(), sim.camera.height(), a.seed);
-    io::write_file_atomic(report_path, report::localization_report_html(ri));
-    std::printf("\nwrote the report %s\n", report_path.c_str());
+    files.add(report_path, report::localization_report_html(ri));
+    wrote += fmt::format("\nwrote the report {}\n", report_path);
   }
 
   if (a.out.empty()) return;
-  const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
   for (const auto& f : frames) {
     const std::string name = fmt::format("frame_{:06d}.jpg", f.frame);
-    io::write_image(p("frames/" + name), f.image);
+    files.add_written(p("frames/" + name), [&](const std::string& temp) { io::write_image(temp, f.image); });
     std::vector<Detection> truth_f, track_f;
     for (const auto& d : true_boxes) if (d.frame == f.frame) truth_f.push_back(d);
     for (const auto& d : r.tracks) if (d.frame == f.frame) track_f.push_back(d);
     ImageBGR img = render::draw_boxes(f.image, truth_f, {0, 200, 0, 1, true, false});
     img = render::draw_boxes(img, track_f, {0, 0, 255, 2, false, true});
-    io::write_image(p("annotated/" + name), img);
+    files.add_written(p("annotated/" + name), [&](const std::string& temp) { io::write_image(temp, img); });
   }
-  io::OutputTransaction files;
   files.add(p("camera.yaml"), io::camera_to_yaml(sim.camera));
   files.add(p("telemetry.csv"), io::telemetry_to_csv(sim.telemetry));
   files.add(p("truth.csv"), io::truth_to_csv(sim.truth));
@@ -217,25 +222,27 @@ void run_rendered(const DemoArgs& a, const sim::Scenario& base) {
   files.add(p("result.json"), io::result_to_json(r.result));
   files.add(p("topdown.svg"), report::topdown_svg({r.telemetry, r.result, {obs}, sim.truth,
                                                    "flyloc demo: rendered flight, HOG + tracking + mle"}));
-  files.commit();
-  std::printf("\nwrote %s/: frames/ annotated/ (true boxes green dashed, track red) camera.yaml telemetry.csv "
-              "truth.csv true_boxes.txt detections.txt result.json topdown.svg\n", a.out.c_str());
+  wrote += fmt::format("\nwrote {}/: frames/ annotated/ (true boxes green dashed, track red) camera.yaml "
+                       "telemetry.csv truth.csv true_boxes.txt detections.txt result.json topdown.svg\n", a.out);
 }
 
-void run(const DemoArgs& a) {
-  if (!a.out.empty() && !a.measurement_level) {  // a bad --out fails before minutes of work
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::create_directories(fs::path(a.out) / "frames", ec);
-    if (!ec) fs::create_directories(fs::path(a.out) / "annotated", ec);
-    if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
+void run(const DemoArgs& a, const CLI::App& c) {
+  // Every check before minutes of work, and no file until all are ready.
+  if (a.measurement_level && !a.out.empty() && given(c, "--out")) {
+    throw InputError("--out", 0, "", "--measurement-level writes no folder (only the report, with --report)");
   }
-  if (const auto dir = std::filesystem::path(a.report).parent_path(); !dir.empty() && !std::filesystem::is_directory(dir)) {
-    throw InputError("--report", 0, "", fmt::format("folder '{}' does not exist", dir.string()));
-  }
+  LocalizeOptions lo;
+  lo.pixel_sigma = a.pixel_sigma;
+  check_valid(lo.validate(), {{"pixel_sigma", "--pixel-sigma"}});
+  const bool folder = !a.out.empty() && !a.measurement_level;
+  if (folder) check_output_folder("--out", a.out);
+  check_output_files({{"--report", a.report}}, {folder ? a.out : std::string()});
   sim::Scenario sc = sim::paper_scenario({});
   sc.seed = a.seed;
   sc.measurement.pixel_sigma = a.pixel_sigma;
+  check_valid(sc.validate(), {{"measurement.pixel_sigma", "--pixel-sigma"}});
+  io::OutputTransaction files;  // everything the demo writes, together or not at all
+  std::string wrote;            // printed once it is written
   std::printf("flyloc demo: the paper's scenario (Yow & Kim 2020)\n");
   std::printf("  drone: 40 images at 200 ms, accelerating sideways from hover (tau 2 s), 15.5 m flown, camera "
               "banked with the airframe\n");
@@ -246,16 +253,20 @@ void run(const DemoArgs& a) {
     const auto sim = sim::simulate(sc);
     std::printf("  measurement level: %zu detections, box-centre noise %.1f px\n\n", sim.detections.size(),
                 a.pixel_sigma);
-    std::fputs(measurement_table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma, a.report).c_str(),
+    std::fputs(measurement_table(sim, {Method::kPaper, Method::kLinear, Method::kMle}, a.pixel_sigma, &files,
+                                 a.report).c_str(),
                stdout);
+    if (!a.report.empty()) wrote += fmt::format("\nwrote the report {}\n", a.report);
   } else {
-    run_rendered(a, sc);
+    run_rendered(a, sc, files, wrote);
   }
   sim::Scenario flat = sc;
   flat.flight.pattern = sim::FlightPattern::kConstant;
   std::printf("\nThe same target seen from a flight at constant speed (%.2f m/s, measurement level): the "
               "depth ambiguity of the paper's Sec. 3.4\n\n", flat.flight.max_speed_mps);
   std::fputs(measurement_table(sim::simulate(flat), {Method::kPaper, Method::kMle}, a.pixel_sigma).c_str(), stdout);
+  files.commit();
+  std::fputs(wrote.c_str(), stdout);
 }
 
 }  // namespace
@@ -269,7 +280,7 @@ void add_demo(CLI::App& app) {
   c->add_option("--report", a->report, "HTML report file (map, targets, frames; docs/report.md); default: report.html in --out");
   c->add_flag("--measurement-level", a->measurement_level,
               "skip the pixels: simulated detections with --pixel-sigma noise");
-  c->callback([a] { run(*a); });
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace flyloc::cli

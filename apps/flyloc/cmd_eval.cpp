@@ -20,18 +20,12 @@ struct EvalArgs {
   std::string out, report;
 };
 
-// A folder that does not exist fails now, not after minutes of trials.
-void check_writable_parent(const std::string& path, const std::string& flag) {
-  const auto dir = std::filesystem::path(path).parent_path();
-  if (!dir.empty() && !std::filesystem::is_directory(dir)) {
-    throw InputError(flag, 0, "", fmt::format("folder '{}' does not exist", dir.string()));
-  }
-}
-
 void run(EvalArgs& a) {
-  if (const auto bad = a.opt.validate(); !bad.empty()) throw InputError(bad);
-  if (!a.out.empty()) check_writable_parent(a.out, "--out");
-  if (!a.report.empty()) check_writable_parent(a.report, "--report");
+  check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"depth_m", "--depth-m"},
+                                 {"speed_mps", "--speed-mps"}, {"wind_mps", "--wind-mps"},
+                                 {"gust_sigma_mps", "--gust-mps"}});
+  // A folder that does not exist fails now, not after minutes of trials.
+  check_output_files({{"--out", a.out}, {"--report", a.report}});
   Progress progress("eval paper");
   a.opt.progress = [&progress](int done, int total) { progress.update(done, total); };
   const auto result = eval::run_paper_eval(a.opt);

@@ -33,7 +33,7 @@ struct LocalizeArgs {
   std::string gps, attitude, frame_times;
   std::optional<double> fps, first_frame_time_s;  // --fps also times --images (default 5)
   std::optional<std::string> sync;                // frame | time; default below
-  double time_offset_s = 0;                       // camera clock minus telemetry clock
+  std::optional<double> time_offset_s;            // camera clock minus telemetry clock (default 0)
   // Pixels in: a video or images, a detector, the tracker.
   std::string video, images, detector = "hog", model, detections_out, target = "all";
   double min_height_px = 60.0;
@@ -43,7 +43,7 @@ struct LocalizeArgs {
   bool quiet = false;
   std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
   std::string report, truth;      // HTML report (docs/report.md), truth for its errors
-  double wind_mps = 0;            // wind along the flight line, corrects --baselines
+  std::optional<double> wind_mps;  // wind along the flight line, corrects --baselines
 };
 
 constexpr double kImagesFps = 5.0;  // --fps default for --images
@@ -69,13 +69,8 @@ void check_pose_flags(const LocalizeArgs& a) {
   if (a.sync && *a.sync != "frame" && *a.sync != "time") {
     throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", *a.sync));
   }
-  if (!std::isfinite(a.time_offset_s)) throw InputError("--time-offset-s", 0, "", "must be finite");
-  if (!a.truth.empty() && a.report.empty()) throw InputError("--truth", 0, "", "is read for --report");
-  if (!std::isfinite(a.wind_mps)) throw InputError("--wind-mps", 0, "", "must be finite");
-  if (a.wind_mps != 0 && a.baselines.empty()) {
-    throw InputError("--wind-mps", 0, "", "corrects calibrated --baselines for the wind; measured "
-                                          "positions (--telemetry, --gps) already include it");
-  }
+  if (a.time_offset_s && !std::isfinite(*a.time_offset_s)) throw InputError("--time-offset-s", 0, "", "must be finite");
+  if (a.wind_mps && !std::isfinite(*a.wind_mps)) throw InputError("--wind-mps", 0, "", "must be finite");
   if (a.fps && !(*a.fps > 0 && std::isfinite(*a.fps))) {
     throw InputError("--fps", 0, "", "must be a positive number of frames per second");
   }
@@ -98,7 +93,7 @@ bool interpolates(const LocalizeArgs& a) {
     throw InputError("--sync", 0, "", "--gps/--attitude and --frame-times interpolate by time: drop --sync frame");
   }
   const bool yes = by_time || a.sync == "time";
-  if (!yes && (a.fps || a.first_frame_time_s || a.time_offset_s != 0)) {
+  if (!yes && (a.fps || a.first_frame_time_s || a.time_offset_s)) {
     throw InputError(a.fps ? "--fps" : a.first_frame_time_s ? "--first-frame-time-s" : "--time-offset-s", 0, "",
                      "frame times and the time offset are for interpolated telemetry: add --sync "
                      "time (or give --gps and --attitude)");
@@ -126,7 +121,7 @@ Telemetry read_per_frame_poses(const LocalizeArgs& a) {
   Telemetry t = io::read_baselines(a.baselines, left ? sim::Side::kLeft : sim::Side::kRight);
   t.origin = origin_flag(a);
   // The paper's wind multiplier (sec. 7.2): still-air baselines stretched by w (t - t0).
-  return correct_baselines_for_wind(std::move(t), a.wind_mps, left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0));
+  return correct_baselines_for_wind(std::move(t), a.wind_mps.value_or(0.0), left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0));
 }
 
 // The streams interpolated at the times of the frames that have detections (and --at-frame).
@@ -166,7 +161,37 @@ Telemetry interpolated_poses(const LocalizeArgs& a, std::span<const Detection> d
       times.push_back(it->second);
     }
   }
-  return sync_telemetry(streams, times, a.time_offset_s, a.frame_times.empty() ? "--fps" : a.frame_times);
+  return sync_telemetry(streams, times, a.time_offset_s.value_or(0.0),
+                        a.frame_times.empty() ? "--fps" : a.frame_times);
+}
+
+// A flag that cannot take effect in the combination given is an error, not silently ignored.
+void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
+  const bool pixels = !a.video.empty() || !a.images.empty();
+  if (!pixels) {
+    for (const char* flag : {"--detector", "--model", "--min-height-px", "--full-frame", "--detections-out"}) {
+      reject_if_given(c, flag, "configures detecting and tracking in --video or --images; --detections are "
+                               "localized as they are");
+    }
+  } else {
+    if (a.detector != "dnn") reject_if_given(c, "--model", "is the ONNX model of --detector dnn");
+    if (a.detector != "hog" && a.detector != "haar") {
+      reject_if_given(c, "--min-height-px", fmt::format("is the smallest person --detector hog or haar looks "
+                                                        "for; --detector {} has no such setting", a.detector));
+    }
+    if (!a.video.empty()) reject_if_given(c, "--fps", "gives the frame times of --images; a --video has its own");
+  }
+  if (a.baselines.empty()) {
+    reject_if_given(c, "--direction", "is the flight direction of --baselines; --telemetry and --gps give the "
+                                      "camera's pose");
+    reject_if_given(c, "--wind-mps", "corrects calibrated --baselines for the wind; measured positions "
+                                     "(--telemetry, --gps) already include it");
+  } else {
+    reject_if_given(c, "--sync", "chooses how --telemetry is matched to the frames; --baselines are per frame");
+  }
+  if (a.method != "mle") reject_if_given(c, "--loss", "is the robust loss of --method mle");
+  if (a.loss == "none") reject_if_given(c, "--loss-scale", "scales --loss huber or cauchy");
+  if (a.report.empty()) reject_if_given(c, "--truth", "is read for --report");
 }
 
 // The geo formats need the WGS84 tie: fail before any work or any file.
@@ -175,7 +200,11 @@ void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
   if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
 }
 
-void run(const LocalizeArgs& a) {
+void run(const LocalizeArgs& a, const CLI::App& c) {
+  check_applicable(a, c);
+  const bool json_to_stdout = a.out.empty() || a.out == "-";
+  check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
+                      {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
   LocalizeOptions opt;
   const auto method = parse_method(a.method);
   if (!method) {
@@ -201,14 +230,18 @@ void run(const LocalizeArgs& a) {
   else if (a.loss == "huber") opt.estimate.loss = RobustLoss::kHuber;
   else if (a.loss == "cauchy") opt.estimate.loss = RobustLoss::kCauchy;
   else throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", a.loss));
-  if (const auto bad = opt.validate(); !bad.empty()) throw InputError(bad);
+  check_valid(opt.validate(), {{"pixel_sigma", "--pixel-sigma"}, {"target", "--target"},
+                               {"loss_scale", "--loss-scale"}, {"max_range_sigma_ratio", "--max-range-sigma"},
+                               {"frames", "--frames"}});
+  check_pose_flags(a);
 
   const CameraModel camera = io::read_camera_file(a.camera);
-  check_pose_flags(a);
   const bool pixels = !a.video.empty() || !a.images.empty();
   LocalizeResult result;
   Telemetry telemetry;
   std::vector<Detection> tracks, raw;  // what the report draws
+  // Every output file appears only if all of them could be written (docs/cli.md, "Outputs").
+  io::OutputTransaction files;
   if (pixels) {
     telemetry = read_per_frame_poses(a);
     check_geo_flags(a, telemetry);
@@ -227,10 +260,10 @@ void run(const LocalizeArgs& a) {
     if (sync == "frame") to.sync = FrameSync::kFrame;
     else if (sync == "time") to.sync = FrameSync::kTime;
     else throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", sync));
-    if (to.sync == FrameSync::kFrame && a.time_offset_s != 0) {
+    if (to.sync == FrameSync::kFrame && a.time_offset_s) {
       throw InputError("--time-offset-s", 0, "", "the time offset needs --sync time");
     }
-    to.time_offset_s = a.time_offset_s;
+    to.time_offset_s = a.time_offset_s.value_or(0.0);
     detection::DetectorOptions d;
     d.kind = a.detector;
     d.hog.min_height_px = a.min_height_px;
@@ -240,14 +273,16 @@ void run(const LocalizeArgs& a) {
       if (a.detections.empty()) throw InputError("--detections", 0, "", "--detector mot replays --detections");
       d.mot = io::read_detections(a.detections);
     }
-    if (const auto bad = d.validate(); !bad.empty()) throw InputError("--detector", 0, "", bad);
+    check_valid(d.validate(), {{"kind", "--detector"}, {"hog.min_height_px", "--min-height-px"},
+                               {"haar.min_height_px", "--min-height-px"}, {"dnn.model_path", "--model"}},
+                "--detector");
     auto detector = detection::make_detector(d);
     auto frames = a.video.empty() ? io::open_images(a.images, a.fps.value_or(kImagesFps))
                                   : io::open_video(a.video);
     Progress progress("localize");
     const auto r = track_and_localize(*frames, *detector, camera, telemetry, to,
                                       [&](int done, int total) { progress.update(done, total); });
-    if (!a.detections_out.empty()) io::write_detections(a.detections_out, r.tracks);
+    if (!a.detections_out.empty()) files.add(a.detections_out, io::detections_to_csv(r.tracks));
     result = r.result;
     tracks = r.tracks;
     raw = r.raw;
@@ -264,11 +299,10 @@ void run(const LocalizeArgs& a) {
     check_geo_flags(a, telemetry);
     result = localize({camera, telemetry, tracks, a.detections}, opt);
   }
-  // The extra outputs appear only if every one of them could be written (and the JSON was).
-  io::OutputTransaction extra;
-  if (!a.geojson.empty()) extra.add(a.geojson, io::result_to_geojson(result, telemetry));
-  if (!a.kml.empty()) extra.add(a.kml, io::result_to_kml(result, telemetry));
-  if (!a.csv.empty()) extra.add(a.csv, io::result_to_csv(result));
+  if (!json_to_stdout) files.add(a.out, io::result_to_json(result));
+  if (!a.geojson.empty()) files.add(a.geojson, io::result_to_geojson(result, telemetry));
+  if (!a.kml.empty()) files.add(a.kml, io::result_to_kml(result, telemetry));
+  if (!a.csv.empty()) files.add(a.csv, io::result_to_csv(result));
   if (!a.report.empty()) {
     report::LocalizationReportInput ri{.result = result, .telemetry = telemetry};
     ri.camera = &camera;
@@ -284,18 +318,17 @@ void run(const LocalizeArgs& a) {
       if (!file.empty()) ri.inputs.emplace_back(what, file);
     }
     Progress progress("report");
-    extra.add(a.report, report::localization_report_html(
+    files.add(a.report, report::localization_report_html(
                             ri, {.video = a.video, .images = a.images, .fps = a.fps.value_or(kImagesFps),
                                  .truth = a.truth},
                             [&](int d, int n) { progress.update(d, n); }));
   }
-  if (a.out.empty() || a.out == "-") {
+  files.commit();
+  if (json_to_stdout) {
     std::fputs(io::result_to_json(result).c_str(), stdout);
-  } else {
-    io::write_result_file(a.out, result);
-    if (!a.quiet) std::fputs(result_table(result).c_str(), stdout);
+  } else if (!a.quiet) {
+    std::fputs(result_table(result).c_str(), stdout);
   }
-  extra.commit();
 }
 
 }  // namespace
@@ -356,7 +389,7 @@ void add_localize(CLI::App& app) {
                 "wind along the flight line, m/s (positive: tail wind): corrects --baselines by "
                 "the paper's multiplier, b + w t");
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
-  c->callback([a] { run(*a); });
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace flyloc::cli

@@ -31,9 +31,21 @@ struct RenderArgs {
   std::uint64_t wall_seed = 1;
 };
 
-void run(const RenderArgs& a) {
-  const sim::Scenario sc = render::ground_targets(scenario_from(a.scenario));
+void run(const RenderArgs& a, const CLI::App& c) {
+  // Every check before any work or any file.
+  for (const char* flag : {"--pixel-sigma", "--dropout"}) {
+    reject_if_given(c, flag, "is the noise of simulated detections (flyloc simulate); render draws the targets "
+                             "themselves, and localize detects them in the frames");
+  }
+  if (!a.wall_distance_m) {
+    for (const char* flag : {"--wall-tile-m", "--wall-seed"}) {
+      reject_if_given(c, flag, "shapes the wall of --wall-distance-m");
+    }
+  }
   if (a.format != "png" && a.format != "jpg") throw InputError("--format", 0, "", "png or jpg");
+  check_output_folder("--out", a.out);
+  check_output_files({{"--video", a.video}}, {a.out, (std::filesystem::path(a.out) / "frames").string()});
+  const sim::Scenario sc = render::ground_targets(scenario_from(a.scenario));
   render::RenderOptions ro;
   ro.seed = sc.seed;
   ro.clutter = !a.no_clutter;
@@ -44,18 +56,16 @@ void run(const RenderArgs& a) {
     ro.wall.tile_width_m = a.wall_tile_m;
     ro.wall.tile_height_m = a.wall_tile_m / 2;
     ro.wall.pattern_seed = a.wall_seed;
-    if (const auto bad = ro.wall.validate(); !bad.empty()) {
-      const bool tile = bad.rfind("distance_m", 0) != 0;
-      throw InputError(tile ? "--wall-tile-m" : "--wall-distance-m", 0, "", bad);
-    }
   }
-  if (const auto bad = ro.validate(); !bad.empty()) throw InputError("--noise", 0, "", bad);
+  check_valid(ro.validate(), {{"noise_sigma", "--noise"}, {"wall.distance_m", "--wall-distance-m"},
+                              {"wall.tile_width_m", "--wall-tile-m"}, {"wall.tile_height_m", "--wall-tile-m"}},
+              "render");
   const render::Renderer renderer(ro);
   const sim::SimulationOutput sim = sim::simulate(sc);
   namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(fs::path(a.out) / "frames", ec);
-  if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
+  // Frames, video and files appear together or not at all (docs/cli.md, "Outputs").
+  io::OutputTransaction files;
+  files.create_directories((fs::path(a.out) / "frames").string());
 
   Progress progress("render");
   std::vector<render::RenderedFrame> frames;
@@ -63,14 +73,17 @@ void run(const RenderArgs& a) {
   for (std::size_t i = 0; i < sim.true_telemetry.samples.size(); ++i) {
     auto f = renderer.render(sc, sim, sim.true_telemetry.samples[i].frame);
     boxes.insert(boxes.end(), f.true_boxes.begin(), f.true_boxes.end());
-    io::write_image((fs::path(a.out) / "frames" / fmt::format("frame_{:06d}.{}", f.frame, a.format)).string(),
-                    f.image);
+    files.add_written((fs::path(a.out) / "frames" / fmt::format("frame_{:06d}.{}", f.frame, a.format)).string(),
+                      [&](const std::string& temp) { io::write_image(temp, f.image); });
     if (!a.video.empty()) frames.push_back(std::move(f));
     progress.update(static_cast<int>(i + 1), static_cast<int>(sim.true_telemetry.samples.size()));
   }
-  if (!a.video.empty()) render::write_video(a.video, frames, 1.0 / sc.flight.frame_interval_s);
+  if (!a.video.empty()) {
+    files.add_written(a.video, [&](const std::string& temp) {
+      render::write_video(temp, frames, 1.0 / sc.flight.frame_interval_s);
+    });
+  }
   const auto path = [&](const char* name) { return (fs::path(a.out) / name).string(); };
-  io::OutputTransaction files;
   files.add(path("camera.yaml"), io::camera_to_yaml(sim.camera));
   files.add(path("telemetry.csv"), io::telemetry_to_csv(sim.telemetry));
   files.add(path("truth.csv"), io::truth_to_csv(sim.truth));
@@ -104,7 +117,7 @@ void add_render(CLI::App& app) {
   c->add_option("--wall-seed", a->wall_seed, "the wall pattern's seed (the same wall for every run)")
       ->capture_default_str();
   c->add_flag("--quiet", a->quiet, "print nothing");
-  c->callback([a] { run(*a); });
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace flyloc::cli

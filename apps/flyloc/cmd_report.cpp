@@ -6,6 +6,7 @@
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
 #include "flyloc/io/result_json.hpp"
@@ -22,13 +23,36 @@ struct ReportArgs {
   double pixel_sigma = 3.0;
 };
 
-void run(ReportArgs& a) {
-  // Read everything first: bad input exits 2 before anything is written.
-  const LocalizeResult result = io::read_result_file(a.result);
-  Telemetry telemetry;
+// A flag that cannot take effect in the combination given is an error, not silently ignored.
+void check_applicable(const ReportArgs& a, const CLI::App& c) {
   if (!a.telemetry.empty() && !a.baselines.empty()) {
     throw InputError("--baselines", 0, "", "give --telemetry or --baselines, not both");
   }
+  if (!a.images.empty() && !a.video.empty()) throw InputError("--video", 0, "", "give --frames or --video, not both");
+  if (a.baselines.empty()) reject_if_given(c, "--direction", "is the flight direction of --baselines");
+  if (a.telemetry.empty()) reject_if_given(c, "--origin", "is the geodetic origin of lat/lon --telemetry");
+  if (a.images.empty()) reject_if_given(c, "--fps", "gives the frame times of --frames images");
+  if (a.images.empty() && a.video.empty()) {
+    for (const char* flag : {"--thumb-width", "--raw-detections", "--true-boxes"}) {
+      reject_if_given(c, flag, "is drawn in the frame thumbnails: give --frames or --video");
+    }
+  }
+  if (a.detections.empty()) {
+    reject_if_given(c, "--camera", "computes the rays and residuals of --detections");
+    reject_if_given(c, "--pixel-sigma", "scales the residuals of --detections");
+  }
+}
+
+void run(ReportArgs& a, const CLI::App& c) {
+  // Check every flag and the output first, then read everything: bad input exits 2 before
+  // anything is written.
+  check_applicable(a, c);
+  check_output_files({{"--out", a.out}});
+  a.sources.images = a.images;
+  a.sources.video = a.video;
+  check_valid(a.sources.validate(), {{"fps", "--fps"}, {"thumbnails.width_px", "--thumb-width"}});
+  const LocalizeResult result = io::read_result_file(a.result);
+  Telemetry telemetry;
   if (!a.telemetry.empty()) {
     io::TelemetryReadOptions to;
     if (!a.origin.empty()) to.origin = parse_origin(a.origin, "--origin");
@@ -49,9 +73,6 @@ void run(ReportArgs& a) {
   }
   if (!a.raw_detections.empty()) raw = io::read_detections(a.raw_detections);
   if (!a.true_boxes.empty()) true_boxes = io::read_detections(a.true_boxes);
-  if (!a.images.empty() && !a.video.empty()) throw InputError("--video", 0, "", "give --frames or --video, not both");
-  a.sources.images = a.images;
-  a.sources.video = a.video;
 
   std::vector<std::pair<std::string, std::string>> inputs{{"result", a.result}};
   for (const auto& [what, file] : {std::pair{"telemetry", a.telemetry}, {"baselines", a.baselines},
@@ -67,8 +88,11 @@ void run(ReportArgs& a) {
   in.pixel_sigma = a.pixel_sigma;
   in.title = a.title;
   in.inputs = inputs;
+  check_valid(in.validate(), {{"pixel_sigma", "--pixel-sigma"}});
   Progress progress("report: frames");
-  report::write_localization_report(a.out, in, a.sources, [&](int d, int n) { progress.update(d, n); });
+  io::OutputTransaction files;
+  files.add(a.out, report::localization_report_html(in, a.sources, [&](int d, int n) { progress.update(d, n); }));
+  files.commit();
 }
 
 }  // namespace
@@ -93,7 +117,7 @@ void add_report(CLI::App& app) {
   c->add_option("--pixel-sigma", a->pixel_sigma, "detection noise the result assumed, px")->capture_default_str();
   c->add_option("--thumb-width", a->sources.thumbnails.width_px, "thumbnail width, px")->capture_default_str();
   c->add_option("--title", a->title, "page title")->capture_default_str();
-  c->callback([a] { run(*a); });
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace flyloc::cli

@@ -66,26 +66,23 @@ TelemetryStreams sample_streams(const sim::Scenario& sc, const sim::SimulationOu
   return s;
 }
 
-void run(const SimulateArgs& a) {
+void run(const SimulateArgs& a, const CLI::App& cmd) {
   // Every input check happens before anything is written.
+  check_output_folder("--out", a.out);
   const sim::Scenario sc = scenario_from(a.scenario);
   const bool streams = a.gps_hz || a.attitude_hz;
   if (streams && !(a.gps_hz && a.attitude_hz)) {
     throw InputError(a.gps_hz ? "--attitude-hz" : "--gps-hz", 0, "", "--gps-hz and --attitude-hz go together");
   }
   if (!std::isfinite(a.clock_offset_s)) throw InputError("--clock-offset-s", 0, "", "must be finite");
-  if (!streams && a.clock_offset_s != 0) {
-    throw InputError("--clock-offset-s", 0, "", "applies to frames.csv: give --gps-hz and --attitude-hz");
-  }
+  if (!streams) reject_if_given(cmd, "--clock-offset-s", "applies to frames.csv: give --gps-hz and --attitude-hz");
   const sim::SimulationOutput out = sim::simulate(sc);
   std::optional<TelemetryStreams> st;
   if (streams) st = sample_streams(sc, out, a);
-  std::error_code ec;
-  std::filesystem::create_directories(a.out, ec);
-  if (ec) throw InputError("--out", 0, "", fmt::format("cannot create '{}': {}", a.out, ec.message()));
-  // All the files appear together or not at all.
+  // All the files (and the folder, if it is new) appear together or not at all.
   const auto path = [&](const char* name) { return (std::filesystem::path(a.out) / name).string(); };
   io::OutputTransaction files;
+  files.create_directories(a.out);
   files.add(path("camera.yaml"), io::camera_to_yaml(out.camera));
   files.add(path("telemetry.csv"), io::telemetry_to_csv(out.telemetry));
   files.add(path("baselines.csv"), io::baselines_to_csv(out.telemetry));
@@ -122,7 +119,7 @@ void add_simulate(CLI::App& app) {
   c->add_option("--clock-offset-s", a->clock_offset_s,
                 "camera clock minus telemetry clock in frames.csv, s (localize --time-offset-s)");
   c->add_flag("--quiet", a->quiet, "print nothing");
-  c->callback([a] { run(*a); });
+  c->callback([a, c] { run(*a, *c); });
 }
 
 }  // namespace flyloc::cli

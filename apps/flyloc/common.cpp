@@ -1,7 +1,9 @@
 #include "common.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -9,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/scenario_json.hpp"
 
 namespace flyloc::cli {
@@ -49,10 +52,64 @@ Geodetic parse_origin(const std::string& text, const std::string& flag) {
     const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
     ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]);
   }
-  if (!ok || std::abs(v[0]) > 90 || std::abs(v[1]) > 180) {
-    throw InputError(flag, 0, "", fmt::format("'{}' is not lat,lon,alt in degrees and metres", text));
+  if (!ok) throw InputError(flag, 0, "", fmt::format("'{}' is not lat,lon,alt in degrees and metres", text));
+  if (const auto bad = geodetic_problem({v[0], v[1], v[2]}); !bad.field.empty()) {
+    throw InputError(flag, 0, "", fmt::format("'{}': {}", text, bad.message));
   }
   return {v[0], v[1], v[2]};
+}
+
+bool given(const CLI::App& command, const std::string& flag) { return command.count(flag) > 0; }
+
+void reject_if_given(const CLI::App& command, const std::string& flag, const std::string& why) {
+  if (given(command, flag)) throw InputError(flag, 0, "", why);
+}
+
+void check_valid(const std::string& problem, std::initializer_list<FieldFlag> fields, const std::string& source) {
+  if (problem.empty()) return;
+  const FieldFlag* best = nullptr;
+  for (const FieldFlag& f : fields) {
+    if (f.flag.empty()) continue;  // a field no flag set this time
+    const bool starts = problem.size() > f.field.size() && problem.compare(0, f.field.size(), f.field) == 0 &&
+                        problem[f.field.size()] == ' ';
+    if (starts && (!best || f.field.size() > best->field.size())) best = &f;
+  }
+  if (!best) throw InputError(source, 0, "", problem);
+  throw InputError(best->flag, 0, "", problem.substr(best->field.size() + 1));
+}
+
+void check_output_file(const std::string& flag, const std::string& path) {
+  if (const std::string bad = io::output_file_problem(path); !bad.empty()) {
+    throw InputError(flag, 0, "", fmt::format("cannot write '{}': {}", path, bad));
+  }
+}
+
+void check_output_folder(const std::string& flag, const std::string& path) {
+  if (const std::string bad = io::output_folder_problem(path); !bad.empty()) {
+    throw InputError(flag, 0, "", fmt::format("cannot write the folder '{}': {}", path, bad));
+  }
+}
+
+void check_output_files(std::initializer_list<std::pair<std::string, std::string>> outputs,
+                        std::initializer_list<std::string> new_folders) {
+  namespace fs = std::filesystem;
+  const auto normal = [](const std::string& p) {
+    fs::path n = fs::absolute(p).lexically_normal();
+    return n.has_filename() ? n : n.parent_path();  // "run/" -> "run"
+  };
+  std::vector<std::pair<fs::path, std::string>> seen;  // (normalized path, flag)
+  for (const auto& [flag, path] : outputs) {
+    if (path.empty()) continue;
+    const fs::path key = normal(path);
+    const bool in_new_folder = std::any_of(new_folders.begin(), new_folders.end(), [&](const std::string& f) {
+      return !f.empty() && !fs::exists(f) && normal(f) == key.parent_path();
+    });
+    if (!in_new_folder) check_output_file(flag, path);
+    for (const auto& [other, other_flag] : seen) {
+      if (other == key) throw InputError(flag, 0, "", fmt::format("'{}' is also the file of {}", path, other_flag));
+    }
+    seen.emplace_back(key, flag);
+  }
 }
 
 Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0) {}
@@ -115,6 +172,8 @@ sim::Scenario scenario_from(const ScenarioArgs& a) {
     if (a.speed_mps) p.speed_mps = *a.speed_mps;
     p.toward = a.toward;
     p.brief_profile = a.brief;
+    check_valid(p.validate(), {{"direction_deg", "--direction-deg"}, {"depth_m", "--depth-m"},
+                               {"speed_mps", "--speed-mps"}}, "--preset");
     sc = sim::paper_scenario(p);
   } else {
     const auto base = sim::preset(a.preset);
@@ -129,7 +188,12 @@ sim::Scenario scenario_from(const ScenarioArgs& a) {
   if (a.pixel_sigma) sc.measurement.pixel_sigma = *a.pixel_sigma;
   if (a.dropout) sc.measurement.dropout_probability = *a.dropout;
   if (!a.origin.empty()) sc.origin = parse_origin(a.origin, "--origin");
-  if (const auto bad = sc.validate(); !bad.empty()) throw InputError("scenario", 0, "", bad);
+  // A bad value of a flag names the flag; one from the preset or file names the field.
+  const std::string source = a.scenario.empty() ? "--preset" : a.scenario;
+  check_valid(sc.validate(),
+              {{"measurement.pixel_sigma", a.pixel_sigma ? "--pixel-sigma" : ""},
+               {"measurement.dropout_probability", a.dropout ? "--dropout" : ""}},
+              source);
   return sc;
 }
 

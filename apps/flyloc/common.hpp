@@ -1,7 +1,10 @@
 #pragma once
-// Shared helpers of the CLI: parsing list flags, the progress bar, the output table.
+// Shared helpers of the CLI: parsing list flags, checking flags and outputs, the progress bar,
+// the output table.
 #include <cstdio>
+#include <initializer_list>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flyloc/core/records.hpp"
@@ -18,6 +21,35 @@ namespace flyloc::cli {
 std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
 /// "lat,lon,alt" -> Geodetic; throws InputError naming `flag`.
 Geodetic parse_origin(const std::string& text, const std::string& flag);
+
+/// Whether `flag` ("--model") was given on the command line of `command`.
+bool given(const CLI::App& command, const std::string& flag);
+/// An option that cannot take effect in the given combination is exit 2: throws
+/// InputError(flag, 0, "", why) when `flag` was given. `why` says why, e.g. "configures the
+/// detector of --video and --images; --detections are not detected again".
+void reject_if_given(const CLI::App& command, const std::string& flag, const std::string& why);
+
+/// A library option's field, as its validate() sentence names it, and the flag that sets it.
+struct FieldFlag {
+  std::string field, flag;
+};
+/// Maps a library validate() sentence ("pixel_sigma must be positive") to the flag: nothing when
+/// `problem` is empty; else throws InputError(flag, 0, "", rest of the sentence) for the longest
+/// field the sentence starts with, or InputError(source, 0, "", problem) when none does. An
+/// entry with an empty flag (a field no flag set this time) is skipped.
+void check_valid(const std::string& problem, std::initializer_list<FieldFlag> fields,
+                 const std::string& source = "");
+
+/// Outputs are checked before any work (docs/cli.md, "Outputs"): exit 2 naming `flag` and the
+/// path unless `path` can be written as a file (its folder exists) ...
+void check_output_file(const std::string& flag, const std::string& path);
+/// ... or as a folder (it is a folder, or it is missing and its parent folder exists).
+void check_output_folder(const std::string& flag, const std::string& path);
+/// check_output_file for each (flag, path) with a non-empty path, and no file given twice. A file
+/// directly in one of `new_folders` (output folders this run creates, already checked by
+/// check_output_folder) passes even though its folder does not exist yet.
+void check_output_files(std::initializer_list<std::pair<std::string, std::string>> outputs,
+                        std::initializer_list<std::string> new_folders = {});
 
 /// A one-line progress bar on stderr, only when stderr is a terminal.
 class Progress {

@@ -110,10 +110,14 @@ CalibrationResult calibrate_camera(const std::vector<std::string>& image_paths,
   cv::Mat dist = cv::Mat::zeros(5, 1, CV_64F);
   std::vector<cv::Mat> rvecs, tvecs;
   cv::Mat std_intrinsics, std_extrinsics, per_view;
-  result.rms_px = cv::calibrateCamera(
-      object_points, image_points, image_size, K, dist, rvecs, tvecs, std_intrinsics,
-      std_extrinsics, per_view, flags,
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, DBL_EPSILON));
+  try {
+    result.rms_px = cv::calibrateCamera(
+        object_points, image_points, image_size, K, dist, rvecs, tvecs, std_intrinsics,
+        std_extrinsics, per_view, flags,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 30, DBL_EPSILON));
+  } catch (const cv::Exception& e) {
+    throw InputError("", 0, "images", fmt::format("the views do not determine the camera: {}", e.err));
+  }
   result.flags = flags;
   per_view.convertTo(per_view, CV_64F);
   result.per_view_rms_px.assign(per_view.begin<double>(), per_view.end<double>());
@@ -123,7 +127,14 @@ CalibrationResult calibrate_camera(const std::vector<std::string>& image_paths,
   // K[0][1] is 0: calibrateCamera estimates no skew.
   result.camera = CameraModel(image_size.width, image_size.height, K.at<double>(0, 0),
                               K.at<double>(1, 1), K.at<double>(0, 2), K.at<double>(1, 2), d);
-  FLYLOC_CHECK(result.camera.validate().empty(), "calibrateCamera gave an invalid camera");
+  // Degenerate views (e.g. every board seen head-on from one place) can drive calibrateCamera to a
+  // non-finite or negative focal length: that is the images' fault, not an internal error.
+  if (const auto bad = result.camera.validate(); !bad.empty() || !std::isfinite(result.rms_px)) {
+    throw InputError("", 0, "images",
+                     fmt::format("the views do not determine the camera ({}): take the board at "
+                                 "several angles and distances",
+                                 bad.empty() ? "the reprojection error is not finite" : bad));
+  }
   return result;
 }
 

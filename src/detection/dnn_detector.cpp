@@ -6,6 +6,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "flyloc/core/check.hpp"
@@ -40,17 +41,25 @@ std::vector<ScoredBox> decode_yolo(const cv::Mat& raw, const Letterbox& lb,
                                    std::vector<int>* class_of_box) {
   if (class_of_box) class_of_box->clear();
   if (raw.empty()) return {};
-  FLYLOC_CHECK(raw.type() == CV_32F, "decode_yolo: outputs must be CV_32F");
-  FLYLOC_CHECK(raw.dims == 2 || (raw.dims == 3 && raw.size[0] == 1),
-               "decode_yolo: outputs must be [N, 5+C], [1, N, 5+C] or [1, 4+C, N]");
-  FLYLOC_CHECK(raw.isContinuous(), "decode_yolo: outputs must be continuous");
+  // The tensor comes from the user's model file: a shape we cannot decode is bad input.
+  const auto unexpected = [&](const char* why) {
+    std::string shape;
+    for (int i = 0; i < raw.dims; ++i) shape += (i ? "x" : "") + std::to_string(raw.size[i]);
+    return InputError("", 0, "",
+                      fmt::format("the model's output has shape [{}] (type {}): {}; a YOLO detector gives "
+                                  "[N, 5+C], [1, N, 5+C] (v5) or [1, 4+C, N] (v8) of 32-bit floats",
+                                  shape, cv::typeToString(raw.type()), why));
+  };
+  if (raw.type() != CV_32F) throw unexpected("not 32-bit floats");
+  if (!(raw.dims == 2 || (raw.dims == 3 && raw.size[0] == 1))) throw unexpected("unexpected rank");
+  if (!raw.isContinuous()) throw unexpected("not continuous");
   const int a = raw.size[raw.dims - 2], b = raw.size[raw.dims - 1];
   YoloLayout layout = options.layout;
   if (layout == YoloLayout::kAuto) layout = (raw.dims == 2 || a >= b) ? YoloLayout::kV5 : YoloLayout::kV8;
   cv::Mat m(a, b, CV_32F, const_cast<float*>(raw.ptr<float>()));
   cv::Mat rows = layout == YoloLayout::kV8 ? cv::Mat(m.t()) : m;  // one candidate per row
   const int first_class = layout == YoloLayout::kV5 ? 5 : 4;
-  FLYLOC_CHECK(rows.cols > first_class, "decode_yolo: no class columns");
+  if (!(rows.cols > first_class)) throw unexpected("no class columns");
 
   std::map<int, std::vector<ScoredBox>> per_class;
   for (int i = 0; i < rows.rows; ++i) {
@@ -108,10 +117,13 @@ DnnDetector::DnnDetector(DnnOptions options) : options_(std::move(options)) {
   if (!std::filesystem::is_regular_file(path, ec)) {
     throw InputError(path, 0, "", "ONNX model file not found");
   }
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   try {
     net_ = cv::dnn::readNetFromONNX(path);
+    cv::utils::logging::setLogLevel(level);
   } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "", std::string("cannot load ONNX model: ") + e.what());
+    cv::utils::logging::setLogLevel(level);
+    throw InputError(path, 0, "", "cannot load ONNX model: " + e.err);
   }
   if (net_.empty()) throw InputError(path, 0, "", "cannot load ONNX model (empty network)");
 }
@@ -123,9 +135,23 @@ std::vector<ScoredBox> DnnDetector::detect(const cv::Mat& bgr, int /*frame*/) {
   const cv::Mat input = apply_letterbox(bgr, lb, iw, ih);
   const cv::Mat blob = cv::dnn::blobFromImage(input, 1.0 / 255.0, cv::Size(iw, ih), cv::Scalar(),
                                               /*swapRB=*/true, /*crop=*/false);
-  net_.setInput(blob);
-  const cv::Mat out = net_.forward();
-  return decode_yolo(out, lb, options_.decode);
+  cv::Mat out;
+  // OpenCV logs its own error lines before throwing: ours says it once, naming the model.
+  const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
+  try {
+    net_.setInput(blob);
+    out = net_.forward();
+    cv::utils::logging::setLogLevel(level);
+  } catch (const cv::Exception& e) {
+    cv::utils::logging::setLogLevel(level);
+    throw InputError(options_.model_path, 0, "",
+                     fmt::format("the model failed on a {}x{} input: {}", iw, ih, e.err));
+  }
+  try {
+    return decode_yolo(out, lb, options_.decode);
+  } catch (const InputError& e) {
+    throw InputError(options_.model_path, 0, "", e.what());
+  }
 }
 
 }  // namespace flyloc::detection

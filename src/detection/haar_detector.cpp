@@ -14,7 +14,7 @@ std::string HaarOptions::validate() const {
   if (cascade_path.empty()) return "haar.cascade_path must not be empty";
   if (!(scale_factor > 1.0 && scale_factor < 4.0)) return "haar.scale_factor must be in (1, 4)";
   if (min_neighbors < 0) return "haar.min_neighbors must be >= 0";
-  if (!(min_height_px >= 0)) return "haar.min_height_px must be >= 0";
+  if (!(min_height_px >= 0) || !std::isfinite(min_height_px)) return "haar.min_height_px must be finite and >= 0";
   if (!(max_height_px >= 0)) return "haar.max_height_px must be >= 0";
   if (max_height_px > 0 && max_height_px < min_height_px)
     return "haar.max_height_px must be 0 or >= haar.min_height_px";

@@ -24,7 +24,7 @@ std::string HogOptions::validate() const {
   if (group_threshold < 0) return "hog.group_threshold must be >= 0";
   if (!(nms_iou > 0)) return "hog.nms_iou must be > 0 (above 1 turns NMS off)";
   if (!(upscale >= 0 && upscale <= 8)) return "hog.upscale must be 0 (auto) or in (0, 8]";
-  if (!(min_height_px > 0)) return "hog.min_height_px must be > 0";
+  if (!(min_height_px > 0) || !std::isfinite(min_height_px)) return "hog.min_height_px must be finite and > 0";
   if (!(max_upscale >= 1 && max_upscale <= 8)) return "hog.max_upscale must be in [1, 8]";
   if (!(shrink_width > 0 && shrink_width <= 1)) return "hog.shrink_width must be in (0, 1]";
   if (!(shrink_height > 0 && shrink_height <= 1)) return "hog.shrink_height must be in (0, 1]";

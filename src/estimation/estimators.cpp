@@ -52,9 +52,11 @@ int min_frames(Method m) {
 
 std::string EstimateOptions::validate() const {
   if (max_iterations < 1) return "max_iterations must be at least 1";
-  if (!(loss_scale > 0)) return "loss_scale must be positive";
+  if (!(loss_scale > 0) || !std::isfinite(loss_scale)) return "loss_scale must be a positive number";
   if (!(min_rcond >= 0 && min_rcond < 1)) return "min_rcond must be in [0, 1)";
-  if (!(max_range_sigma_ratio > 0)) return "max_range_sigma_ratio must be positive";
+  if (!(max_range_sigma_ratio > 0) || !std::isfinite(max_range_sigma_ratio)) {
+    return "max_range_sigma_ratio must be a positive number";
+  }
   for (std::size_t i = 0; i < frames.size(); ++i) {
     for (std::size_t j = i + 1; j < frames.size(); ++j) {
       if (frames[i] == frames[j]) return fmt::format("frames lists frame {} twice", frames[i]);
@@ -189,6 +191,14 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     e.message = "invalid options: " + bad;
     return e;
   }
+  // Non-finite input would otherwise end as a geometric diagnosis ("constant velocity").
+  for (const auto& o : observations) {
+    if (const auto bad = observation_problem(o); !bad.empty()) {
+      e.status = Status::kFailed;
+      e.message = fmt::format("invalid input at frame {}: {}", o.frame, bad);
+      return e;
+    }
+  }
   std::vector<const Observation*> all(observations.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = &observations[i];
   std::stable_sort(all.begin(), all.end(),
@@ -242,7 +252,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
 
   p.prep = detail::prepare(p.obs);
   // Paper sec. 3.4: a camera at constant velocity sees a moving target's whole family of scaled
-  // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (paper-math.md sec. 2.4).
+  // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (docs/math.md §8.1).
   if (method != Method::kStereo && constant_camera_velocity(p.obs, 1e-9)) {
     e.status = Status::kUnobservable;
     e.message = "the camera moved at constant velocity over these frames, which leaves the depth "

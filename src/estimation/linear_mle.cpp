@@ -1,5 +1,7 @@
-// The all-frames estimators: pseudo-linear least squares and maximum likelihood (docs/method.md).
+// The all-frames estimators: pseudo-linear least squares and maximum likelihood (docs/math.md
+// §5-6; docs/method.md).
 #include <cmath>
+#include <optional>
 #include <fmt/format.h>
 
 #include "solvers.hpp"
@@ -84,7 +86,7 @@ std::optional<Vec6> midpoint_start(const Problem& p) {
 
 }  // namespace
 
-// Pseudo-linear least squares (paper-math.md sec. 2.3, in 3D). Each bearing says the target minus
+// Pseudo-linear least squares (docs/math.md §5). Each bearing says the target minus
 // the camera is perpendicular to the bearing's tangent vectors e1 (horizontal) and e2:
 // e^T (p + v tau - c) = 0, linear in the state. The e1 rows involve only the horizontal state, so
 // the horizontal problem is solved first, exactly as the paper's plane problem, then the height
@@ -160,6 +162,9 @@ Solution solve_linear(const Problem& p) {
   return sol;
 }
 
+// Relative predicted decrease below which a step that cannot lower the cost counts as converged.
+constexpr double kStallDecrement = 1e-9;
+
 Solution solve_mle(const Problem& p) {
   Solution start = solve_linear(p);
   if (start.status != Status::kOk) return start;
@@ -224,13 +229,19 @@ Solution solve_mle(const Problem& p) {
   Mat6 H;
   Vec6 g;
   double cost = 0;
-  evaluate(s, &H, &g, &cost);
+  const auto at_camera = [&] {
+    sol.status = Status::kFailed;
+    sol.message = "the track passes through a camera centre: no bearing is defined there";
+    return sol;
+  };
+  if (!evaluate(s, &H, &g, &cost)) return at_camera();
   if (opt.loss != RobustLoss::kNone) {
     reweight();
-    evaluate(s, &H, &g, &cost);
+    if (!evaluate(s, &H, &g, &cost)) return at_camera();
   }
   double lambda = 1e-4;
   bool converged = false;
+  std::optional<double> stalled;  // the decrement where no step was accepted away from a minimum
   int it = 0;
   for (; it < opt.max_iterations && !converged; ++it) {
     // Levenberg-Marquardt: retry with more damping until the cost goes down.
@@ -257,10 +268,21 @@ Solution solve_mle(const Problem& p) {
         lambda *= 10;
       }
     }
-    if (!accepted) converged = true;  // no descent direction left: at a minimum
+    if (!accepted) {
+      // No step lowered the cost. That is a minimum only if the Gauss-Newton decrement g^T H^-1 g
+      // (the cost reduction a full step predicts) is at rounding level; otherwise stop as failed.
+      const double decrement = g.dot(H.ldlt().solve(g));
+      if (std::isfinite(decrement) && decrement <= kStallDecrement * (1.0 + cost)) {
+        converged = true;
+      } else {
+        stalled = decrement;
+        ++it;
+        break;
+      }
+    }
     if (opt.loss != RobustLoss::kNone && !converged) {
       reweight();
-      evaluate(s, &H, &g, &cost);
+      if (!evaluate(s, &H, &g, &cost)) return at_camera();
     }
   }
   sol.iterations = it;
@@ -269,6 +291,13 @@ Solution solve_mle(const Problem& p) {
   if (opt.loss != RobustLoss::kNone) {
     reweight();
     sol.weights = weights;
+  }
+  if (stalled) {
+    sol.status = Status::kFailed;
+    sol.message = fmt::format("maximum likelihood stalled after {} iterations: no step lowers the cost, "
+                              "yet the gradient is not zero (predicted decrease {:.2e})",
+                              it, *stalled);
+    return sol;
   }
   if (!converged) {
     sol.status = Status::kFailed;

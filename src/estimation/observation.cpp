@@ -1,6 +1,21 @@
 #include "flyloc/estimation/observation.hpp"
 
+#include <cmath>
+
 namespace flyloc {
+
+std::string observation_problem(const Observation& o) {
+  if (!std::isfinite(o.time_s)) return "the time is not finite";
+  if (!o.T_world_cam.t.allFinite()) return "the camera position is not finite";
+  if (!o.T_world_cam.R.allFinite()) return "the camera rotation is not finite";
+  if (!(((o.T_world_cam.R.transpose() * o.T_world_cam.R) - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-6)) {
+    return "the camera rotation is not a rotation matrix";
+  }
+  if (!o.b_cam.allFinite() || !(std::abs(o.b_cam.norm() - 1) < 1e-9)) return "the bearing is not a unit vector";
+  if (!o.cov_b_cam.allFinite()) return "the bearing covariance is not finite";
+  if (!o.pixel.allFinite()) return "the pixel is not finite";
+  return {};
+}
 
 std::optional<Observation> make_observation(const CameraModel& camera, const Pose3& T_world_cam,
                                             int frame, double time_s, const Vec2& pixel,

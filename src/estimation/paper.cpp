@@ -1,4 +1,4 @@
-// The paper's closed forms (Yow & Kim 2020, corrected in shared paper-math.md): the 4-image cubic,
+// The paper's closed forms (Yow & Kim 2020, corrected: docs/math.md §3-4): the 4-image cubic,
 // two-view stereo of a stationary object and the 3-image parallel case. They live in the
 // horizontal plane of the paper's frame; the height is fitted afterwards from the elevations.
 #include <algorithm>
@@ -125,13 +125,13 @@ Solution solve_paper(const Problem& p) {
   Planar pl;
   pl.t0 = t[3];
   std::string path;
-  // Slopes m = cot(theta) = R/p (paper-math sec. 0 item 1); infinite when p = 0.
+  // Slopes m = cot(theta) = R/p (docs/math.md §3.2 item 1); infinite when p = 0.
   const bool centred = std::any_of(u.begin(), u.end(), [](double v) { return std::abs(v) < 1e-9; });
   bool solved = false;
   if (!centred) {
     const double I = 1 / u[0], J = 1 / u[1], K = 1 / u[2], L = 1 / u[3];
     const double i = s[0], j = s[1], k = s[2], l = s[3];
-    const double rho = (t[2] - t[1]) / (t[1] - t[0]);  // D_B / D_A (corrected, item 3)
+    const double rho = (t[2] - t[1]) / (t[1] - t[0]);  // D_B / D_A (corrected, math.md §3.2)
     const double sig = (t[2] - t[1]) / (t[3] - t[2]);  // D_B / D_C
     const double T1 = rho * (I * i - J * j) - (J * j - K * k);
     const double T2 = I * (J * j - K * k) - J * K * (k - j) - rho * K * (I * i - J * j) +
@@ -150,7 +150,7 @@ Solution solve_paper(const Problem& p) {
                                   T1 * t5 - t1 * T5 + T2 * t4 - t2 * T4,          // p2
                                   T1 * t4 - t1 * T4};                             // p3
     const double cmax = std::max({std::abs(c[0]), std::abs(c[1]), std::abs(c[2]), std::abs(c[3])});
-    // P(a) = (a - J)(a - K)(p3 a + p0/(JK)): the roots J and K are always spurious (item 5);
+    // P(a) = (a - J)(a - K)(p3 a + p0/(JK)): the roots J and K are always spurious (math.md §3.4);
     // the genuine root is that of the linear factor. Near 90 deg p3 -> 0 and a -> infinity.
     if (cmax > 0 && std::abs(c[3]) > 1e-7 * cmax) {
       const double a = -c[2] / c[3] - J - K;
@@ -168,11 +168,11 @@ Solution solve_paper(const Problem& p) {
     } else if (!(cmax > 0)) {
       return fail(Status::kUnobservable,
                   "the cubic's coefficients vanish: the drone flew at constant velocity or the "
-                  "object is stationary (paper-math.md sec. 2.4)");
+                  "object is stationary (docs/math.md §8.1)");
     }
   }
   if (!solved) {
-    // Equivalent closed form in u = tan(theta) (paper-math.md sec. 2.3): no slope needed.
+    // Equivalent closed form in u = tan(theta) (docs/math.md §3.5): no slope needed.
     std::array<double, 4> ut{};
     for (int n = 0; n < 4; ++n) ut[n] = u[n] * (t[n] - t[3]);
     const double u123 = dd2(t[0], t[1], t[2], u[0], u[1], u[2]);
@@ -186,7 +186,7 @@ Solution solve_paper(const Problem& p) {
     if (!(std::abs(det) > 1e-12 * scale)) {
       return fail(Status::kUnobservable,
                   "the 4-image system is singular: the drone flew at constant velocity over these "
-                  "frames (paper-math.md sec. 2.4)");
+                  "frames (docs/math.md §8.1)");
     }
     pl.y = (s123 * w234 - s234 * w123) / det;
     pl.vy = std::abs(w123) > std::abs(w234) ? (s123 - pl.y * u123) / w123
@@ -224,7 +224,7 @@ Solution solve_stereo(const Problem& p) {
   if (!(std::abs(disparity) > 1e-12)) {
     return fail(Status::kUnobservable, "the two bearings are parallel (no disparity)");
   }
-  // y = (s_b - s_a) / (u_b - u_a): baseline over disparity (paper-math.md sec. 4).
+  // y = (s_b - s_a) / (u_b - u_a): baseline over disparity (docs/math.md §4).
   Planar pl;
   pl.t0 = f->t[1];
   pl.y = baseline / disparity;
@@ -256,7 +256,7 @@ Solution solve_parallel(const Problem& p) {
                 "the drone flew at constant velocity over these frames: depth is ambiguous");
   }
   if (!(std::abs(du) > 0)) return fail(Status::kUnobservable, "the three bearings do not change");
-  // y = D2[s] / D2[u]; x3 = u3 y - s3; Vx from the last two frames (paper-math.md sec. 4).
+  // y = D2[s] / D2[u]; x3 = u3 y - s3; Vx from the last two frames (docs/math.md §4).
   Planar pl;
   pl.t0 = t[2];
   pl.y = ds / du;

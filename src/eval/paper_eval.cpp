@@ -19,16 +19,22 @@
 namespace flyloc::eval {
 
 std::string PaperEvalOptions::validate() const {
-  if (trials < 1) return "--trials must be at least 1";
-  if (!(pixel_sigma > 0)) return "--pixel-sigma must be positive";
-  if (!(depth_m > 0)) return "depth must be positive";
-  if (!(speed_mps >= 0)) return "speed must not be negative";
-  if (!std::isfinite(wind_mps)) return "--wind-mps must be finite";
-  if (!(gust_sigma_mps >= 0)) return "--gust-mps must not be negative";
+  const auto finite_at_least = [](double x, double low) { return std::isfinite(x) && x >= low; };
+  if (trials < 1) return "trials must be at least 1";
+  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
+  if (!(depth_m > 0) || !std::isfinite(depth_m)) return "depth_m must be a positive number";
+  if (!finite_at_least(speed_mps, 0)) return "speed_mps must be a number >= 0";
+  if (!std::isfinite(wind_mps)) return "wind_mps must be finite";
+  if (!finite_at_least(gust_sigma_mps, 0)) return "gust_sigma_mps must be a number >= 0";
   return {};
 }
 
 namespace {
+
+// NaN metrics (undefined for this truth) stay out of the medians.
+void push_finite(std::vector<double>& v, double x) {
+  if (std::isfinite(x)) v.push_back(x);
+}
 
 double quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nan("");
@@ -39,7 +45,7 @@ double quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
 }
 
-// Published medians of Tables 2, 4 and 5 (shared/docs/paper-tables.md); 30 and 90 deg are lost.
+// Published medians of Tables 2, 4 and 5 (Yow & Kim 2020; docs/math.md §9); 30 and 90 deg are lost.
 std::optional<Published> published_for(double direction_deg) {
   const std::map<int, Published> table{{0, {0.016, 0.750}}, {45, {0.213, 3.708}},
                                        {60, {0.019, 0.405}}};
@@ -185,7 +191,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
         const Estimate e = estimate(Method::kMle, s.obs_roll_ignored, raw);
         if (e.ok()) {
           ++roll_ignored.returned;
-          roll_ignored.depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
+          push_finite(roll_ignored.depth, paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
           roll_ignored.pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
         }
       }
@@ -198,7 +204,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
           if (!e.ok()) continue;
           ++wind[k].returned;
           const Vec3 c1 = cases[k]->front().camera_position();
-          wind[k].depth.push_back(paper_depth_error(e.state.position, w.truth_at_last.p_world, c1));
+          push_finite(wind[k].depth, paper_depth_error(e.state.position, w.truth_at_last.p_world, c1));
           wind[k].pos.push_back(horizontal_error(e.state.position, w.truth_at_last.p_world));
         }
       }
@@ -208,7 +214,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
         if (!e.ok()) continue;
         ++tally[m].returned;
         if (range_sigma(e.state, s.obs.back().camera_position()) > e.range_m) ++tally[m].flagged;
-        tally[m].depth.push_back(paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
+        push_finite(tally[m].depth, paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
         tally[m].pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
       }
       if (opt.progress) opt.progress(++done, total);

@@ -13,7 +13,8 @@ CameraModel::CameraModel(int width, int height, double fx, double fy, double cx,
       distortion_(std::move(distortion)) {}
 
 CameraModel CameraModel::paper(int width, int height, double R_px) {
-  return CameraModel(width, height, R_px, R_px, (width - 1) / 2.0, (height - 1) / 2.0);
+  // In double: width - 1 overflows int for INT_MIN (validate() then rejects the size).
+  return CameraModel(width, height, R_px, R_px, (width - 1.0) / 2.0, (height - 1.0) / 2.0);
 }
 
 std::string CameraModel::validate() const {
@@ -50,7 +51,12 @@ std::optional<Vec2> undistort_normalized(const CameraModel& cam, const Vec2& px)
   cv::undistortPoints(src, dst, K, cam.distortion(), cv::noArray(), cv::noArray(),
                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-14));
   if (dst.size() != 1 || !std::isfinite(dst[0].x) || !std::isfinite(dst[0].y)) return std::nullopt;
-  return Vec2(dst[0].x, dst[0].y);
+  // Outside the distortion polynomial's valid region the iteration converges to a ray that does not
+  // map back to the pixel (or to nothing): such a pixel has no bearing.
+  const Vec2 n(dst[0].x, dst[0].y);
+  const auto back = cam.project(Vec3(n.x(), n.y(), 1.0));
+  if (!back || !((*back - px).norm() <= kUndistortRoundTripPx)) return std::nullopt;
+  return n;
 }
 
 }  // namespace

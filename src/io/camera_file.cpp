@@ -50,7 +50,9 @@ Matrix read_matrix(const cv::FileNode& node, const std::string& path, const std:
     m.rows = 1;
     m.cols = static_cast<int>(m.data.size());
   }
-  if (m.rows < 0 || m.cols < 0 || m.data.size() != static_cast<std::size_t>(m.rows * m.cols)) {
+  // The product in size_t: rows * cols overflows int for sizes like 100000 x 100000.
+  if (m.rows < 0 || m.cols < 0 ||
+      m.data.size() != static_cast<std::size_t>(m.rows) * static_cast<std::size_t>(m.cols)) {
     throw InputError(path, 0, key, "data does not hold rows x cols values");
   }
   return m;
@@ -99,6 +101,40 @@ InputError syntax_error(const cv::Exception& e, const std::string& path, int add
   return InputError(path, 0, "", "not a valid OpenCV FileStorage file: " + e.err);
 }
 
+// OpenCV 4.6's YAML parser never returns when a document ends before the end of the text and a
+// line starting with '-' follows: after an end-of-document "..." line, or when the top level is
+// indented (or a flow collection) and a less indented line ends it early. A camera file is one
+// block map whose keys start in the first column, so anything else is rejected before parsing.
+void check_yaml_layout(std::string_view text, const std::string& path) {
+  bool top_level_seen = false;
+  int number = 0;
+  for (std::string_view rest = text; !rest.empty();) {
+    const auto nl = rest.find('\n');
+    std::string_view line = rest.substr(0, nl);
+    rest = nl == std::string_view::npos ? std::string_view{} : rest.substr(nl + 1);
+    ++number;
+    if (line.starts_with("...")) {
+      throw InputError(path, number, "",
+                       "'...' (end of a YAML document) is not supported: a camera file is one "
+                       "YAML document");
+    }
+    if (top_level_seen) continue;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || line[first] == '#' || line[first] == '%') continue;
+    if (first == 0 && line.starts_with("---")) {
+      const auto after = line.find_first_not_of(" \t\r", 3);
+      if (after == std::string_view::npos || line[after] == '#') continue;
+      throw InputError(path, number, "", "'---' must be alone on its line in a camera file");
+    }
+    if (first != 0 || std::string_view("-[{").find(line[0]) != std::string_view::npos) {
+      throw InputError(path, number, "",
+                       "the top level of a camera file must be a map with its keys in the "
+                       "first column (image_width: ..., image_height: ...)");
+    }
+    top_level_seen = true;
+  }
+}
+
 }  // namespace
 
 CameraModel read_camera_file(const std::string& path) {
@@ -108,14 +144,25 @@ CameraModel read_camera_file(const std::string& path) {
   const bool tagged = first != std::string::npos &&
                       std::string_view("%<{").find(text[first]) != std::string_view::npos;
   const std::string content = tagged ? text : "%YAML:1.0\n" + text;
+  if (!tagged || text[first] == '%') check_yaml_layout(text, path);
   cv::FileStorage fs;
   try {
     fs.open(content, cv::FileStorage::READ | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw syntax_error(e, path, tagged ? 0 : 1);
+  } catch (const std::exception& e) {
+    // OpenCV's parsers also let standard exceptions out (std::length_error on "x:w:3\n  :").
+    throw InputError(path, 0, "", std::string("not a valid OpenCV FileStorage file: ") + e.what());
   }
   if (!fs.isOpened()) throw InputError(path, 0, "", "not a valid OpenCV FileStorage file");
   const cv::FileNode root = fs.root();
+  // FileNode::operator[] asserts (cv::Exception) on a sequence or a value (an empty file's root
+  // is none: its keys are then reported missing).
+  if (!root.isMap() && !root.isNone()) {
+    throw InputError(path, 0, "",
+                     "not a camera file: the top level must be a map of keys (image_width, "
+                     "image_height, camera_matrix or R_px), not a sequence or a value");
+  }
   const int width = read_int(root["image_width"], path, "image_width");
   const int height = read_int(root["image_height"], path, "image_height");
   CameraModel camera;

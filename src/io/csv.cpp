@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <unordered_set>
 
 #include "flyloc/core/error.hpp"
 #include "text_file.hpp"
@@ -83,9 +84,13 @@ CsvFile CsvFile::with_header(const std::string& path) {
     throw InputError(path, header.line, "",
                      "no header: the first line must name the columns (see docs/formats.md)");
   }
+  // A set, not has(): a linear search per column made a 200000-column header take over a minute.
+  std::unordered_set<std::string> seen;
   for (const std::string& name : header.fields) {
     if (name.empty()) throw InputError(path, header.line, "", "empty column name in the header");
-    if (f.has(name)) throw InputError(path, header.line, name, "column named twice in the header");
+    if (!seen.insert(name).second) {
+      throw InputError(path, header.line, name, "column named twice in the header");
+    }
     f.columns_.push_back(name);
   }
   if (f.rows_.empty()) throw InputError(path, 0, "", "no data rows after the header");

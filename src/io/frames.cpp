@@ -1,7 +1,10 @@
 #include "flyloc/io/frames.hpp"
 
+#include <glob.h>
+
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <filesystem>
 #include <fmt/format.h>
 #include <opencv2/core/utils/logger.hpp>
@@ -71,37 +74,18 @@ class VideoSource : public FrameSource {
   std::optional<int> count_;
 };
 
-std::optional<int> last_number(const std::string& name) {
-  const std::string stem = std::filesystem::path(name).stem().string();
-  auto end = stem.find_last_of("0123456789");
-  if (end == std::string::npos) return std::nullopt;
-  auto begin = end;
-  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
-  if (end - begin > 8) return std::nullopt;
-  return std::stoi(stem.substr(begin, end - begin + 1));
-}
-
 class ImageSource : public FrameSource {
  public:
-  ImageSource(const std::string& pattern, double fps, int first_frame) : fps_(fps), first_(first_frame) {
-    std::vector<cv::String> files;
-    try {
-      cv::glob(pattern, files, false);
-    } catch (const cv::Exception&) {
-      files.clear();
-    }
-    for (const auto& f : files) files_.push_back(f);
-    std::sort(files_.begin(), files_.end());
-    if (files_.empty()) throw InputError("--images", 0, "", fmt::format("no file matches '{}'", pattern));
-  }
+  ImageSource(const std::string& pattern, double fps, int first_frame)
+      : files_(image_sequence(pattern, "--images", first_frame)), fps_(fps) {}
   std::optional<Frame> next() override {
     if (index_ >= files_.size()) return std::nullopt;
-    const std::string& path = files_[index_];
+    const std::string& path = files_[index_].path;
     const cv::Mat m = cv::imread(path, cv::IMREAD_COLOR);
     if (m.empty()) throw InputError(path, 0, "", "cannot read the image");
     Frame f;
     f.index = static_cast<int>(index_);
-    f.frame = last_number(path).value_or(first_ + f.index);
+    f.frame = files_[index_].frame;
     f.time_s = f.index / fps_;
     f.image = to_image(m);
     ++index_;
@@ -110,13 +94,80 @@ class ImageSource : public FrameSource {
   std::optional<int> count() const override { return static_cast<int>(files_.size()); }
 
  private:
-  std::vector<std::string> files_;
+  std::vector<NumberedFile> files_;
   std::size_t index_ = 0;
   double fps_;
-  int first_;
 };
 
+// The last run of digits in the file's name without its extension, as written ("000012").
+std::string last_digits(const std::string& path) {
+  const std::string stem = std::filesystem::path(path).stem().string();
+  const auto end = stem.find_last_of("0123456789");
+  if (end == std::string::npos) return {};
+  auto begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  return stem.substr(begin, end - begin + 1);
+}
+
 }  // namespace
+
+std::vector<std::string> glob_files(const std::string& pattern, const std::string& source) {
+  glob_t g{};
+  const int rc = ::glob(pattern.c_str(), GLOB_MARK, nullptr, &g);
+  std::vector<std::string> files;
+  if (rc == 0) {
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) {
+      std::string f = g.gl_pathv[i];
+      if (!f.empty() && f.back() != '/') files.push_back(std::move(f));  // GLOB_MARK: dirs end in '/'
+    }
+  }
+  ::globfree(&g);
+  if (rc == GLOB_NOSPACE) throw InputError(source, 0, "", fmt::format("'{}': out of memory expanding the pattern", pattern));
+  if (rc == GLOB_ABORTED) throw InputError(source, 0, "", fmt::format("'{}': a directory could not be read", pattern));
+  if (files.empty()) throw InputError(source, 0, "", fmt::format("no file matches '{}'", pattern));
+  std::sort(files.begin(), files.end());  // glob sorts by the locale's collation; make it bytewise
+  return files;
+}
+
+std::vector<NumberedFile> image_sequence(const std::string& pattern, const std::string& source,
+                                         int first_frame) {
+  const auto files = glob_files(pattern, source);
+  std::vector<NumberedFile> out;
+  const std::string* with = nullptr;     // a file whose name has a number
+  const std::string* without = nullptr;  // and one whose has none
+  for (const auto& f : files) {
+    const std::string digits = last_digits(f);
+    (digits.empty() ? without : with) = &f;
+    if (digits.empty()) continue;
+    const auto first = digits.find_first_not_of('0');
+    const std::string value = first == std::string::npos ? "0" : digits.substr(first);
+    int frame = 0;
+    const auto [p, ec] = std::from_chars(value.data(), value.data() + value.size(), frame);
+    if (ec != std::errc() || p != value.data() + value.size()) {
+      throw InputError(f, 0, "", fmt::format("the frame number {} in the file name is too large", digits));
+    }
+    out.push_back({f, frame});
+  }
+  if (with && without) {
+    throw InputError(source, 0, "",
+                     fmt::format("'{}' mixes names with a frame number ({}) and without one ({}): the frame "
+                                 "number is the last number in the file name",
+                                 pattern, *with, *without));
+  }
+  if (!with) {
+    for (std::size_t i = 0; i < files.size(); ++i) out.push_back({files[i], first_frame + static_cast<int>(i)});
+    return out;
+  }
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
+  for (std::size_t i = 1; i < out.size(); ++i) {
+    if (out[i].frame == out[i - 1].frame) {
+      throw InputError(source, 0, "",
+                       fmt::format("{} and {} both have frame number {} (the last number in the name)",
+                                   out[i - 1].path, out[i].path, out[i].frame));
+    }
+  }
+  return out;
+}
 
 std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame) {
   return std::make_unique<VideoSource>(path, first_frame);

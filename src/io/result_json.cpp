@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <climits>
+#include <cstdint>
 #include <nlohmann/json.hpp>
 
 #include "flyloc/core/error.hpp"
@@ -77,6 +79,11 @@ class Reader {
   }
   [[nodiscard]] int integer(const Json& v, const std::string& field) const {
     if (!v.is_number_integer()) throw InputError(path_, 0, field, "must be an integer");
+    // get<int>() would silently wrap a larger integer (4294967297 -> 1).
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
+                          : v.get<std::int64_t>() >= INT_MIN && v.get<std::int64_t>() <= INT_MAX;
+    if (!fits) throw InputError(path_, 0, field, "is out of range");
     return v.get<int>();
   }
   [[nodiscard]] std::string string(const Json& v, const std::string& field) const {
@@ -140,6 +147,9 @@ class Reader {
     if (present(j, "lat_deg")) {
       t.geodetic = Geodetic{number(get("lat_deg"), f("lat_deg")),
                             number(get("lon_deg"), f("lon_deg")), number(get("alt_m"), f("alt_m"))};
+      if (const auto bad = geodetic_problem(*t.geodetic); !bad.field.empty()) {
+        throw InputError(path_, 0, f(bad.field), bad.message);
+      }
     }
     if (present(j, "iterations")) e.iterations = integer(j["iterations"], f("iterations"));
     if (present(j, "cost")) e.cost = number(j["cost"], f("cost"));
@@ -160,6 +170,9 @@ class Reader {
       r.origin = Geodetic{number(at(o, "lat_deg", "origin."), "origin.lat_deg"),
                           number(at(o, "lon_deg", "origin."), "origin.lon_deg"),
                           number(at(o, "alt_m", "origin."), "origin.alt_m")};
+      if (const auto bad = geodetic_problem(*r.origin); !bad.field.empty()) {
+        throw InputError(path_, 0, "origin." + bad.field, bad.message);
+      }
     }
     const Json& targets = at(root, "targets", "");
     if (!targets.is_array()) throw InputError(path_, 0, "targets", "must be an array");
@@ -203,6 +216,20 @@ LocalizeResult read_result_file(const std::string& path) {
     const int line = 1 + static_cast<int>(std::count(before.begin(), before.end(), '\n'));
     std::string_view what = e.what();  // "[json.exception.parse_error.101] parse error at ..."
     if (const auto p = what.find("] "); p != std::string_view::npos) what.remove_prefix(p + 2);
+    throw InputError(path, line, "", "not valid JSON: " + std::string(what));
+  } catch (const Json::exception& e) {
+    // out_of_range.406, a number beyond a double ("1e999"): no byte offset, but the number is
+    // quoted in the message, and its first occurrence gives the line.
+    std::string_view what = e.what();
+    if (const auto p = what.find("] "); p != std::string_view::npos) what.remove_prefix(p + 2);
+    int line = 0;
+    const auto q = what.find('\''), r = what.rfind('\'');
+    if (q != std::string_view::npos && r > q) {
+      if (const auto at = text.find(what.substr(q + 1, r - q - 1)); at != std::string::npos) {
+        const auto before = std::string_view(text).substr(0, at);
+        line = 1 + static_cast<int>(std::count(before.begin(), before.end(), '\n'));
+      }
+    }
     throw InputError(path, line, "", "not valid JSON: " + std::string(what));
   }
   return Reader(path).result(root);

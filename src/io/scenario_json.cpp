@@ -154,13 +154,15 @@ CameraModel parse_camera(const Reader& r, const Json& j, const CameraModel& base
   // Without new intrinsics the principal point keeps its offset from the image centre, so that
   // resizing the default (paper) camera keeps it centred.
   double fx = base.fx(), fy = base.fy();
-  double cx = base.cx() + (w - base.width()) / 2.0, cy = base.cy() + (h - base.height()) / 2.0;
+  // In double: any int is a valid JSON integer here, and int differences could overflow.
+  double cx = base.cx() + (1.0 * w - base.width()) / 2.0;
+  double cy = base.cy() + (1.0 * h - base.height()) / 2.0;
   std::vector<double> distortion = base.distortion();
   with(j, "camera", "R_px", [&](V v, F f) {
     fx = fy = r.number(v, f);
     if (!(fx > 0)) r.fail(f, "must be positive");
-    cx = (w - 1) / 2.0;
-    cy = (h - 1) / 2.0;
+    cx = (w - 1.0) / 2.0;
+    cy = (h - 1.0) / 2.0;
     distortion.clear();  // the paper's model has none; distortion_coefficients may add some
   });
   with(j, "camera", "camera_matrix", [&](V v, F f) {

@@ -88,10 +88,10 @@ Telemetry read_telemetry(const std::string& path, const TelemetryReadOptions& op
       s.T_world_cam.t = read_vec3(csv, row, *xyz);
     } else {
       require_filled(csv, row, *lla);
-      const Vec3 g = read_vec3(csv, row, *lla);
-      if (!telemetry.origin) telemetry.origin = Geodetic{g.x(), g.y(), g.z()};
+      const Geodetic g = detail::read_geodetic(csv, row, *lla);
+      if (!telemetry.origin) telemetry.origin = g;
       if (!frame) frame.emplace(*telemetry.origin);
-      s.T_world_cam.t = frame->to_enu({g.x(), g.y(), g.z()});
+      s.T_world_cam.t = frame->to_enu(g);
     }
     if (quat) {
       require_filled(csv, row, *quat);

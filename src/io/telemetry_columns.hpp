@@ -10,6 +10,7 @@
 #include <string>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/core/records.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/core/types.hpp"
 #include "flyloc/io/csv.hpp"
@@ -66,6 +67,16 @@ std::size_t first_empty(const CsvRow& row, const std::array<std::size_t, N>& col
 
 inline Vec3 read_vec3(const CsvFile& csv, const CsvRow& row, const std::array<std::size_t, 3>& cols) {
   return {csv.number(row, cols[0]), csv.number(row, cols[1]), csv.number(row, cols[2])};
+}
+
+/// A lat/lon/alt triple, range-checked (geodetic_problem); throws InputError naming the column.
+inline Geodetic read_geodetic(const CsvFile& csv, const CsvRow& row, const std::array<std::size_t, 3>& cols) {
+  const Geodetic g{csv.number(row, cols[0]), csv.number(row, cols[1]), csv.number(row, cols[2])};
+  if (const auto bad = geodetic_problem(g); !bad.field.empty()) {
+    const std::size_t col = bad.field == "lat_deg" ? cols[0] : bad.field == "lon_deg" ? cols[1] : cols[2];
+    throw InputError(csv.path(), row.line, csv.column_name(col), bad.message);
+  }
+  return g;
 }
 
 /// The unit quaternion of the row; throws InputError (column qw) when its norm is off 1 by more

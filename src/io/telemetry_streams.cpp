@@ -136,10 +136,10 @@ TelemetryStreams read_telemetry_streams(const std::string& path, StreamContent c
       if (xyz) {
         p.p_world = detail::read_vec3(csv, row, *xyz);
       } else {
-        const Vec3 g = detail::read_vec3(csv, row, *lla);
-        if (!streams.origin) streams.origin = Geodetic{g.x(), g.y(), g.z()};
+        const Geodetic g = detail::read_geodetic(csv, row, *lla);
+        if (!streams.origin) streams.origin = g;
         if (!frame) frame.emplace(*streams.origin);
-        p.p_world = frame->to_enu({g.x(), g.y(), g.z()});
+        p.p_world = frame->to_enu(g);
       }
       streams.positions.push_back(p);
       check_increasing(csv, row, streams.positions, time_col, "position");

@@ -11,10 +11,37 @@
 namespace flyloc {
 
 std::string LocalizeOptions::validate() const {
-  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "--pixel-sigma must be positive";
-  if (target && *target == 0) return "--target must be a target id (>= 1, or -1)";
+  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be positive and finite";
+  if (target && *target == 0) return "target must be a target id (>= 1, or -1)";
   return estimate.validate();
 }
+
+namespace {
+
+// A box must lie in the camera's image, up to kBoxMarginFraction of its size past a border (boxes
+// clipped at the edge). Anything else is a detection of another camera or a corrupt row.
+constexpr double kBoxMarginFraction = 0.02;
+
+void check_box(const LocalizeInput& in, const Detection& d) {
+  const Box& b = d.box;
+  const double w = in.camera.width(), h = in.camera.height();
+  const double mx = 0.5 + kBoxMarginFraction * w, my = 0.5 + kBoxMarginFraction * h;
+  const auto fail = [&](const char* field, const std::string& why) {
+    throw InputError(in.detections_source, d.source_line, d.source_line > 0 ? field : "",
+                     fmt::format("the box (left {}, top {}, width {}, height {}) {} the camera's {}x{} "
+                                 "image (frame {})",
+                                 b.left, b.top, b.width, b.height, why, in.camera.width(),
+                                 in.camera.height(), d.frame));
+  };
+  if (!(b.width > 0) || !std::isfinite(b.width)) fail("bb_width", "has no width in");
+  if (!(b.height > 0) || !std::isfinite(b.height)) fail("bb_height", "has no height in");
+  if (!(b.left >= -mx) || !(b.left <= w - 0.5)) fail("bb_left", "starts outside");
+  if (!(b.top >= -my) || !(b.top <= h - 0.5)) fail("bb_top", "starts outside");
+  if (!(b.left + b.width <= w + mx - 1.0)) fail("bb_width", "extends past the right border of");
+  if (!(b.top + b.height <= h + my - 1.0)) fail("bb_height", "extends past the bottom border of");
+}
+
+}  // namespace
 
 std::vector<Observation> observations_for(const LocalizeInput& in, int id, double pixel_sigma) {
   // One detection per frame: for id -1 (unassociated) keep the most confident.
@@ -37,10 +64,14 @@ std::vector<Observation> observations_for(const LocalizeInput& in, int id, doubl
       throw InputError(in.detections_source, d->source_line, "frame",
                        fmt::format("frame {} has no telemetry row", frame));
     }
+    check_box(in, *d);
     auto o = make_observation(in.camera, s->T_world_cam, frame, s->time_s, d->box, pixel_sigma);
     if (!o) {
       throw InputError(in.detections_source, d->source_line, "bb_left",
-                       "the box centre cannot be undistorted with this camera model");
+                       fmt::format("the box centre ({:.1f}, {:.1f}) lies outside the valid region of the "
+                                   "camera's distortion model (its ray does not map back to it within "
+                                   "{} px)",
+                                   d->box.center().x(), d->box.center().y(), kUndistortRoundTripPx));
     }
     o->confidence = d->confidence;
     obs.push_back(std::move(*o));

@@ -1,6 +1,7 @@
 #include "flyloc/pipeline/track_localize.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <fmt/format.h>
 #include <map>
 
@@ -48,6 +49,21 @@ TrackLocalizeResult track_and_localize(FrameSource& frames, detection::Detector&
       }
       pose.time_s = t;
       pose.T_world_cam = *T;
+    }
+    // The tracker needs frames and times that increase; a source or telemetry that does not
+    // deliver them is an input error here, never the tracker's internal check.
+    if (!std::isfinite(pose.time_s)) {
+      throw InputError("telemetry", 0, "time_s", fmt::format("frame {} has no finite time", pose.frame));
+    }
+    if (!out.telemetry.samples.empty()) {
+      const CameraSample& prev = out.telemetry.samples.back();
+      if (!(pose.frame > prev.frame) || !(pose.time_s > prev.time_s)) {
+        throw InputError(opt.sync == FrameSync::kFrame ? "telemetry" : "frames", 0,
+                         opt.sync == FrameSync::kFrame ? "time_s" : "",
+                         fmt::format("frame {} at t = {:.3f} s does not come after frame {} at t = {:.3f} s: "
+                                     "frames and their times must increase",
+                                     pose.frame, pose.time_s, prev.frame, prev.time_s));
+      }
     }
     out.telemetry.samples.push_back(pose);
 

@@ -331,7 +331,19 @@ std::string frame_strip(const LocalizationReportInput& in, const std::vector<Tar
 
 }  // namespace
 
+std::string LocalizationReportInput::validate() const {
+  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
+  return {};
+}
+
+std::string ReportSources::validate() const {
+  if (!(fps > 0) || !std::isfinite(fps)) return "fps must be a positive number";
+  if (auto bad = thumbnails.validate(); !bad.empty()) return "thumbnails." + bad;
+  return {};
+}
+
 std::string localization_report_html(const LocalizationReportInput& in) {
+  if (const auto bad = in.validate(); !bad.empty()) throw InputError(bad);
   // Observations per target: rays on the map, residuals, CRLB, the timeline.
   std::vector<TargetView> views;
   for (const auto& t : in.result.targets) {
@@ -407,6 +419,8 @@ std::string localization_report_html(const LocalizationReportInput& in) {
 
 std::string localization_report_html(const LocalizationReportInput& input, const ReportSources& src,
                                      const std::function<void(int, int)>& progress) {
+  if (const auto bad = input.validate(); !bad.empty()) throw InputError(bad);
+  if (const auto bad = src.validate(); !bad.empty()) throw InputError(bad);
   LocalizationReportInput in = input;
   std::vector<TruthRow> truth;
   if (!src.truth.empty()) {

@@ -9,6 +9,13 @@
 
 namespace flyloc::report {
 
+std::string ThumbnailOptions::validate() const {
+  if (width_px < 16 || width_px > 4096) return "width_px must be in 16..4096";
+  if (quality < 1 || quality > 100) return "quality must be in 1..100";
+  if (max_frames < 1) return "max_frames must be at least 1";
+  return {};
+}
+
 Thumbnail make_thumbnail(int frame, double time_s, const ImageBGR& image, const ThumbnailOptions& o) {
   Thumbnail t;
   t.frame = frame;

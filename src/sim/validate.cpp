@@ -55,6 +55,15 @@ std::string MeasurementOptions::validate() const {
   return {};
 }
 
+std::string PaperPreset::validate() const {
+  if (!std::isfinite(direction_deg)) return "direction_deg must be finite";
+  if (!positive(depth_m)) return "depth_m must be a positive number";
+  if (!non_negative(speed_mps)) return "speed_mps must be a number >= 0";
+  if (ahead_frame < 1) return "ahead_frame must be at least 1";
+  if (!std::isfinite(target_height_m)) return "target_height_m must be finite";
+  return {};
+}
+
 std::string Scenario::validate() const {
   if (auto e = camera.validate(); !e.empty()) return "camera." + e;
   if (auto e = flight.validate(); !e.empty()) return "flight." + e;
@@ -69,9 +78,9 @@ std::string Scenario::validate() const {
   }
   if (auto e = measurement.validate(); !e.empty()) return "measurement." + e;
   if (origin) {
-    if (!(std::abs(origin->lat_deg) <= 90)) return "origin.lat_deg must be in [-90, 90]";
-    if (!(std::abs(origin->lon_deg) <= 180)) return "origin.lon_deg must be in [-180, 180]";
-    if (!std::isfinite(origin->alt_m)) return "origin.alt_m must be finite";
+    if (const auto bad = geodetic_problem(*origin); !bad.field.empty()) {
+      return "origin." + bad.field + " " + bad.message;  // "field sentence", as every validate()
+    }
   }
   return {};
 }

@@ -16,6 +16,7 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/camera_file.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::calibration {
 namespace {
@@ -73,15 +74,18 @@ Reference read_reference() {
   return r;
 }
 
-bool have_samples() {
-  return left_images().size() >= 3 && fs::exists(kData / "left_intrinsics.yml");
-}
+// OpenCV's sample chessboards left01..14.jpg and their reference calibration (opencv-doc).
+#define REQUIRE_SAMPLES()                                                    \
+  do {                                                                      \
+    FLYLOC_REQUIRE_INSTALLED(kData / "left_intrinsics.yml", "opencv-doc"); \
+    ASSERT_GE(left_images().size(), 3u) << kData << " has too few left*.jpg"; \
+  } while (false)
 
 // OpenCV's reference was made with `calibration -w=9 -h=6 -s=0.025 -a=1` (flags
 // 2 = CALIB_FIX_ASPECT_RATIO): one focal length. Tolerances: focal 0.5 %,
 // principal point 2 px.
 TEST(CalibrateCamera, ReproducesOpenCvReferenceOnLeftImages) {
-  if (!have_samples()) GTEST_SKIP() << "opencv-doc samples not installed (scripts/install-deps.sh)";
+  REQUIRE_SAMPLES();
   const Reference ref = read_reference();
   const auto images = left_images();
   const CalibrationResult r = calibrate_camera(images, {9, 6}, 0.025, {.fix_aspect_ratio = true});
@@ -110,7 +114,7 @@ TEST(CalibrateCamera, ReproducesOpenCvReferenceOnLeftImages) {
 // Without the aspect constraint fx and fy are free; they still agree with the
 // reference.
 TEST(CalibrateCamera, FreeAspectRatioStaysNearReference) {
-  if (!have_samples()) GTEST_SKIP() << "opencv-doc samples not installed";
+  REQUIRE_SAMPLES();
   const Reference ref = read_reference();
   const CalibrationResult r = calibrate_camera(left_images(), {9, 6}, 0.025);
   const double f_ref = ref.K.at<double>(0, 0);
@@ -120,7 +124,7 @@ TEST(CalibrateCamera, FreeAspectRatioStaysNearReference) {
 }
 
 TEST(CalibrateCamera, ViewWithoutBoardIsRejectedAndFileRoundTrips) {
-  if (!have_samples()) GTEST_SKIP() << "opencv-doc samples not installed";
+  REQUIRE_SAMPLES();
   const TempDir dir;
   const std::string blank = dir.file("blank.png");
   ASSERT_TRUE(cv::imwrite(blank, cv::Mat(480, 640, CV_8UC3, cv::Scalar(128, 128, 128))));
@@ -174,7 +178,8 @@ TEST(CalibrateCamera, FewerThanThreeBoardsThrowsNamingTheRejected) {
   const std::string blank = dir.file("blank.png");
   ASSERT_TRUE(cv::imwrite(blank, cv::Mat(480, 640, CV_8UC1, cv::Scalar(200))));
   std::vector<std::string> images{blank};
-  if (have_samples()) {  // two 640x480 boards + the blank: still too few
+  REQUIRE_SAMPLES();
+  {  // two 640x480 boards + the blank: still too few
     const auto left = left_images();
     images.insert(images.end(), left.begin(), left.begin() + 2);
   }

@@ -159,5 +159,23 @@ TEST(DnnOptions, ValidateNamesTheField) {
   EXPECT_NE(odd.validate().find("input_width"), std::string::npos);
 }
 
+// A model that is not a YOLO detector gives tensors decode_yolo cannot read: bad input, with the
+// shape in the message (these aborted before).
+TEST(DecodeYolo, UnexpectedShapesAreInputErrorsNamingTheShape) {
+  const Letterbox lb = letterbox_for(640, 640, 640, 640);
+  const auto message = [&](const cv::Mat& raw) -> std::string {
+    try {
+      (void)decode_yolo(raw, lb, {});
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "no error";
+  };
+  const int four_d[] = {1, 3, 8, 8};
+  EXPECT_NE(message(cv::Mat(4, four_d, CV_32F, cv::Scalar(0))).find("[1x3x8x8]"), std::string::npos);
+  EXPECT_NE(message(cv::Mat(10, 6, CV_64F, cv::Scalar(0))).find("not 32-bit floats"), std::string::npos);
+  EXPECT_NE(message(cv::Mat(10, 5, CV_32F, cv::Scalar(0))).find("no class columns"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace flyloc::detection

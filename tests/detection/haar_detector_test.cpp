@@ -4,13 +4,13 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/detection/haar_detector.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::detection {
 namespace {
 
 TEST(Haar, LoadsAndRunsTheFullBodyCascade) {
-  if (!std::filesystem::exists(kDefaultFullbodyCascade))
-    GTEST_SKIP() << kDefaultFullbodyCascade << " missing: scripts/install-deps.sh installs opencv-data";
+  FLYLOC_REQUIRE_INSTALLED(kDefaultFullbodyCascade, "opencv-data");
   HaarDetector haar;
   EXPECT_EQ(haar.name(), "haar");
   // A flat image has no people; the call must run and find none.

@@ -18,6 +18,7 @@
 #include <opencv2/videoio.hpp>
 
 #include "flyloc/detection/hog_detector.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::detection {
 namespace {
@@ -57,11 +58,12 @@ const Video& video() {
   return v;
 }
 
-bool have_video() { return std::filesystem::exists(kVideo) && !video().frames.empty(); }
-
-#define REQUIRE_VIDEO()                                                                  \
-  if (!have_video()) GTEST_SKIP() << kVideo << " missing: scripts/install-deps.sh installs " \
-                                              "opencv-doc"
+// An installed video that OpenCV cannot read is a failure, not a skip.
+#define REQUIRE_VIDEO()                                                      \
+  do {                                                                       \
+    FLYLOC_REQUIRE_INSTALLED(kVideo, "opencv-doc");                          \
+    ASSERT_FALSE(video().frames.empty()) << "OpenCV read no frames from " << kVideo; \
+  } while (false)
 
 
 /// Whole-frame detections at frames 0, 50, ..., 200 with upscaling for 64-px people (cached).

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "e2e/e2e_util.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::e2e {
 namespace {
@@ -826,7 +827,7 @@ TEST(GeoOutputs, GeojsonKmlAndCsvWithAnOrigin) {
 TEST(Calibrate, CameraOnOpenCvSamplesAndThePapersRatio) {
   Sandbox sb;
   const std::string data = "/usr/share/doc/opencv-doc/examples/data";
-  if (!fs::exists(data + "/left01.jpg")) GTEST_SKIP() << "scripts/install-deps.sh installs opencv-doc";
+  FLYLOC_REQUIRE_INSTALLED(data + "/left01.jpg", "opencv-doc");
   const Outcome c = sb.run({"calibrate", "camera", "--images", data + "/left0*.jpg", data + "/left1*.jpg",
                             "--board", "9x6", "--square-m", "0.025", "--fix-aspect-ratio", "--out",
                             sb.path("cam.yaml")});

@@ -9,6 +9,7 @@
 #include <cerrno>
 
 #include "e2e_util.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::e2e {
 namespace {
@@ -76,9 +77,7 @@ void keep_screenshot(const Page& p, const std::string& name) {
                                      fs::copy_options::overwrite_existing);
 }
 
-#define SKIP_WITHOUT_CHROMIUM()                                                                         \
-  if (!fs::exists(kChromium)) GTEST_SKIP() << kChromium << " is not installed (Debian package chromium, " \
-                                              "scripts/install-deps.sh): the browser checks are skipped"
+#define SKIP_WITHOUT_CHROMIUM() FLYLOC_REQUIRE_INSTALLED(kChromium, "chromium")
 
 TEST(ReportE2E, DemoReportLoadsInChromium) {
   SKIP_WITHOUT_CHROMIUM();

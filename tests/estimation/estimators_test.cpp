@@ -16,7 +16,7 @@ using testing::Profile;
 
 const CameraModel kCam = CameraModel::paper(1280, 720, 516.49);
 
-// --- An independent implementation of the corrected 4-image equations (paper-math.md sec. 2.1):
+// --- An independent implementation of the corrected 4-image equations (docs/math.md §3.3):
 // b(a) = N(a)/D(a) per frame triple, P(a) = N1 D2 - N2 D1, real roots by a companion matrix,
 // the spurious roots a = J and a = K discarded. Horizontal plane, camera n at (-s_n, 0).
 struct PaperInput {
@@ -72,7 +72,7 @@ double max_error(const Estimate& e, const TargetState& truth) {
                   (e.state.velocity - truth.velocity).cwiseAbs().maxCoeff());
 }
 
-// Noiseless grid (paper-math.md sec. 3, extended): every direction 0-90 incl. 90, toward and away,
+// Noiseless grid (docs/math.md §3.5: 90 deg and p = 0 too): every direction 0-90, toward and away,
 // depths 5-20 m, speeds 0.5-2 m/s, the target dead centre (p = 0) at one of the frames used.
 TEST(Estimators, NoiselessGridRecoversTruth) {
   Geometry g;
@@ -109,7 +109,7 @@ TEST(Estimators, NoiselessGridRecoversTruth) {
             const Estimate e = estimate(Method::kPaper, obs, o);
             if (e.status == Status::kUnobservable) {
               // Only where the bound itself says these four frames cannot determine the state
-              // (the unobservable surfaces of paper-math.md sec. 2.4).
+              // (the unobservable surfaces of docs/math.md §8.2).
               std::vector<Observation> sub{obs[0], obs[1], obs[17], obs[18]};
               EXPECT_FALSE(crlb(truth, sub).has_value()) << e.message;
               ++singular;
@@ -296,7 +296,7 @@ TEST(Model, TangentBasisIsOrthonormalAndHorizontalFirst) {
   }
 }
 
-// The CRLB of paper-math.md sec. 5 (angle noise 5 px / 516.49 px, isotropic), paper profile.
+// The CRLB of docs/math.md §7 (angle noise 5 px / 516.49 px, isotropic), paper profile.
 TEST(Crlb, MatchesPaperMathTable) {
   Geometry g;
   const auto truth40 = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);

@@ -63,5 +63,20 @@ INSTANTIATE_TEST_SUITE_P(Distortion, CameraRoundTrip,
                                            std::vector<double>{-0.28, 0.07, 0.001, -0.0005, 0.0},
                                            std::vector<double>{-0.1, 0.02, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0}));
 
+// Beyond the radius where r_d = r (1 + k1 r^2) stops growing (r_d = 0.544 for k1 = -0.5), a
+// pixel has no undistorted ray: undistortPoints still returns one, but it does not map back.
+TEST(Camera, PixelsOutsideTheDistortionModelsValidRegionHaveNoBearing) {
+  const CameraModel c(1280, 720, 860, 860, 639.5, 359.5, {-0.5, 0, 0, 0, 0});
+  ASSERT_EQ(c.validate(), "");
+  const Vec2 centre(639.5, 359.5);
+  for (const double rd : {0.0, 0.1, 0.3, 0.45}) {  // inside: the bearing projects back to the pixel
+    const Vec2 px = centre + 860 * rd * Vec2(0.8, 0.6);
+    const auto b = c.bearing(px);
+    ASSERT_TRUE(b) << rd;
+    EXPECT_LT((*c.project(*b) - px).norm(), kUndistortRoundTripPx) << rd;
+  }
+  for (const double rd : {0.56, 0.7, 0.85}) EXPECT_FALSE(c.bearing(centre + 860 * rd * Vec2(0.8, 0.6))) << rd;
+}
+
 }  // namespace
 }  // namespace flyloc

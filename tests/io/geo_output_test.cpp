@@ -12,6 +12,7 @@
 
 #include "flyloc/geodesy/local_frame.hpp"
 #include "io_test_util.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::io {
 namespace {
@@ -396,7 +397,7 @@ TEST(GeoKml, EscapesText) {
 
 TEST(GeoKml, XmllintAcceptsIt) {
   const std::filesystem::path xmllint = "/usr/bin/xmllint";
-  if (!std::filesystem::exists(xmllint)) GTEST_SKIP() << "xmllint not installed";
+  FLYLOC_REQUIRE_INSTALLED(xmllint, "libxml2-utils");
   TempDir dir;
   write_result_kml(dir.path("r.kml"), result_with_origin(), flight());
   const std::string cmd =
@@ -505,10 +506,8 @@ std::vector<Geodetic> ogr_points(const std::string& text) {
   return out;
 }
 
-bool have_ogrinfo() { return std::system("ogrinfo --version > /dev/null 2>&1") == 0; }
-
 TEST(GeoOgr, OgrinfoReadsTheGeoJsonAndItsPoint) {
-  if (!have_ogrinfo()) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed: scripts/install-deps.sh";
+  FLYLOC_REQUIRE_INSTALLED("ogrinfo", "gdal-bin");
   TempDir dir;
   const LocalizeResult r = result_with_origin();
   write_result_geojson(dir.path("r.geojson"), r, flight());
@@ -526,7 +525,7 @@ TEST(GeoOgr, OgrinfoReadsTheGeoJsonAndItsPoint) {
 }
 
 TEST(GeoOgr, OgrinfoReadsTheKml) {
-  if (!have_ogrinfo()) GTEST_SKIP() << "ogrinfo (gdal-bin) not installed: scripts/install-deps.sh";
+  FLYLOC_REQUIRE_INSTALLED("ogrinfo", "gdal-bin");
   TempDir dir;
   const LocalizeResult r = result_with_origin();
   write_result_kml(dir.path("r.kml"), r, flight());

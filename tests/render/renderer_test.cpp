@@ -11,11 +11,10 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/sim/scenario.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::render {
 namespace {
-
-bool have_vtest() { return std::filesystem::is_regular_file(kDefaultVtestPath); }
 
 // A cache of deterministic content shared by all test processes (atomic writes, validated reads).
 std::string shared_cache_dir() {
@@ -97,8 +96,7 @@ Stats row_stats(const ImageBGR& im, int v0, int v1) {
   return s;
 }
 
-#define REQUIRE_VTEST() \
-  if (!have_vtest()) GTEST_SKIP() << "opencv-doc not installed"
+#define REQUIRE_VTEST() FLYLOC_REQUIRE_INSTALLED(kDefaultVtestPath, "opencv-doc")
 
 // The paper's target path (45 deg, away), feet on the ground.
 sim::Scenario paper_rendered(bool stabilised) {

@@ -9,6 +9,7 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/render/renderer.hpp"
+#include "support/require_installed.hpp"
 
 namespace flyloc::render {
 namespace {
@@ -29,7 +30,7 @@ struct TempDir {
 };
 
 TEST(Sprites, ExtractsPersonShapedWalkCyclesAndReusesTheCache) {
-  if (!fs::is_regular_file(kDefaultVtestPath)) GTEST_SKIP() << "opencv-doc not installed";
+  FLYLOC_REQUIRE_INSTALLED(kDefaultVtestPath, "opencv-doc");
   TempDir dir("cache");
   SpriteOptions o;
   o.cache_dir = (dir.path / "nested").string();  // created on demand

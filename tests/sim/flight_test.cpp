@@ -21,7 +21,7 @@ TEST(sim_flight, PaperProfileCovers15_5mAtFrame40) {
 
 TEST(sim_flight, BriefProfileCovers64_9mAtFrame40) {
   const FlightOptions f{.max_speed_mps = 11.11};
-  EXPECT_NEAR(flight_distance(f, frame_time(f, 40)), 64.9, 0.05);  // paper-math.md sec. 1
+  EXPECT_NEAR(flight_distance(f, frame_time(f, 40)), 64.9, 0.05);  // docs/math.md §1
   EXPECT_NEAR(flight_speed(f, frame_time(f, 40)), 10.9, 0.05);
 }
 

@@ -65,7 +65,7 @@ TEST(sim_presets, PaperGeometry) {
   EXPECT_NEAR(r21.p_world.z(), 1.5, 1e-12);
   EXPECT_NEAR(sc.targets[0].reference_time_s, 4.0, 1e-12);
   EXPECT_LT((r21.v_world - 1.4 * Vec3(-std::cos(kPi / 4), std::sin(kPi / 4), 0)).norm(), 1e-12);
-  // paper-math.md sec. 5: the true position at frame 40 is (-9.79, 13.76) m.
+  // docs/math.md §1: the true position at frame 40 is (-9.79, 13.76) m.
   EXPECT_NEAR(out.truth[39].p_world.x(), -9.79, 0.005);
   EXPECT_NEAR(out.truth[39].p_world.y(), 13.76, 0.005);
 }

@@ -1,5 +1,5 @@
-// Monte Carlo checks of the estimators against theory on the paper's geometry (paper-math.md
-// sec. 5): the paper profile, a target straight ahead at 10 m at frame 21 moving at 1.4 m/s at 45
+// Monte Carlo checks of the estimators against theory on the paper's geometry (docs/math.md
+// §7, §10): the paper profile, a target straight ahead at 10 m at frame 21 moving at 1.4 m/s at 45
 // deg, left and away, evaluated at frame 40. Seeded; 400 trials per case.
 #include <gtest/gtest.h>
 
@@ -76,7 +76,7 @@ TEST_P(MleAtTheBound, RmseBiasAndNees) {
   const double rmse = std::sqrt(sq / n);
   const double bound = std::sqrt(C.trace());
   // Efficient: RMSE within 15 % of the CRLB (the sampling error of an RMSE over 400 trials is
-  // about 4 %, paper-math.md measured 1.03).
+  // about 4 %; the 2-D reference of docs/math.md §10 has 1.03).
   EXPECT_NEAR(rmse / bound, 1.0, 0.15) << "RMSE " << rmse << " m, CRLB " << bound << " m";
   // Unbiased: each component's mean error below 3 sigma / sqrt(N).
   for (int k = 0; k < 3; ++k) {
@@ -93,9 +93,9 @@ TEST_P(MleAtTheBound, RmseBiasAndNees) {
 
 INSTANTIATE_TEST_SUITE_P(PixelNoise, MleAtTheBound, ::testing::Values(3.0, 5.0));
 
-// paper-math.md sec. 5: the pseudo-linear LS is biased towards the camera and its RMSE is about
+// docs/math.md §5.2, §10: the pseudo-linear LS is biased towards the camera and its RMSE is about
 // 2.76 x the CRLB (paper profile, 5 px). Band: +-30 % for our 3D model with pixel (not angle)
-// noise, which paper-math's 2D model does not share.
+// noise, which that 2D reference does not share.
 TEST(LinearBehaviour, BiasedTowardsTheCamera) {
   const McRun run = monte_carlo(Method::kLinear, 5.0, 99);
   ASSERT_EQ(run.failures, 0);
@@ -113,7 +113,7 @@ TEST(LinearBehaviour, BiasedTowardsTheCamera) {
   EXPECT_LT(ratio, 2.76 * 1.3);
 }
 
-// paper-math.md sec. 5: the exactly determined 4-image estimate has a Cauchy-like tail,
+// docs/math.md §3.6, §10: the exactly determined 4-image estimate has a Cauchy-like tail,
 // P(err > x) ~ 2.2 m / x (paper profile, 5 px), while its median sits near the median of the
 // CRLB Gaussian (1.10-1.13 x).
 TEST(PaperBehaviour, CauchyTailAndMedianNearTheBound) {

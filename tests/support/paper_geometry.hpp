@@ -1,5 +1,5 @@
 #pragma once
-// Test support: the paper's geometry built directly from paper-math.md sec. 1, independently of
+// Test support: the paper's geometry built directly from docs/math.md §1, independently of
 // flyloc's simulator, so that the estimators are checked against a separate construction.
 #include <cmath>
 #include <random>
@@ -14,7 +14,7 @@ namespace flyloc::testing {
 
 enum class Profile { kPaper, kBrief, kConstant };
 
-/// Distance flown along the line at time t (paper-math.md sec. 1 profiles).
+/// Distance flown along the line at time t (docs/math.md §1 profiles).
 inline double flown(Profile p, double t) {
   const double tau = 2.0;
   switch (p) {

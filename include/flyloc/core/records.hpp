@@ -1,6 +1,7 @@
 #pragma once
 /// Plain records shared by the simulator, the file formats and the pipeline (docs/formats.md).
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "flyloc/core/types.hpp"
@@ -20,6 +21,16 @@ struct Detection {
 struct Geodetic {
   double lat_deg = 0, lon_deg = 0, alt_m = 0;
 };
+
+/// What is wrong with a geodetic point, for the readers' messages: `field` names the first bad
+/// member ("lat_deg", "lon_deg", "alt_m"), empty when the point is valid. Valid: finite, latitude
+/// in [-90, 90], longitude in [-180, 180], altitude in [kMinAltitudeM, kMaxAltitudeM] (anything
+/// else is a typo or a swapped column, and would become NaN positions).
+struct GeodeticProblem {
+  std::string field, message;
+};
+inline constexpr double kMinAltitudeM = -12000.0, kMaxAltitudeM = 100000.0;
+[[nodiscard]] GeodeticProblem geodetic_problem(const Geodetic& g);
 
 /// Camera pose at one frame, in the local ENU world frame.
 struct CameraSample {

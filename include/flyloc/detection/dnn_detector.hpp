@@ -41,7 +41,8 @@ struct YoloDecodeOptions {
 /// Decodes raw YOLO outputs (CV_32F, dims [1, N, 5+C], [N, 5+C] or [1, 4+C, N]; coordinates in
 /// input pixels) into boxes in frame pixels (letterbox undone), score-thresholded, class-filtered
 /// and NMS'd per class. A pure function: the unit tests feed it synthetic tensors.
-/// Returns an empty vector for an empty tensor; aborts on a tensor of the wrong type or rank.
+/// Returns an empty vector for an empty tensor. A tensor of another type, rank or width (the model
+/// is not a YOLO detector) throws InputError naming the shape seen.
 [[nodiscard]] std::vector<ScoredBox> decode_yolo(const cv::Mat& raw, const Letterbox& lb,
                                                  const YoloDecodeOptions& options,
                                                  std::vector<int>* class_of_box = nullptr);

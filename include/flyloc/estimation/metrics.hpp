@@ -5,9 +5,10 @@
 
 namespace flyloc {
 
-/// The paper's "depth error" of Tables 2-6 (paper-math.md, section 0 item 9):
+/// The paper's "depth error" of Tables 2-6 (docs/math.md §9):
 /// | |p_est - c1| - |p_true - c1| | / |p_true - c1|, distances in the horizontal plane from the
-/// camera position at the first image, c1. A fraction (multiply by 100 for %).
+/// camera position at the first image, c1. A fraction (multiply by 100 for %). NaN when the
+/// truth lies at c1 in the horizontal plane, where the metric is undefined.
 [[nodiscard]] double paper_depth_error(const Vec3& p_est, const Vec3& p_true, const Vec3& c1);
 
 /// Horizontal position error (the paper's eq. 24), m.

@@ -2,6 +2,7 @@
 /// The one observation type every estimator consumes: a bearing of one target from a known camera
 /// pose at a known time, with its noise and the detection box it came from (for size cues).
 #include <optional>
+#include <string>
 #include <span>
 #include <vector>
 
@@ -23,6 +24,11 @@ struct Observation {
   [[nodiscard]] Vec3 b_world() const { return T_world_cam.R * b_cam; }
   [[nodiscard]] const Vec3& camera_position() const { return T_world_cam.t; }
 };
+
+/// What makes an observation unusable, empty when none: a non-finite time, camera position,
+/// rotation, bearing or covariance, a rotation that is not orthonormal, a bearing that is not a
+/// unit vector. estimate() answers `failed` with this message instead of solving.
+[[nodiscard]] std::string observation_problem(const Observation& o);
 
 /// Builds an observation from a pixel: bearing and its covariance for isotropic pixel noise.
 /// Empty if the pixel cannot be undistorted.

@@ -12,6 +12,10 @@
 
 namespace flyloc {
 
+/// How far, px, an undistorted ray may project from its pixel before the pixel counts as outside
+/// the distortion model's valid region.
+inline constexpr double kUndistortRoundTripPx = 0.01;
+
 class CameraModel {
  public:
   CameraModel() = default;
@@ -36,7 +40,9 @@ class CameraModel {
   [[nodiscard]] bool has_distortion() const;
 
   /// Unit bearing b_cam of a pixel (distortion removed). J_b_px (3x2), if non-null, receives
-  /// the derivative of b_cam with respect to the pixel. Empty if undistortion fails.
+  /// the derivative of b_cam with respect to the pixel. Empty if undistortion fails, or if the
+  /// undistorted ray does not project back to within kUndistortRoundTripPx of the pixel (the
+  /// pixel lies outside the distortion model's valid region).
   [[nodiscard]] std::optional<Vec3> bearing(const Vec2& px, Mat32* J_b_px = nullptr) const;
 
   /// Pixel of a camera-frame point (distortion applied); empty if z <= 0.

@@ -2,6 +2,7 @@
 /// Frame sources for `localize --video` and `--images` (decoding by OpenCV, kept private).
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "flyloc/pipeline/frames.hpp"
 
@@ -11,9 +12,26 @@ namespace flyloc::io {
 /// container (its timestamps when it has no frame rate). Throws InputError if it cannot be opened.
 [[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame = 1);
 
-/// Images matching a glob (cv::glob: `dir/*.png`), sorted by name. The frame number is the last
-/// run of digits in the file name (frame_000012.png -> 12), else first_frame + index; time is
-/// index / fps. Throws InputError if nothing matches or an image cannot be read.
+/// The regular files a POSIX glob pattern matches (glob(3): `*`, `?`, `[...]`, as the shell),
+/// sorted by name; a pattern without wildcards names one file. Every `--images` goes through
+/// this. Throws InputError(source, 0, "", "no file matches '...'") when nothing matches.
+[[nodiscard]] std::vector<std::string> glob_files(const std::string& pattern, const std::string& source);
+
+struct NumberedFile {
+  std::string path;
+  int frame = 0;
+};
+
+/// The files of glob_files() in frame order. The frame number is the last run of digits in the
+/// file's name (f_1.png .. f_40.png, frame_000012.png -> 12), so the order is numeric, not
+/// textual; when no name has digits, the files are numbered first_frame, first_frame + 1, ... in
+/// name order. Throws InputError naming the files when two share a frame number, when only some
+/// names carry one, or when a number does not fit a frame number.
+[[nodiscard]] std::vector<NumberedFile> image_sequence(const std::string& pattern, const std::string& source,
+                                                       int first_frame = 1);
+
+/// Images of image_sequence() as frames; time is index / fps. Throws InputError as
+/// image_sequence(), or when an image cannot be read.
 [[nodiscard]] std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps = 5.0,
                                                        int first_frame = 1);
 

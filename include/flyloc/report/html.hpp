@@ -34,6 +34,8 @@ struct ThumbnailOptions {
   int width_px = 384;  ///< a 1280x720 frame becomes 384x216 (about 20 kB at quality 70)
   int quality = 70;    ///< JPEG quality, 1..100
   int max_frames = 120;  ///< more frames: every k-th (plus every frame in `keep`), so a long video stays small
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
 
 /// The frame downscaled (area averaging) to options.width_px wide and JPEG-encoded.
@@ -63,9 +65,12 @@ struct LocalizationReportInput {
   std::string title = "flyloc localization report";
   std::string subtitle{};  ///< one line under the title, e.g. what was run
   std::vector<std::pair<std::string, std::string>> inputs{};  ///< (what, file) listed in the header
+
+  /// Empty when valid, else names the field (pixel_sigma must be positive and finite).
+  [[nodiscard]] std::string validate() const;
 };
 
-/// The report as HTML text.
+/// The report as HTML text. Throws InputError (the validate() sentence) for invalid input.
 [[nodiscard]] std::string localization_report_html(const LocalizationReportInput& input);
 
 /// Where `write_localization_report` finds what is not in memory; empty strings: absent.
@@ -75,10 +80,13 @@ struct ReportSources {
   double fps = 5.0;      ///< for images
   std::string truth{};   ///< truth.csv
   ThumbnailOptions thumbnails{};
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
 
 /// The report with the frames (thumbnails) and truth named in `sources` added to `input`.
-/// Throws InputError naming the file on unreadable input.
+/// Throws InputError naming the file on unreadable input, or the validate() sentence of `input`
+/// or `sources`.
 [[nodiscard]] std::string localization_report_html(const LocalizationReportInput& input,
                                                    const ReportSources& sources,
                                                    const std::function<void(int, int)>& progress = {});

@@ -177,7 +177,7 @@ struct SimulationOutput {
 /// Truth of every target at every frame (what simulate() puts in `truth`), sorted by frame then id.
 [[nodiscard]] std::vector<TruthRow> simulate_truth(const Scenario& scenario);
 
-/// The paper's geometry (paper-math.md sec. 1 and 5): camera looks north, flies left (west);
+/// The paper's geometry (docs/math.md §1): camera looks north, flies left (west);
 /// the target moves at `direction_deg` from the flight line, left and away (or toward), and is
 /// straight ahead of the camera at `depth_m` at frame `ahead_frame`.
 struct PaperPreset {
@@ -188,6 +188,8 @@ struct PaperPreset {
   int ahead_frame = 21;
   bool brief_profile = false;  ///< true: the AR.Drone's 11.11 m/s with tau = 2 s
   double target_height_m = 1.5;  ///< height of the target centre (1.5 m = camera height: level)
+
+  [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
 [[nodiscard]] Scenario paper_scenario(const PaperPreset& preset);
 

@@ -1,0 +1,15 @@
+# libFuzzer targets, one per parser (fuzz/README.md); configured only with -DFLYLOC_FUZZ=ON and
+# clang, where the top-level CMakeLists instruments every library with
+# -fsanitize=fuzzer-no-link,address,undefined. Each target links only the io module (and what it
+# depends on).
+set(FLYLOC_FUZZ_TARGETS camera_file telemetry streams baselines detections truth scenario_json
+    result_json)
+foreach(_t ${FLYLOC_FUZZ_TARGETS})
+  add_executable(fuzz_${_t} ${_t}_fuzz.cpp)
+  target_link_libraries(fuzz_${_t} PRIVATE flyloc::io)
+  target_compile_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer,address,undefined)
+  flyloc_set_warnings(fuzz_${_t})
+  list(APPEND _fuzz_all fuzz_${_t})
+endforeach()
+add_custom_target(fuzz_all DEPENDS ${_fuzz_all})
