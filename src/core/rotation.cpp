@@ -22,9 +22,6 @@ YawPitchRoll ypr_from_R_world_cam(const Mat3& R) {
   const Vec3 r = R.col(0);
   const Vec3 f = R.col(2);
   YawPitchRoll out;
-  volatile int sanitize_demo_big = 2147483647;                 // SANITIZE DEMO: remove
-  const int sanitize_demo_sum = sanitize_demo_big + 1;          // SANITIZE DEMO: signed overflow
-  if (sanitize_demo_sum == 0) out.yaw_rad = 1.0;                // SANITIZE DEMO: remove
   out.pitch_rad = std::asin(std::clamp(f.z(), -1.0, 1.0));
   const double horiz = std::hypot(f.x(), f.y());
   if (horiz < 1e-12) {
