@@ -25,6 +25,7 @@ find_package(GeographicLib REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
+find_package(Boost 1.74 REQUIRED)  # header-only Boost.Math (chi-square tails)
 
 if(FLYLOC_SANITIZE)
   # -fno-sanitize-recover=all: every finding aborts the program (UBSan would otherwise print and

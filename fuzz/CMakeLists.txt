@@ -3,7 +3,7 @@
 # -fsanitize=fuzzer-no-link,address,undefined. Each target links only the io module (and what it
 # depends on).
 set(FLYLOC_FUZZ_TARGETS camera_file telemetry streams baselines detections truth scenario_json
-    result_json)
+    result_json case_truth)
 foreach(_t ${FLYLOC_FUZZ_TARGETS})
   add_executable(fuzz_${_t} ${_t}_fuzz.cpp)
   target_link_libraries(fuzz_${_t} PRIVATE flyloc::io)

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev           # command line
   nlohmann-json3-dev     # JSON in and out
   libfmt-dev             # formatting
+  libboost-dev           # Boost.Math (header-only): chi-square tail probabilities for fit tests and model choice
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev       # make bench
   opencv-data            # Haar cascades (detection)

@@ -47,4 +47,8 @@ if(_e2e)
   target_compile_definitions(e2e_test PRIVATE FLYLOC_BINARY="$<TARGET_FILE:flyloc>"
                              FLYLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(e2e_test flyloc)
+  # The KITTI dev cases are read in place (their licence keeps them out of the repository).
+  set(FLYLOC_KITTI_DEV_DIR "${PROJECT_SOURCE_DIR}/../shared/data/kitti-dev" CACHE PATH
+      "The KITTI dev cases for the eval cases tests (tests/e2e/eval_cases_test.cpp)")
+  target_compile_definitions(e2e_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
 endif()

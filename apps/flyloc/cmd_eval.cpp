@@ -1,12 +1,15 @@
 // flyloc eval paper: the paper's evaluation as a seeded Monte Carlo.
+// flyloc eval cases: localize on a folder of labelled cases, compared with their truth.
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/eval/case_eval.hpp"
 #include "flyloc/eval/paper_eval.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/report/html.hpp"
@@ -37,6 +40,32 @@ void run(EvalArgs& a) {
   if (a.out.empty()) std::fputs(text.c_str(), stdout);
 }
 
+struct CasesArgs {
+  std::string dir, glob;
+  std::optional<int> limit;
+  EstimateFlags est;
+  bool json = false;
+  std::string out, report;
+};
+
+void run_cases(const CasesArgs& a, const CLI::App& c) {
+  eval::CaseEvalOptions opt;
+  opt.localize = localize_options(a.est, c);
+  opt.cases_glob = a.glob;
+  opt.limit = a.limit;
+  check_valid(opt.validate(), {{"limit", "--limit"}});
+  check_output_files({{"--out", a.out}, {"--report", a.report}});
+  Progress progress("eval cases");
+  opt.progress = [&progress](int done, int total) { progress.update(done, total); };
+  const auto result = eval::run_case_eval(a.dir, opt);
+  const std::string text = a.json ? eval::to_json(result) : eval::to_markdown(result);
+  io::OutputTransaction files;  // --out and --report appear together or not at all
+  if (!a.out.empty()) files.add(a.out, text);
+  if (!a.report.empty()) files.add(a.report, report::case_eval_report_html(result));
+  files.commit();
+  if (a.out.empty()) std::fputs(text.c_str(), stdout);
+}
+
 }  // namespace
 
 void add_eval(CLI::App& app) {
@@ -58,6 +87,19 @@ void add_eval(CLI::App& app) {
   c->add_option("--out", a->out, "write to this file instead of stdout");
   c->add_option("--report", a->report, "also write an HTML report with plots (docs/report.md)");
   c->callback([a] { run(*a); });
+
+  auto b = std::make_shared<CasesArgs>();
+  auto* k = e->add_subcommand("cases", "Localize every labelled case of a folder and compare with the truth "
+                                       "(docs/formats.md, \"Labelled cases\")");
+  k->add_option("DIR", b->dir, "folder of case folders (camera.yaml, telemetry.csv, detections.csv, truth.json)")
+      ->required();
+  k->add_option("--cases", b->glob, "only the case folders whose name matches this glob, e.g. '0011_*'");
+  k->add_option("--limit", b->limit, "at most this many cases (the first in name order)");
+  add_estimate_flags(*k, b->est);
+  k->add_flag("--json", b->json, "JSON (groups and every case) instead of markdown");
+  k->add_option("--out", b->out, "write to this file instead of stdout");
+  k->add_option("--report", b->report, "also write an HTML report with plots (docs/report.md)");
+  k->callback([b, k] { run_cases(*b, *k); });
 }
 
 }  // namespace flyloc::cli

@@ -27,7 +27,8 @@ namespace {
 
 struct LocalizeArgs {
   std::string camera, telemetry, baselines, direction = "left", detections, out;
-  std::string method = "mle", frames, origin, loss = "none";
+  std::string origin;
+  EstimateFlags est;  // --method, --frames, --at-frame, --pixel-sigma, --loss, ... (common.hpp)
   // Telemetry at its own rates (docs/formats.md, "Telemetry streams"): the two streams, and the
   // frame times (a frames file, or --fps with --first-frame-time-s).
   std::string gps, attitude, frame_times;
@@ -38,8 +39,6 @@ struct LocalizeArgs {
   std::string video, images, detector = "hog", model, detections_out, target = "all";
   double min_height_px = 60.0;
   bool full_frame = false;
-  std::optional<int> at_frame;
-  double pixel_sigma = 3.0, loss_scale = 2.0, max_range_sigma_ratio = 1.0;
   bool quiet = false;
   std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
   std::string report, truth;      // HTML report (docs/report.md), truth for its errors
@@ -143,7 +142,7 @@ Telemetry interpolated_poses(const LocalizeArgs& a, std::span<const Detection> d
   // The frames that need a pose, each with where it was asked for (for messages).
   std::map<int, std::pair<std::string, int>> needed;
   for (const Detection& d : detections) needed.try_emplace(d.frame, a.detections, d.source_line);
-  if (a.at_frame) needed.try_emplace(*a.at_frame, "--at-frame", 0);
+  if (a.est.at_frame) needed.try_emplace(*a.est.at_frame, "--at-frame", 0);
   std::vector<FrameTime> times;
   if (a.fps) {
     std::vector<int> frames;
@@ -189,9 +188,12 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
   } else {
     reject_if_given(c, "--sync", "chooses how --telemetry is matched to the frames; --baselines are per frame");
   }
-  if (a.method != "mle") reject_if_given(c, "--loss", "is the robust loss of --method mle");
-  if (a.loss == "none") reject_if_given(c, "--loss-scale", "scales --loss huber or cauchy");
   if (a.report.empty()) reject_if_given(c, "--truth", "is read for --report");
+}
+
+// The file the camera poses came from, for messages.
+std::string pose_source(const LocalizeArgs& a) {
+  return !a.telemetry.empty() ? a.telemetry : !a.gps.empty() ? a.gps : a.baselines;
 }
 
 // The geo formats need the WGS84 tie: fail before any work or any file.
@@ -205,16 +207,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   const bool json_to_stdout = a.out.empty() || a.out == "-";
   check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
                       {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
-  LocalizeOptions opt;
-  const auto method = parse_method(a.method);
-  if (!method) {
-    throw InputError("--method", 0, "",
-                     fmt::format("unknown method '{}' (one of: {})", a.method,
-                                 fmt::join(method_names(), ", ")));
-  }
-  opt.method = *method;
-  if (!a.frames.empty()) opt.estimate.frames = parse_int_list(a.frames, "--frames");
-  opt.at_frame = a.at_frame;
+  LocalizeOptions opt = localize_options(a.est, c);
   bool longest = false;
   if (a.target == "auto") {
     longest = true;
@@ -223,16 +216,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     if (ids.size() != 1) throw InputError("--target", 0, "", "give one id, auto or all");
     opt.target = ids[0];
   }
-  opt.pixel_sigma = a.pixel_sigma;
-  opt.estimate.loss_scale = a.loss_scale;
-  opt.estimate.max_range_sigma_ratio = a.max_range_sigma_ratio;
-  if (a.loss == "none") opt.estimate.loss = RobustLoss::kNone;
-  else if (a.loss == "huber") opt.estimate.loss = RobustLoss::kHuber;
-  else if (a.loss == "cauchy") opt.estimate.loss = RobustLoss::kCauchy;
-  else throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", a.loss));
-  check_valid(opt.validate(), {{"pixel_sigma", "--pixel-sigma"}, {"target", "--target"},
-                               {"loss_scale", "--loss-scale"}, {"max_range_sigma_ratio", "--max-range-sigma"},
-                               {"frames", "--frames"}});
+  check_valid(opt.validate(), {{"target", "--target"}});
   check_pose_flags(a);
 
   const CameraModel camera = io::read_camera_file(a.camera);
@@ -245,6 +229,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   if (pixels) {
     telemetry = read_per_frame_poses(a);
     check_geo_flags(a, telemetry);
+    check_ground_flags(a.est, c, telemetry, pose_source(a));
     if (!a.video.empty() && !a.images.empty()) {
       throw InputError("--images", 0, "", "give either --video or --images, not both");
     }
@@ -297,6 +282,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     tracks = io::read_detections(a.detections);
     telemetry = interpolates(a) ? interpolated_poses(a, tracks) : read_per_frame_poses(a);
     check_geo_flags(a, telemetry);
+    check_ground_flags(a.est, c, telemetry, pose_source(a));
     result = localize({camera, telemetry, tracks, a.detections}, opt);
   }
   if (!json_to_stdout) files.add(a.out, io::result_to_json(result));
@@ -309,7 +295,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     ri.detections = tracks;
     ri.raw_detections = raw;
     ri.pixel_sigma = opt.pixel_sigma;
-    ri.subtitle = fmt::format("flyloc localize, method {}", a.method);
+    ri.subtitle = fmt::format("flyloc localize, method {}", a.est.method);
     for (const auto& [what, file] : {std::pair<std::string, std::string>{"camera", a.camera},
                                      {"telemetry", a.telemetry}, {"baselines", a.baselines},
                                      {"gps", a.gps}, {"attitude", a.attitude},
@@ -366,18 +352,9 @@ void add_localize(CLI::App& app) {
                 "camera clock minus telemetry clock, s: telemetry time = frame time - offset");
   c->add_flag("--full-frame", a->full_frame, "search every frame whole (no predicted regions)");
   c->add_option("--out", a->out, "result JSON file (default: JSON to stdout)");
-  c->add_option("--method", a->method, "paper|stereo|parallel|linear|mle")->capture_default_str();
-  c->add_option("--frames", a->frames, "frames to use, e.g. 1,2,39,40 (default: the method's choice)");
-  c->add_option("--at-frame", a->at_frame, "report the state at this frame (default: last frame used)");
+  add_estimate_flags(*c, a->est);
   c->add_option("--target", a->target, "all, auto (the longest track) or one id")->capture_default_str();
-  c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise the covariance assumes, px")
-      ->capture_default_str();
   c->add_option("--origin", a->origin, "geodetic origin lat,lon,alt of the local ENU frame");
-  c->add_option("--loss", a->loss, "robust loss for mle: none|huber|cauchy")->capture_default_str();
-  c->add_option("--loss-scale", a->loss_scale, "robust loss scale, sigmas")->capture_default_str();
-  c->add_option("--max-range-sigma", a->max_range_sigma_ratio,
-                "report unobservable when the 1-sigma range error exceeds this fraction of the range")
-      ->capture_default_str();
   c->add_option("--geojson", a->geojson,
                 "also write the result as GeoJSON (needs a geodetic origin)");
   c->add_option("--kml", a->kml, "also write the result as KML (needs a geodetic origin)");

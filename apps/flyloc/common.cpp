@@ -11,6 +11,7 @@
 #include <fmt/ranges.h>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/core/rotation.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/scenario_json.hpp"
 
@@ -112,6 +113,111 @@ void check_output_files(std::initializer_list<std::pair<std::string, std::string
   }
 }
 
+void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
+  c.add_option("--method", f.method, fmt::format("{}", fmt::join(method_names(), "|")))->capture_default_str();
+  c.add_option("--frames", f.frames, "frames to use, e.g. 1,2,39,40 (default: the method's choice)");
+  c.add_option("--at-frame", f.at_frame, "report the state at this frame (default: last frame used)");
+  c.add_option("--pixel-sigma", f.pixel_sigma, "pixel noise the covariance assumes, px")->capture_default_str();
+  c.add_option("--loss", f.loss, "robust loss of the likelihood methods (mle, static, bearing-angle, ground, "
+                                 "auto): none|huber|cauchy")
+      ->capture_default_str();
+  c.add_option("--loss-scale", f.loss_scale, "robust loss scale, sigmas")->capture_default_str();
+  c.add_option("--max-range-sigma", f.max_range_sigma_ratio,
+               "report unobservable when the 1-sigma range error exceeds this fraction of the range")
+      ->capture_default_str();
+  c.add_option("--agl-m", f.agl_m,
+               "the camera's height above the ground below it, m, for every frame (the ground cue; "
+               "or an agl_m column in the telemetry)");
+  c.add_option("--size-prior-m", f.size_prior_m,
+               "MEAN,SIGMA: a prior on the object's height, m, e.g. 1.7,0.1 (default: height unknown)");
+  c.add_option("--ground-slope-deg", f.ground_slope_deg,
+               "1-sigma slope of the ground between camera and target, deg (default 1.15 = 0.02 rad)");
+}
+
+namespace {
+
+// "1.7,0.1" -> (mean, sigma), both positive and finite.
+Vec2 parse_size_prior(const std::string& text) {
+  const auto items = split(text);
+  double v[2] = {0, 0};
+  bool ok = items.size() == 2;
+  for (std::size_t i = 0; ok && i < 2; ++i) {
+    const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
+    ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]) && v[i] > 0;
+  }
+  if (!ok) {
+    throw InputError("--size-prior-m", 0, "",
+                     fmt::format("'{}' is not MEAN,SIGMA: two positive numbers of metres, e.g. 1.7,0.1", text));
+  }
+  return {v[0], v[1]};
+}
+
+// The likelihood methods take a robust loss; those of the upright-object model also take cues.
+bool robust(Method m) { return m != Method::kPaper && m != Method::kStereo && m != Method::kParallel && m != Method::kLinear; }
+bool takes_cues(Method m) { return robust(m) && m != Method::kMle; }
+
+}  // namespace
+
+LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
+  LocalizeOptions opt;
+  const auto method = parse_method(f.method);
+  if (!method) {
+    throw InputError("--method", 0, "",
+                     fmt::format("unknown method '{}' (one of: {})", f.method, fmt::join(method_names(), ", ")));
+  }
+  opt.method = *method;
+  if (!robust(opt.method)) {
+    reject_if_given(c, "--loss", "is the robust loss of the likelihood methods (mle, static, bearing-angle, "
+                                 "ground, auto)");
+  }
+  if (f.loss == "none") reject_if_given(c, "--loss-scale", "scales --loss huber or cauchy");
+  if (!takes_cues(opt.method)) {
+    const std::string why = fmt::format("is a cue of --method static, bearing-angle, ground and auto; --method {} "
+                                        "uses the bearings alone",
+                                        f.method);
+    for (const char* flag : {"--agl-m", "--size-prior-m", "--ground-slope-deg"}) reject_if_given(c, flag, why);
+  }
+  if (!f.frames.empty()) opt.estimate.frames = parse_int_list(f.frames, "--frames");
+  opt.at_frame = f.at_frame;
+  opt.pixel_sigma = f.pixel_sigma;
+  opt.estimate.loss_scale = f.loss_scale;
+  opt.estimate.max_range_sigma_ratio = f.max_range_sigma_ratio;
+  if (f.loss == "none") opt.estimate.loss = RobustLoss::kNone;
+  else if (f.loss == "huber") opt.estimate.loss = RobustLoss::kHuber;
+  else if (f.loss == "cauchy") opt.estimate.loss = RobustLoss::kCauchy;
+  else throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", f.loss));
+  opt.agl_m = f.agl_m;
+  if (given(c, "--size-prior-m")) opt.estimate.size_prior_m = parse_size_prior(f.size_prior_m);
+  if (f.ground_slope_deg) {
+    if (!(*f.ground_slope_deg >= 0 && *f.ground_slope_deg < 45)) {
+      throw InputError("--ground-slope-deg", 0, "",
+                       fmt::format("{} deg: the slope's 1-sigma must be at least 0 and below 45 deg",
+                                   *f.ground_slope_deg));
+    }
+    opt.estimate.ground_slope_sigma_rad = deg2rad(*f.ground_slope_deg);
+  }
+  check_valid(opt.validate(), {{"pixel_sigma", "--pixel-sigma"}, {"loss_scale", "--loss-scale"},
+                               {"max_range_sigma_ratio", "--max-range-sigma"}, {"frames", "--frames"},
+                               {"agl_m", "--agl-m"}, {"size_prior_m", "--size-prior-m"},
+                               {"ground_slope_sigma_rad", "--ground-slope-deg"}});
+  return opt;
+}
+
+void check_ground_flags(const EstimateFlags& f, const CLI::App& c, const Telemetry& telemetry,
+                        const std::string& source) {
+  const bool column = std::any_of(telemetry.samples.begin(), telemetry.samples.end(),
+                                  [](const CameraSample& s) { return s.agl_m.has_value(); });
+  if (column) {
+    reject_if_given(c, "--agl-m", fmt::format("the telemetry {} has an agl_m column; give the camera's height "
+                                              "above the ground one way, not both",
+                                              source));
+  }
+  if (!column && !f.agl_m) {
+    reject_if_given(c, "--ground-slope-deg", "is the ground's slope uncertainty of the ground cue, which needs "
+                                             "--agl-m H or an agl_m column in the telemetry");
+  }
+}
+
 Progress::Progress(std::string label) : label_(std::move(label)), tty_(isatty(STDERR_FILENO) != 0) {}
 
 Progress::~Progress() {
@@ -130,7 +236,7 @@ void Progress::update(int done, int total) {
 }
 
 std::string result_table(const LocalizeResult& result) {
-  std::string s = fmt::format("{:>4}  {:<12} {:<7} {:>6}  {:>28}  {:>18}  {}\n", "id", "status", "method",
+  std::string s = fmt::format("{:>4}  {:<12} {:<13} {:>6}  {:>28}  {:>18}  {}\n", "id", "status", "method",
                               "frame", "position m (x, y, z)", "range m, sigma m", "message");
   for (const auto& t : result.targets) {
     const auto& e = t.estimate;
@@ -138,11 +244,11 @@ std::string result_table(const LocalizeResult& result) {
       const auto& p = e.state.position;
       // sqrt(trace) of the position covariance: one number for the size of the error ellipsoid.
       const double sr = std::sqrt(e.state.covariance.topLeftCorner<3, 3>().trace());
-      s += fmt::format("{:>4}  {:<12} {:<7} {:>6}  {:>8.2f} {:>8.2f} {:>8.2f}  {:>8.2f} +- {:<6.2f}  {}\n", t.id,
+      s += fmt::format("{:>4}  {:<12} {:<13} {:>6}  {:>8.2f} {:>8.2f} {:>8.2f}  {:>8.2f} +- {:<6.2f}  {}\n", t.id,
                        to_string(e.status), e.method, e.state.frame, p.x(), p.y(), p.z(), e.range_m,
                        sr, e.message);
     } else {
-      s += fmt::format("{:>4}  {:<12} {:<7} {:>6}  {:>28}  {:>18}  {}\n", t.id, to_string(e.status),
+      s += fmt::format("{:>4}  {:<12} {:<13} {:>6}  {:>28}  {:>18}  {}\n", t.id, to_string(e.status),
                        e.method, e.state.frame, "-", "-", e.message);
     }
   }

@@ -3,6 +3,7 @@
 // the output table.
 #include <cstdio>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -63,6 +64,33 @@ class Progress {
   bool tty_ = false;
   int last_percent_ = -1;
 };
+
+/// The estimation flags of `localize`, shared with `eval cases` (docs/cli.md, "localize").
+struct EstimateFlags {
+  std::string method = "auto";
+  std::string frames;
+  std::optional<int> at_frame;
+  double pixel_sigma = 3.0;
+  std::string loss = "none";
+  double loss_scale = 2.0;
+  double max_range_sigma_ratio = 1.0;
+  std::optional<double> agl_m;
+  std::string size_prior_m;
+  std::optional<double> ground_slope_deg;
+};
+/// --method --frames --at-frame --pixel-sigma --loss --loss-scale --max-range-sigma --agl-m
+/// --size-prior-m --ground-slope-deg, bound to `f` (which must outlive `c`).
+void add_estimate_flags(CLI::App& c, EstimateFlags& f);
+/// The LocalizeOptions the flags ask for (target unset), parsed and validated. Throws
+/// InputError naming the flag: a malformed or out-of-range value, or a flag that cannot take
+/// effect with the method given (--loss with a closed form; --agl-m, --size-prior-m,
+/// --ground-slope-deg with a bearing-only method).
+LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c);
+/// The checks that need the telemetry (`source` names it in messages): --agl-m when the telemetry
+/// has an agl_m column (nothing is silently preferred), --ground-slope-deg without a ground cue
+/// (no --agl-m and no agl_m column). Throws InputError naming the flag.
+void check_ground_flags(const EstimateFlags& f, const CLI::App& c, const Telemetry& telemetry,
+                        const std::string& source);
 
 /// Human-readable table of a result (id, status, position, range +- 1 sigma).
 std::string result_table(const LocalizeResult& result);

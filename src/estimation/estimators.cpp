@@ -24,8 +24,8 @@ std::string_view to_string(Status s) {
 }
 
 namespace {
-constexpr std::array<std::string_view, 5> kMethodNames{"paper", "stereo", "parallel", "linear",
-                                                       "mle"};
+constexpr std::array<std::string_view, 9> kMethodNames{
+    "paper", "stereo", "parallel", "linear", "mle", "static", "bearing-angle", "ground", "auto"};
 }
 
 std::string_view to_string(Method m) { return kMethodNames[static_cast<std::size_t>(m)]; }
@@ -46,6 +46,10 @@ int min_frames(Method m) {
     case Method::kParallel: return 3;
     case Method::kLinear:
     case Method::kMle: return 4;
+    case Method::kStatic: return 2;
+    case Method::kBearingAngle:
+    case Method::kGround:
+    case Method::kAuto: return 3;
   }
   return 4;
 }
@@ -57,6 +61,19 @@ std::string EstimateOptions::validate() const {
   if (!(max_range_sigma_ratio > 0) || !std::isfinite(max_range_sigma_ratio)) {
     return "max_range_sigma_ratio must be a positive number";
   }
+  if (size_prior_m && !((*size_prior_m)(0) > 0 && (*size_prior_m)(1) > 0 && size_prior_m->allFinite())) {
+    return "size_prior_m must be a positive mean and a positive sigma";
+  }
+  const auto nonneg = [](double v) { return v >= 0 && std::isfinite(v); };
+  if (!nonneg(ground_slope_sigma_rad) || !(ground_slope_sigma_rad < 0.8)) {
+    return "ground_slope_sigma_rad must be in [0, 0.8)";
+  }
+  if (!nonneg(agl_sigma_m)) return "agl_sigma_m must be a number >= 0";
+  if (!nonneg(baseline_sigma) || !(baseline_sigma < 1)) return "baseline_sigma must be in [0, 1)";
+  if (!nonneg(camera_sigma_m)) return "camera_sigma_m must be a number >= 0";
+  if (!nonneg(aim_sigma_fraction) || !(aim_sigma_fraction <= 1)) return "aim_sigma_fraction must be in [0, 1]";
+  if (!(test_alpha > 0 && test_alpha < 1)) return "test_alpha must be in (0, 1)";
+  if (!(model_alpha > 0 && model_alpha < 1)) return "model_alpha must be in (0, 1)";
   for (std::size_t i = 0; i < frames.size(); ++i) {
     for (std::size_t j = i + 1; j < frames.size(); ++j) {
       if (frames[i] == frames[j]) return fmt::format("frames lists frame {} twice", frames[i]);
@@ -70,6 +87,10 @@ namespace {
 using detail::Problem;
 using detail::Solution;
 
+bool upright(Method m) {
+  return m == Method::kStatic || m == Method::kBearingAngle || m == Method::kGround || m == Method::kAuto;
+}
+
 // Exactly this many frames for the closed forms; at least this many for the others.
 bool exact_count(Method m) { return m == Method::kPaper || m == Method::kStereo || m == Method::kParallel; }
 
@@ -78,8 +99,7 @@ std::vector<std::size_t> default_selection(Method m, std::size_t n) {
     case Method::kPaper: return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
     case Method::kStereo: return {0, n - 1};           // the longest baseline
     case Method::kParallel: return {0, (n - 1) / 2, n - 1};
-    case Method::kLinear:
-    case Method::kMle: break;
+    default: break;  // the all-frames methods
   }
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
@@ -122,6 +142,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   e.state.time_s = p.ref.time_s;
   e.iterations = sol.iterations;
   e.cost = sol.cost;
+  e.model = sol.model.dof() == 3 ? "static" : "constant_velocity";
+  e.covariance_first_order = method != Method::kMle;
   e.status = sol.status;
   e.message = sol.message;
   if (sol.status != Status::kOk) {
@@ -251,6 +273,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   }
 
   p.prep = detail::prepare(p.obs);
+  if (upright(method)) return detail::solve_upright(method, p);
   // Paper sec. 3.4: a camera at constant velocity sees a moving target's whole family of scaled
   // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (docs/math.md §8.1).
   if (method != Method::kStereo && constant_camera_velocity(p.obs, 1e-9)) {
@@ -270,6 +293,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     case Method::kParallel: sol = detail::solve_parallel(p); break;
     case Method::kLinear: sol = detail::solve_linear(p); break;
     case Method::kMle: sol = detail::solve_mle(p); break;
+    default: break;  // upright methods returned above
   }
   return finalize(method, p, std::move(sol));
 }

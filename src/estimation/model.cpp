@@ -6,6 +6,29 @@
 
 namespace flyloc::detail {
 
+double robust_cost(RobustLoss loss, double k, double s2) {
+  switch (loss) {
+    case RobustLoss::kNone: return s2;
+    case RobustLoss::kHuber: {
+      const double s = std::sqrt(s2);
+      return s <= k ? s2 : 2 * k * s - k * k;
+    }
+    case RobustLoss::kCauchy: return k * k * std::log1p(s2 / (k * k));
+  }
+  return s2;
+}
+double robust_weight(RobustLoss loss, double k, double s2) {
+  switch (loss) {
+    case RobustLoss::kNone: return 1.0;
+    case RobustLoss::kHuber: {
+      const double s = std::sqrt(s2);
+      return s <= k ? 1.0 : k / s;
+    }
+    case RobustLoss::kCauchy: return 1.0 / (1.0 + s2 / (k * k));
+  }
+  return 1.0;
+}
+
 MotionModel MotionModel::stationary() {
   MotionModel m;
   m.G.setZero(6, 3);

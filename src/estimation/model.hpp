@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "flyloc/estimation/estimate.hpp"
+#include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/observation.hpp"
 
 namespace flyloc::detail {
@@ -26,6 +27,11 @@ struct MotionModel {
   static MotionModel stationary();
   static MotionModel along(const Vec3& dir);
 };
+
+/// rho(s2) of a robust loss for a whitened residual of squared norm s2, and its IRLS weight
+/// rho'(s2); k is the loss scale in sigmas.
+[[nodiscard]] double robust_cost(RobustLoss loss, double k, double s2);
+[[nodiscard]] double robust_weight(RobustLoss loss, double k, double s2);
 
 /// Orthonormal basis (3x2) of the plane perpendicular to the unit vector b. The first column is
 /// horizontal (b x up) unless b is vertical, so the first residual is the azimuth error.

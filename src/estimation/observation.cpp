@@ -14,6 +14,12 @@ std::string observation_problem(const Observation& o) {
   if (!o.b_cam.allFinite() || !(std::abs(o.b_cam.norm() - 1) < 1e-9)) return "the bearing is not a unit vector";
   if (!o.cov_b_cam.allFinite()) return "the bearing covariance is not finite";
   if (!o.pixel.allFinite()) return "the pixel is not finite";
+  if (o.box_rays && !(o.box_rays->center.allFinite() && std::isfinite(o.box_rays->top_y) &&
+                      std::isfinite(o.box_rays->bottom_y) && o.box_rays->sigma > 0 &&
+                      std::isfinite(o.box_rays->sigma) && o.box_rays->bottom_y > o.box_rays->top_y)) {
+    return "the box edges are not finite, or the bottom is not below the top";
+  }
+  if (o.agl_m && !(std::isfinite(*o.agl_m) && *o.agl_m >= 0)) return "the height above ground is not a finite number >= 0";
   return {};
 }
 
@@ -37,7 +43,21 @@ std::optional<Observation> make_observation(const CameraModel& camera, const Pos
                                             int frame, double time_s, const Box& box,
                                             double sigma_px) {
   auto o = make_observation(camera, T_world_cam, frame, time_s, box.center(), sigma_px);
-  if (o) o->box = box;
+  if (!o) return o;
+  o->box = box;
+  // The upright-object cue reads the top and bottom edges at the centre column (docs/math.md §11).
+  const auto normalized = [&](const Vec2& px) -> std::optional<Vec2> {
+    const auto b = camera.bearing(px);
+    if (!b || !((*b).z() > 1e-6)) return std::nullopt;
+    return Vec2(b->x() / b->z(), b->y() / b->z());
+  };
+  const double u = box.center().x();
+  const auto c = normalized(box.center());
+  const auto top = normalized({u, box.top});
+  const auto bottom = normalized({u, box.top + box.height});
+  if (c && top && bottom && (*bottom).y() > (*top).y()) {
+    o->box_rays = BoxRays{*c, top->y(), bottom->y(), sigma_px / std::sqrt(camera.fx() * camera.fy())};
+  }
   return o;
 }
 

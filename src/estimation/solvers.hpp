@@ -35,5 +35,8 @@ struct Solution {
 [[nodiscard]] Solution solve_paper(const Problem& p);
 [[nodiscard]] Solution solve_stereo(const Problem& p);
 [[nodiscard]] Solution solve_parallel(const Problem& p);
+/// static, bearing-angle, ground and auto: the upright-object likelihood (upright.cpp), which
+/// reports its own Estimate (it has states and checks the 6-state Solution does not).
+[[nodiscard]] Estimate solve_upright(Method method, const Problem& p);
 
 }  // namespace flyloc::detail

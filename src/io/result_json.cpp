@@ -55,6 +55,20 @@ Json target_json(const TargetResult& t) {
   j["iterations"] = e.iterations;
   j["cost"] = e.cost;
   j["detections"] = t.detections;
+  j["model"] = e.model;
+  j["cues"] = Json::object();
+  for (const CueShare& c : e.cues) j["cues"][c.cue] = c.share;
+  j["size_m"] = e.size_m ? Json{{"value", e.size_m->value_m}, {"sigma", e.size_m->sigma_m}} : Json(nullptr);
+  j["rejected_frames"] = e.rejected_frames;
+  if (e.fit) {
+    j["fit"] = {{"chi2", e.fit->chi2},
+                {"dof", e.fit->dof},
+                {"p_value", e.fit->p_value},
+                {"noise_scale", e.fit->noise_scale ? Json(*e.fit->noise_scale) : Json(nullptr)}};
+  } else {
+    j["fit"] = nullptr;
+  }
+  j["covariance_first_order"] = e.covariance_first_order;
   return j;
 }
 
@@ -154,6 +168,58 @@ class Reader {
     if (present(j, "iterations")) e.iterations = integer(j["iterations"], f("iterations"));
     if (present(j, "cost")) e.cost = number(j["cost"], f("cost"));
     if (present(j, "detections")) t.detections = integer(j["detections"], f("detections"));
+    // The additions of issue 10; a file written before them has none.
+    if (present(j, "model")) e.model = string(j["model"], f("model"));
+    if (present(j, "cues")) e.cues = cues(j["cues"], f("cues"));
+    if (present(j, "size_m")) {
+      const Json& v = j["size_m"];
+      if (!v.is_object()) throw InputError(path_, 0, f("size_m"), "must be an object or null");
+      const std::string w = f("size_m") + ".";
+      e.size_m = SizeEstimate{number(at(v, "value", w), w + "value"), number(at(v, "sigma", w), w + "sigma")};
+      if (!(e.size_m->value_m > 0)) throw InputError(path_, 0, w + "value", "must be positive");
+      if (!(e.size_m->sigma_m >= 0)) throw InputError(path_, 0, w + "sigma", "must not be negative");
+    }
+    if (present(j, "rejected_frames")) {
+      const Json& v = j["rejected_frames"];
+      if (!v.is_array()) throw InputError(path_, 0, f("rejected_frames"), "must be an array");
+      for (const Json& frame : v) e.rejected_frames.push_back(integer(frame, f("rejected_frames")));
+    }
+    if (present(j, "fit")) e.fit = fit(j["fit"], f("fit"));
+    if (present(j, "covariance_first_order")) {
+      const Json& v = j["covariance_first_order"];
+      if (!v.is_boolean()) throw InputError(path_, 0, f("covariance_first_order"), "must be true or false");
+      e.covariance_first_order = v.get<bool>();
+    }
+    return t;
+  }
+
+  // {"bearings": 0.7, "size": 0.3}: each share a number in [0, 1].
+  [[nodiscard]] std::vector<CueShare> cues(const Json& v, const std::string& field) const {
+    if (!v.is_object()) throw InputError(path_, 0, field, "must be an object of cue: share");
+    std::vector<CueShare> out;
+    for (const auto& [cue, share] : v.items()) {
+      const std::string w = field + "." + cue;
+      const double x = number(share, w);
+      if (!(x >= 0 && x <= 1)) throw InputError(path_, 0, w, "must be a share in [0, 1]");
+      out.push_back({cue, x});
+    }
+    return out;
+  }
+
+  [[nodiscard]] FitTest fit(const Json& v, const std::string& field) const {
+    if (!v.is_object()) throw InputError(path_, 0, field, "must be an object or null");
+    const std::string w = field + ".";
+    FitTest t;
+    t.chi2 = number(at(v, "chi2", w), w + "chi2");
+    if (!(t.chi2 >= 0)) throw InputError(path_, 0, w + "chi2", "must not be negative");
+    t.dof = integer(at(v, "dof", w), w + "dof");
+    if (t.dof < 0) throw InputError(path_, 0, w + "dof", "must not be negative");
+    t.p_value = number(at(v, "p_value", w), w + "p_value");
+    if (!(t.p_value >= 0 && t.p_value <= 1)) throw InputError(path_, 0, w + "p_value", "must be in [0, 1]");
+    if (present(v, "noise_scale")) {
+      t.noise_scale = number(v["noise_scale"], w + "noise_scale");
+      if (!(*t.noise_scale > 0)) throw InputError(path_, 0, w + "noise_scale", "must be positive");
+    }
     return t;
   }
 

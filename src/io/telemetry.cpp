@@ -71,6 +71,7 @@ Telemetry read_telemetry(const std::string& path, const TelemetryReadOptions& op
   const auto lla = find_all(csv, kLla);
   const auto quat = find_all(csv, kQuat);
   const auto ypr = find_all(csv, kYpr);
+  const auto agl = csv.find(detail::kAgl);  // optional
   // These throw, naming the missing column.
   if (!xyz && !lla) (void)csv.require(first_missing(csv, kXyz, kLla), kTelemetryNeeds);
   if (!quat && !ypr) (void)csv.require(first_missing(csv, kQuat, kYpr), kTelemetryNeeds);
@@ -100,6 +101,7 @@ Telemetry read_telemetry(const std::string& path, const TelemetryReadOptions& op
       require_filled(csv, row, *ypr);
       s.T_world_cam.R = detail::read_ypr(csv, row, *ypr);
     }
+    if (agl) s.agl_m = detail::read_agl(csv, row, *agl);
     telemetry.samples.push_back(s);
     check_order(csv, row, telemetry.samples, frame_col, time_col);
   }
@@ -113,6 +115,11 @@ std::string telemetry_to_csv(const Telemetry& telemetry) {
     frame.emplace(*telemetry.origin);
     out += ",lat_deg,lon_deg,alt_m";
   }
+  // agl_m only when every sample has it: a reader needs it in every row or in none.
+  const bool agl = !telemetry.samples.empty() &&
+                   std::all_of(telemetry.samples.begin(), telemetry.samples.end(),
+                               [](const CameraSample& s) { return s.agl_m.has_value(); });
+  if (agl) out += ",agl_m";
   out += '\n';
   for (const CameraSample& s : telemetry.samples) {
     // Adding +0.0 turns -0 (e.g. the first position of a flight to the west) into 0.
@@ -128,6 +135,7 @@ std::string telemetry_to_csv(const Telemetry& telemetry) {
       const Geodetic g = frame->to_geodetic(p);
       out += fmt::format(",{},{},{}", g.lat_deg, g.lon_deg, g.alt_m);
     }
+    if (agl) out += fmt::format(",{}", *s.agl_m + 0.0);
     out += '\n';
   }
   return out;

@@ -24,6 +24,9 @@ inline constexpr Group3 kLla{"lat_deg", "lon_deg", "alt_m"};
 inline constexpr Group3 kYpr{"yaw_deg", "pitch_deg", "roll_deg"};
 inline constexpr Group4 kQuat{"qw", "qx", "qy", "qz"};
 inline constexpr double kMaxQuaternionNormError = 1e-3;
+/// Optional column: the camera's height above the ground below it, m (the ground cue).
+inline constexpr const char* kAgl = "agl_m";
+inline constexpr double kMaxAglM = 100000;
 
 /// Indices of all the named columns, or empty when one is missing.
 template <std::size_t N>
@@ -89,6 +92,23 @@ inline Quat read_quaternion(const CsvFile& csv, const CsvRow& row, const std::ar
                      fmt::format("(qw,qx,qy,qz) has norm {}; must be a unit quaternion", q.norm()));
   }
   return q.normalized();
+}
+
+/// The agl_m field of the row: a height above the ground in [0, kMaxAglM] m. Throws InputError
+/// naming agl_m when it is empty (the column exists, so every row needs it), not a number, not
+/// finite, negative or larger.
+inline double read_agl(const CsvFile& csv, const CsvRow& row, std::size_t col) {
+  if (row.fields[col].empty()) {
+    throw InputError(csv.path(), row.line, csv.column_name(col),
+                     "empty field: with an agl_m column every row needs the camera's height above "
+                     "the ground, m");
+  }
+  const double h = csv.number(row, col);  // "not a number" or "must be finite", naming agl_m
+  if (!(h >= 0 && h <= kMaxAglM)) {
+    throw InputError(csv.path(), row.line, csv.column_name(col),
+                     fmt::format("{} m is not a height above the ground (0 to {} m)", h, kMaxAglM));
+  }
+  return h;
 }
 
 /// R_world_cam from yaw/pitch/roll columns in degrees.

@@ -2,6 +2,7 @@
 // (docs/formats.md, "Telemetry streams").
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <optional>
 #include <vector>
 
@@ -82,13 +83,21 @@ void check_count(const CsvFile& csv, const std::vector<Sample>& s, std::size_t t
 
 std::string number(double v) { return fmt::format("{}", v + 0.0); }  // +0.0: no "-0"
 
-std::string position_fields(const PositionSample& p, const std::optional<LocalFrame>& frame) {
+// agl_m is written only when every position has one: the reader needs it in all or none.
+bool all_agl(const TelemetryStreams& streams) {
+  return !streams.positions.empty() &&
+         std::all_of(streams.positions.begin(), streams.positions.end(),
+                     [](const PositionSample& p) { return p.agl_m.has_value(); });
+}
+
+std::string position_fields(const PositionSample& p, const std::optional<LocalFrame>& frame, bool agl) {
   std::string s = fmt::format("{},{},{}", number(p.p_world.x()), number(p.p_world.y()),
                               number(p.p_world.z()));
   if (frame) {
     const Geodetic g = frame->to_geodetic(p.p_world);
     s += fmt::format(",{},{},{}", g.lat_deg, g.lon_deg, g.alt_m);
   }
+  if (agl) s += "," + number(*p.agl_m);
   return s;
 }
 
@@ -118,8 +127,14 @@ TelemetryStreams read_telemetry_streams(const std::string& path, StreamContent c
   // These throw, naming the missing column.
   if (want_position && !xyz && !lla) (void)csv.require(first_missing(csv, kXyz, kLla), needs);
   if (want_attitude && !quat && !ypr) (void)csv.require(first_missing(csv, kQuat, kYpr), needs);
+  // agl_m (optional) belongs to the position: given with it in every row, or left empty in a gap.
+  std::optional<std::size_t> agl;
   std::vector<std::size_t> pos_cols, att_cols;
-  if (want_position) pos_cols = as_vector(xyz ? *xyz : *lla);
+  if (want_position) {
+    pos_cols = as_vector(xyz ? *xyz : *lla);
+    agl = csv.find(detail::kAgl);
+    if (agl) pos_cols.push_back(*agl);
+  }
   if (want_attitude) att_cols = quat ? as_vector(*quat) : as_vector(*ypr);
 
   TelemetryStreams streams;
@@ -132,7 +147,7 @@ TelemetryStreams read_telemetry_streams(const std::string& path, StreamContent c
     bool any = false;
     if (want_position && filled(csv, row, pos_cols, gaps, "a position")) {
       any = true;
-      PositionSample p{t, Vec3::Zero(), row.line};
+      PositionSample p{t, Vec3::Zero(), row.line, std::nullopt};
       if (xyz) {
         p.p_world = detail::read_vec3(csv, row, *xyz);
       } else {
@@ -141,6 +156,7 @@ TelemetryStreams read_telemetry_streams(const std::string& path, StreamContent c
         if (!frame) frame.emplace(*streams.origin);
         p.p_world = frame->to_enu(g);
       }
+      if (agl) p.agl_m = detail::read_agl(csv, row, *agl);
       streams.positions.push_back(p);
       check_increasing(csv, row, streams.positions, time_col, "position");
     }
@@ -175,9 +191,11 @@ TelemetryStreams read_telemetry_streams(const std::string& position_path,
 std::string position_stream_to_csv(const TelemetryStreams& streams) {
   std::optional<LocalFrame> frame;
   if (streams.origin) frame.emplace(*streams.origin);
-  std::string out = frame ? "time_s,x_m,y_m,z_m,lat_deg,lon_deg,alt_m\n" : "time_s,x_m,y_m,z_m\n";
+  const bool agl = all_agl(streams);
+  std::string out = frame ? "time_s,x_m,y_m,z_m,lat_deg,lon_deg,alt_m" : "time_s,x_m,y_m,z_m";
+  out += agl ? ",agl_m\n" : "\n";
   for (const PositionSample& p : streams.positions) {
-    out += fmt::format("{},{}\n", p.time_s, position_fields(p, frame));
+    out += fmt::format("{},{}\n", p.time_s, position_fields(p, frame, agl));
   }
   return out;
 }
@@ -193,10 +211,13 @@ std::string attitude_stream_to_csv(const TelemetryStreams& streams) {
 std::string telemetry_streams_to_csv(const TelemetryStreams& streams) {
   std::optional<LocalFrame> frame;
   if (streams.origin) frame.emplace(*streams.origin);
+  const bool agl = all_agl(streams);
   std::string out = "time_s,x_m,y_m,z_m";
   if (frame) out += ",lat_deg,lon_deg,alt_m";
+  if (agl) out += ",agl_m";
   out += ",qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg\n";
-  const std::string no_position = frame ? ",,,,," : ",,";
+  std::string no_position = frame ? ",,,,," : ",,";
+  if (agl) no_position += ",";
   const std::string no_attitude = ",,,,,,";
   const auto& P = streams.positions;
   const auto& A = streams.attitudes;
@@ -205,7 +226,7 @@ std::string telemetry_streams_to_csv(const TelemetryStreams& streams) {
     const bool take_p = i < P.size() && (j == A.size() || P[i].time_s <= A[j].time_s);
     const bool take_a = j < A.size() && (i == P.size() || A[j].time_s <= P[i].time_s);
     const double t = take_p ? P[i].time_s : A[j].time_s;
-    out += fmt::format("{},{},{}\n", t, take_p ? position_fields(P[i], frame) : no_position,
+    out += fmt::format("{},{},{}\n", t, take_p ? position_fields(P[i], frame, agl) : no_position,
                        take_a ? attitude_fields(A[j]) : no_attitude);
     if (take_p) ++i;
     if (take_a) ++j;

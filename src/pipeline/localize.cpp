@@ -13,6 +13,9 @@ namespace flyloc {
 std::string LocalizeOptions::validate() const {
   if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be positive and finite";
   if (target && *target == 0) return "target must be a target id (>= 1, or -1)";
+  if (agl_m && !(*agl_m >= 0 && std::isfinite(*agl_m))) {
+    return "agl_m must be a finite height above the ground, >= 0 m";
+  }
   return estimate.validate();
 }
 
@@ -43,7 +46,8 @@ void check_box(const LocalizeInput& in, const Detection& d) {
 
 }  // namespace
 
-std::vector<Observation> observations_for(const LocalizeInput& in, int id, double pixel_sigma) {
+std::vector<Observation> observations_for(const LocalizeInput& in, int id, double pixel_sigma,
+                                          std::optional<double> agl_m) {
   // One detection per frame: for id -1 (unassociated) keep the most confident.
   std::map<int, const Detection*> best;
   for (const auto& d : in.detections) {
@@ -74,6 +78,7 @@ std::vector<Observation> observations_for(const LocalizeInput& in, int id, doubl
                                    d->box.center().x(), d->box.center().y(), kUndistortRoundTripPx));
     }
     o->confidence = d->confidence;
+    o->agl_m = s->agl_m ? s->agl_m : agl_m;
     obs.push_back(std::move(*o));
   }
   return obs;
@@ -110,7 +115,7 @@ LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options)
   for (int id : ids) {
     TargetResult t;
     t.id = id;
-    const auto obs = observations_for(in, id, options.pixel_sigma);
+    const auto obs = observations_for(in, id, options.pixel_sigma, options.agl_m);
     t.detections = static_cast<int>(obs.size());
     t.estimate = flyloc::estimate(options.method, obs, est);
     if (t.estimate.ok() && geo) t.geodetic = geo->to_geodetic(t.estimate.state.position);

@@ -61,6 +61,15 @@ void check_span(std::span<const Sample> s, const FrameTime& f, double t, double 
                                f.frame, when, what, s.front().time_s, s.back().time_s));
 }
 
+// The height above the ground at t, linear between the neighbouring samples; empty outside the
+// span or when either of them has none.
+template <typename Sample>
+std::optional<double> agl_at(std::span<const Sample> s, double t) {
+  const auto k = bracket(s, t);
+  if (!k || !k->a->agl_m || !k->b->agl_m) return std::nullopt;
+  return (1 - k->w) * *k->a->agl_m + k->w * *k->b->agl_m;
+}
+
 }  // namespace
 
 std::vector<FrameTime> frame_times_from_rate(std::span<const int> frames, double fps,
@@ -84,6 +93,10 @@ std::optional<Quat> attitude_at_time(std::span<const AttitudeSample> attitudes, 
   if (!k) return std::nullopt;
   // Eigen's slerp takes the shorter arc (it flips b when the dot product is negative).
   return k->a->q_world_cam.slerp(k->w, k->b->q_world_cam).normalized();
+}
+
+std::optional<double> agl_at_time(const Telemetry& telemetry, double t) {
+  return agl_at(std::span<const CameraSample>(telemetry.samples), t);
 }
 
 // frames.hpp: per-frame telemetry at any time in its span, by the same rules as the streams.
@@ -125,6 +138,7 @@ Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameT
     s.time_s = t;
     s.T_world_cam.t = *position_at_time(pos, t);
     s.T_world_cam.R = attitude_at_time(att, t)->toRotationMatrix();
+    s.agl_m = agl_at(pos, t);
     out.samples.push_back(s);
   }
   return out;

@@ -49,6 +49,7 @@ TrackLocalizeResult track_and_localize(FrameSource& frames, detection::Detector&
       }
       pose.time_s = t;
       pose.T_world_cam = *T;
+      pose.agl_m = agl_at_time(telemetry, t);
     }
     // The tracker needs frames and times that increase; a source or telemetry that does not
     // deliver them is an input error here, never the tracker's internal check.

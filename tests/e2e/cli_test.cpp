@@ -277,12 +277,12 @@ TEST(Localize, WithoutOutWritesTheSameJsonToStdout) {
   Sandbox sb;
   const std::string sim = sb.simulate("paper", 3);
   ASSERT_FALSE(HasFailure());
-  const Localized file = localize(sb, sim, "mle");
+  const Localized file = localize(sb, sim, "auto");
   ASSERT_EQ(file.run.code, 0) << file.run;
   const Outcome r = sb.run({"localize", "--camera", sim + "/camera.yaml", "--telemetry",
                         sim + "/telemetry.csv", "--detections", sim + "/detections.txt"});
   ASSERT_EQ(r.code, 0) << r;
-  // Default method mle; no time stamps in the result, so the bytes are the same.
+  // Default method auto; no time stamps in the result, so the bytes are the same.
   EXPECT_EQ(r.out, read_text(sb.path("result.json")));
 }
 
@@ -359,7 +359,7 @@ TEST(Baselines, CarryTheRollOfTheRollingPaperPreset) {
   ASSERT_EQ(t.run.code, 0) << t.run;
   const Outcome r = sb.run({"localize", "--camera", sim + "/camera.yaml", "--baselines",
                         sim + "/baselines.csv", "--direction", "left", "--detections",
-                        sim + "/detections.txt", "--out", sb.path("r.json"), "--quiet"});
+                        sim + "/detections.txt", "--method", "mle", "--out", sb.path("r.json"), "--quiet"});
   ASSERT_EQ(r.code, 0) << r;
   const Json bt = Json::parse(read_text(sb.path("r.json"))).at("targets").at(0);
   ASSERT_EQ(bt.at("status"), "ok") << bt;

@@ -42,9 +42,12 @@ TEST(WindE2E, CorrectedBaselinesMatchTelemetry) {
   Sandbox sb;
   simulate_windy(sb);
   ASSERT_FALSE(::testing::Test::HasFailure());
-  const Json gps = localize(sb, {"--telemetry", sb.path("windy/telemetry.csv")}, "gps.json");
-  const Json fixed = localize(sb, {"--baselines", sb.path("calm/baselines.csv"), "--wind-mps", "1"}, "fixed.json");
-  const Json raw = localize(sb, {"--baselines", sb.path("calm/baselines.csv")}, "raw.json");
+  // mle: its bearing-only constant-velocity model is what the wind reparametrises exactly (auto's
+  // telemetry-scale nuisance scales the camera path about the last camera, which the drift changes).
+  const Json gps = localize(sb, {"--telemetry", sb.path("windy/telemetry.csv"), "--method", "mle"}, "gps.json");
+  const Json fixed = localize(sb, {"--baselines", sb.path("calm/baselines.csv"), "--wind-mps", "1", "--method", "mle"},
+                              "fixed.json");
+  const Json raw = localize(sb, {"--baselines", sb.path("calm/baselines.csv"), "--method", "mle"}, "raw.json");
   ASSERT_EQ(gps["status"], "ok");
   ASSERT_EQ(fixed["status"], "ok");
   ASSERT_EQ(raw["status"], "ok");

@@ -117,6 +117,81 @@ TEST(ResultJson, RoundTrip) {
   EXPECT_FALSE(b.geodetic);
 }
 
+// The additions of issue 10: model, cues, size_m, rejected_frames, fit, covariance_first_order.
+TEST(ResultJson, ModelCuesFitRoundTrip) {
+  const TempDir dir;
+  TargetResult t = ok_target();
+  Estimate& e = t.estimate;
+  e.method = "auto";
+  e.model = "ground_constant_velocity";
+  e.cues = {{"bearings", 0.625}, {"size", 0.125}, {"ground", 0.25}};
+  e.size_m = SizeEstimate{1.7125, 0.0625};
+  e.rejected_frames = {7, 12};
+  e.fit = FitTest{81.5, 74, 0.25859, 1.0 / 3};
+  TargetResult plain = unobservable_target();  // the defaults: written, read back unchanged
+  LocalizeResult r;
+  r.targets = {t, plain};
+  const std::string json = result_to_json(r);
+  EXPECT_NE(json.find("\"cues\": {\n        \"bearings\": 0.625,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"cues\": {},"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"size_m\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"fit\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"rejected_frames\": []"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"covariance_first_order\": false"), std::string::npos) << json;
+  const LocalizeResult back = read_result_file(dir.write("r.json", json));
+  ASSERT_EQ(back.targets.size(), 2U);
+  const Estimate& a = back.targets[0].estimate;
+  EXPECT_EQ(a.model, "ground_constant_velocity");
+  ASSERT_EQ(a.cues.size(), 3U);  // in the order written
+  EXPECT_EQ(a.cues[0].cue, "bearings");
+  EXPECT_EQ(a.cues[0].share, 0.625);
+  EXPECT_EQ(a.cues[2].cue, "ground");
+  EXPECT_EQ(a.cues[2].share, 0.25);
+  ASSERT_TRUE(a.size_m);
+  EXPECT_EQ(a.size_m->value_m, 1.7125);
+  EXPECT_EQ(a.size_m->sigma_m, 0.0625);
+  EXPECT_EQ(a.rejected_frames, (std::vector<int>{7, 12}));
+  ASSERT_TRUE(a.fit);
+  EXPECT_EQ(a.fit->chi2, 81.5);
+  EXPECT_EQ(a.fit->dof, 74);
+  EXPECT_EQ(a.fit->p_value, 0.25859);
+  EXPECT_EQ(a.fit->noise_scale, 1.0 / 3);
+  EXPECT_FALSE(a.covariance_first_order);
+  const Estimate& b = back.targets[1].estimate;
+  EXPECT_EQ(b.model, "constant_velocity");
+  EXPECT_TRUE(b.cues.empty());
+  EXPECT_FALSE(b.size_m);
+  EXPECT_TRUE(b.rejected_frames.empty());
+  EXPECT_FALSE(b.fit);
+  // A fit without a noise scale, and a first-order covariance.
+  e.fit->noise_scale.reset();
+  e.covariance_first_order = true;
+  r.targets = {t};
+  const std::string second = result_to_json(r);
+  EXPECT_NE(second.find("\"noise_scale\": null"), std::string::npos) << second;
+  const Estimate c = read_result_file(dir.write("r2.json", second)).targets.at(0).estimate;
+  ASSERT_TRUE(c.fit);
+  EXPECT_FALSE(c.fit->noise_scale);
+  EXPECT_TRUE(c.covariance_first_order);
+  EXPECT_EQ(result_to_json(read_result_file(dir.path("r2.json"))), second);  // a fixed point
+}
+
+// A file of an earlier flyloc (no model, cues, ...) reads with the defaults.
+TEST(ResultJson, OlderFileHasTheDefaults) {
+  const TempDir dir;
+  const auto path = dir.write("r.json", R"({"schema": "flyloc.localization/1", "targets": [
+    {"id": 3, "status": "unobservable", "message": "", "method": "mle", "frame": 5, "time_s": 1.0,
+     "position_m": null, "velocity_mps": null, "position_cov_m2": null, "range_m": null,
+     "frames_used": [1, 5], "iterations": 0, "cost": 0, "detections": 5}]})");
+  const Estimate e = read_result_file(path).targets.at(0).estimate;
+  EXPECT_EQ(e.model, "constant_velocity");
+  EXPECT_TRUE(e.cues.empty());
+  EXPECT_FALSE(e.size_m);
+  EXPECT_TRUE(e.rejected_frames.empty());
+  EXPECT_FALSE(e.fit);
+  EXPECT_FALSE(e.covariance_first_order);
+}
+
 TEST(ResultJson, NoOriginNoGeodetic) {
   LocalizeResult r;
   TargetResult t = ok_target();
@@ -173,6 +248,31 @@ TEST(ResultJson, Errors) {
   fails("frame.json", with("\"frame\": 1", "\"frame\": 1.5"), 0, "targets[0].frame");
   fails("id.json", with("\"id\": 1,", ""), 0, "targets[0].id");
   EXPECT_NO_THROW((void)read_result_file(dir.write("ok.json", with("\"ok\"", "\"ok\""))));
+  // The additions of issue 10: each bad value names its key path.
+  const auto extra = [&](const std::string& add) { return with("\"frames_used\": [1]", "\"frames_used\": [1], " + add); };
+  fails("model.json", extra(R"("model": 3)"), 0, "targets[0].model");
+  fails("cues.json", extra(R"("cues": [0.5])"), 0, "targets[0].cues");
+  fails("cue_text.json", extra(R"("cues": {"size": "big"})"), 0, "targets[0].cues.size");
+  EXPECT_NE(fails("cue_share.json", extra(R"("cues": {"bearings": 1.5})"), 0, "targets[0].cues.bearings")
+                .find("[0, 1]"),
+            std::string::npos);
+  fails("size.json", extra(R"("size_m": 1.7)"), 0, "targets[0].size_m");
+  fails("size_value.json", extra(R"("size_m": {"sigma": 0.1})"), 0, "targets[0].size_m.value");
+  fails("size_neg.json", extra(R"("size_m": {"value": -1, "sigma": 0.1})"), 0, "targets[0].size_m.value");
+  fails("size_sigma.json", extra(R"("size_m": {"value": 1.7, "sigma": -0.1})"), 0, "targets[0].size_m.sigma");
+  fails("rejected.json", extra(R"("rejected_frames": 3)"), 0, "targets[0].rejected_frames");
+  fails("rejected_int.json", extra(R"("rejected_frames": [3.5])"), 0, "targets[0].rejected_frames");
+  fails("fit.json", extra(R"("fit": "good")"), 0, "targets[0].fit");
+  fails("fit_chi2.json", extra(R"("fit": {"dof": 3, "p_value": 0.5})"), 0, "targets[0].fit.chi2");
+  fails("fit_neg.json", extra(R"("fit": {"chi2": -1, "dof": 3, "p_value": 0.5})"), 0, "targets[0].fit.chi2");
+  fails("fit_dof.json", extra(R"("fit": {"chi2": 1, "dof": 2.5, "p_value": 0.5})"), 0, "targets[0].fit.dof");
+  fails("fit_p.json", extra(R"("fit": {"chi2": 1, "dof": 3, "p_value": 2})"), 0, "targets[0].fit.p_value");
+  fails("fit_scale.json", extra(R"("fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "noise_scale": 0})"), 0,
+        "targets[0].fit.noise_scale");
+  fails("first_order.json", extra(R"("covariance_first_order": 1)"), 0, "targets[0].covariance_first_order");
+  EXPECT_NO_THROW((void)read_result_file(dir.write(
+      "extra_ok.json", extra(R"("model": "static", "cues": {}, "size_m": null, "rejected_frames": [],
+      "fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "noise_scale": null}, "covariance_first_order": true)"))));
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/geodesy/local_frame.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "flyloc/pipeline/telemetry_sync.hpp"
 #include "io_test_util.hpp"
 
 namespace flyloc::io {
@@ -167,6 +168,61 @@ TEST(TelemetryStreams, WritersRoundTrip) {
   check(read_telemetry_streams(geo, StreamContent::kPosition), true, false);
   const auto geo_log = dir.write("geo_log.csv", telemetry_streams_to_csv(s));
   check(read_telemetry_streams(geo_log, StreamContent::kBoth), true, true);
+}
+
+// agl_m belongs to the position stream: read with it, interpolated linearly at frame times.
+TEST(TelemetryStreams, AglWithThePositions) {
+  const TempDir dir;
+  const auto gps = dir.write("gps.csv", "time_s,x_m,y_m,z_m,agl_m\n0,0,0,10,10\n1,1,0,20,30\n");
+  const auto att = dir.write("att.csv", "time_s,qw,qx,qy,qz,agl_m\n0,1,0,0,0,n/a\n1,1,0,0,0,\n");
+  const TelemetryStreams s = read_telemetry_streams(gps, att);  // the attitude's agl_m is unused
+  ASSERT_EQ(s.positions.size(), 2u);
+  EXPECT_EQ(s.positions[0].agl_m, 10.0);
+  EXPECT_EQ(s.positions[1].agl_m, 30.0);
+  const std::vector<FrameTime> frames{{1, 0.25, 0}, {2, 1.0, 0}};
+  const Telemetry t = sync_telemetry(s, frames, 0.0);
+  ASSERT_EQ(t.samples.size(), 2u);
+  ASSERT_TRUE(t.samples[0].agl_m);
+  EXPECT_DOUBLE_EQ(*t.samples[0].agl_m, 15.0);
+  EXPECT_EQ(t.samples[1].agl_m, 30.0);
+  // Without the column the frames have no height.
+  const auto plain = dir.write("plain.csv", "time_s,x_m,y_m,z_m\n0,0,0,10\n1,1,0,20\n");
+  EXPECT_FALSE(sync_telemetry(read_telemetry_streams(plain, att), frames, 0.0).samples[0].agl_m);
+  // The writers keep it, in one file with gaps too; gaps leave it empty.
+  TelemetryStreams w = s;
+  w.attitudes = {{0, Quat::Identity(), 0}, {0.5, Quat::Identity(), 0}, {1, Quat::Identity(), 0}};
+  const std::string text = position_stream_to_csv(w);
+  EXPECT_EQ(text.substr(0, text.find('\n')), "time_s,x_m,y_m,z_m,agl_m");
+  EXPECT_EQ(read_telemetry_streams(dir.write("w.csv", text), StreamContent::kPosition).positions[1].agl_m, 30.0);
+  const auto log = dir.write("log.csv", telemetry_streams_to_csv(w));
+  const TelemetryStreams r = read_telemetry_streams(log, StreamContent::kBoth);
+  ASSERT_EQ(r.positions.size(), 2u);
+  EXPECT_EQ(r.positions[1].agl_m, 30.0);
+  EXPECT_EQ(r.attitudes.size(), 3u);
+}
+
+TEST(TelemetryStreams, AglErrors) {
+  const TempDir dir;
+  const auto fails = [&](const std::string& name, const std::string& content, StreamContent what, int line,
+                         const std::string& field) {
+    const auto path = dir.write(name, content);
+    return expect_input_error([&] { (void)read_telemetry_streams(path, what, {}); }, path, line, field);
+  };
+  const std::string gps = "time_s,x_m,y_m,z_m,agl_m\n0,0,0,0,5\n";
+  EXPECT_NE(fails("neg.csv", gps + "1,0,0,0,-1\n", StreamContent::kPosition, 3, "agl_m").find("not a height"),
+            std::string::npos);
+  fails("nan.csv", gps + "1,0,0,0,nan\n", StreamContent::kPosition, 3, "agl_m");
+  fails("huge.csv", gps + "1,0,0,0,1e6\n", StreamContent::kPosition, 3, "agl_m");
+  EXPECT_NE(fails("empty.csv", gps + "1,0,0,0,\n", StreamContent::kPosition, 3, "agl_m").find("empty field"),
+            std::string::npos);
+  // In one file with gaps it goes with the position: both given, or both left empty.
+  const std::string both = "time_s,x_m,y_m,z_m,agl_m,qw,qx,qy,qz\n0,0,0,0,5,1,0,0,0\n";
+  EXPECT_NE(fails("gap.csv", both + "0.5,0,0,0,,1,0,0,0\n1,0,0,0,5,1,0,0,0\n", StreamContent::kBoth, 3, "agl_m")
+                .find("give all of x_m,y_m,z_m,agl_m or leave them all empty"),
+            std::string::npos);
+  fails("gap2.csv", both + "0.5,,,,5,1,0,0,0\n1,0,0,0,5,1,0,0,0\n", StreamContent::kBoth, 3, "x_m");
+  EXPECT_NO_THROW((void)read_telemetry_streams(
+      dir.write("ok.csv", both + "0.5,,,,,1,0,0,0\n1,0,0,0,5,1,0,0,0\n"), StreamContent::kBoth));
 }
 
 TEST(FrameTimes, ReadAndRoundTrip) {

@@ -219,6 +219,53 @@ TEST(Telemetry, Errors) {
                                                  "1,0,0,0,0,1,0,0,0,n/a\n")));
 }
 
+// The optional agl_m column: the camera's height above the ground below it (the ground cue).
+TEST(Telemetry, AglColumn) {
+  const TempDir dir;
+  const std::string header = "frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz";
+  // Without the column no sample has a height.
+  const Telemetry none = read_telemetry(dir.write("none.csv", header + "\n1,0,0,0,0,1,0,0,0\n"));
+  EXPECT_FALSE(none.samples[0].agl_m);
+  const std::string plain = telemetry_to_csv(none);
+  EXPECT_EQ(plain.substr(0, plain.find('\n')), "frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg");
+  // In any position among the columns; 0 (on the ground) and 100 km are heights.
+  const Telemetry t = read_telemetry(dir.write("agl.csv", "agl_m," + header +
+                                                            "\n1.65,1,0,0,0,0,1,0,0,0\n"
+                                                            "0,2,0.1,0,0,0,1,0,0,0\n"
+                                                            "100000,3,0.2,0,0,0,1,0,0,0\n"));
+  ASSERT_EQ(t.samples.size(), 3u);
+  EXPECT_EQ(t.samples[0].agl_m, 1.65);
+  EXPECT_EQ(t.samples[1].agl_m, 0.0);
+  EXPECT_EQ(t.samples[2].agl_m, 100000.0);
+  // The writer keeps it when every sample has one, and it reads back exactly.
+  const std::string text = telemetry_to_csv(t);
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg,agl_m");
+  const Telemetry back = read_telemetry(dir.write("back.csv", text));
+  for (std::size_t i = 0; i < t.samples.size(); ++i) EXPECT_EQ(back.samples[i].agl_m, t.samples[i].agl_m);
+  // ... and drops it when some sample has none (a reader needs it in every row).
+  Telemetry partial = t;
+  partial.samples[1].agl_m.reset();
+  const std::string p = telemetry_to_csv(partial);
+  EXPECT_EQ(p.substr(0, p.find('\n')).find("agl_m"), std::string::npos);
+}
+
+TEST(Telemetry, AglErrors) {
+  const TempDir dir;
+  const std::string header = "frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz,agl_m\n";
+  const std::string row1 = "1,0,0,0,0,1,0,0,0,10\n";
+  const auto fails = [&](const std::string& name, const std::string& bad) {
+    const auto path = dir.write(name, header + row1 + "2,0.2,0,0,0,1,0,0,0," + bad + "\n");
+    return expect_input_error([&] { (void)read_telemetry(path); }, path, 3, "agl_m");
+  };
+  EXPECT_NE(fails("nan.csv", "nan").find("must be finite"), std::string::npos);
+  EXPECT_NE(fails("inf.csv", "inf").find("must be finite"), std::string::npos);
+  EXPECT_NE(fails("text.csv", "high").find("not a number"), std::string::npos);
+  EXPECT_NE(fails("negative.csv", "-0.5").find("not a height above the ground"), std::string::npos);
+  EXPECT_NE(fails("huge.csv", "100000.5").find("0 to 100000 m"), std::string::npos);
+  EXPECT_NE(fails("empty.csv", "").find("empty field"), std::string::npos);
+}
+
 TEST(Baselines, LeftAndRight) {
   const TempDir dir;
   const auto path = dir.write("b.csv", "frame,time_s,baseline_m\n1,0,0\n2,0.2,0.05\n3,0.4,0.25\n");

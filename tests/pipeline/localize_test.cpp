@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "flyloc/core/error.hpp"
 #include "flyloc/pipeline/localize.hpp"
 #include "flyloc/sim/scenario.hpp"
@@ -57,6 +59,44 @@ TEST(Localize, UnassociatedKeepsTheMostConfidentAndMissingTelemetryNamesTheLine)
     EXPECT_EQ(e.line(), 41);
     EXPECT_EQ(e.field(), "frame");
   }
+}
+
+// The ground cue's height: a telemetry sample's agl_m, else the constant of the options.
+TEST(Localize, ObservationsCarryTheHeightAboveGround) {
+  const auto sc = sim::preset("paper");
+  const auto out = sim::simulate(*sc);
+  const LocalizeInput in{out.camera, out.telemetry, out.detections, "sim"};
+  const int id = out.detections.front().id;
+  for (const Observation& o : observations_for(in, id, 3.0)) EXPECT_FALSE(o.agl_m);
+  const auto constant = observations_for(in, id, 3.0, 1.65);
+  ASSERT_FALSE(constant.empty());
+  for (const Observation& o : constant) EXPECT_EQ(o.agl_m, 1.65);
+  // Telemetry with its own heights (one frame without): the sample's wins, the constant fills in.
+  Telemetry measured = out.telemetry;
+  for (CameraSample& s : measured.samples) s.agl_m = 10.0 + s.frame;
+  const int gap = constant[1].frame;
+  for (CameraSample& s : measured.samples) {
+    if (s.frame == gap) s.agl_m.reset();
+  }
+  const auto obs = observations_for({out.camera, measured, out.detections, "sim"}, id, 3.0, 1.65);
+  ASSERT_EQ(obs.size(), constant.size());
+  for (const Observation& o : obs) EXPECT_EQ(o.agl_m, o.frame == gap ? 1.65 : 10.0 + o.frame) << o.frame;
+}
+
+TEST(Localize, ValidateNamesAglM) {
+  LocalizeOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.agl_m = 0.0;
+  EXPECT_EQ(o.validate(), "");
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), std::numeric_limits<double>::quiet_NaN()}) {
+    o.agl_m = bad;
+    EXPECT_EQ(o.validate().rfind("agl_m ", 0), 0U) << o.validate();
+  }
+  // localize refuses it before any work.
+  const auto sc = sim::preset("paper");
+  const auto out = sim::simulate(*sc);
+  o.agl_m = -1;
+  EXPECT_THROW((void)localize({out.camera, out.telemetry, out.detections, "sim"}, o), InputError);
 }
 
 }  // namespace

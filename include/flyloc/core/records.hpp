@@ -37,6 +37,7 @@ struct CameraSample {
   int frame = 0;
   double time_s = 0;
   Pose3 T_world_cam;
+  std::optional<double> agl_m{};  ///< height above the ground below the camera, m (optional column)
 };
 
 /// The camera poses of a flight; origin set when the world frame is tied to WGS84.

@@ -34,6 +34,29 @@ struct TargetState {
   }
 };
 
+/// How well the final residuals agree with the assumed noise (auto, static, bearing-angle, ground).
+struct FitTest {
+  double chi2 = 0;     ///< sum of squared whitened residuals at the optimum
+  int dof = 0;         ///< residuals minus estimated parameters
+  double p_value = 1;  ///< P(chi2_dof >= chi2): small when the residuals reject the model
+  /// sqrt(chi2 / dof) when the residuals rejected the assumed noise and the covariance was
+  /// inflated by its square; absent otherwise.
+  std::optional<double> noise_scale;
+};
+
+/// One cue of the likelihood and its share of the information: tr(C I_cue), normalized over the
+/// cues so that the shares sum to 1 (docs/math.md §11).
+struct CueShare {
+  std::string cue;   ///< "bearings", "size", "ground", "size_prior"
+  double share = 0;
+};
+
+/// The physical height of the upright object, when estimated.
+struct SizeEstimate {
+  double value_m = 0;
+  double sigma_m = 0;
+};
+
 struct Estimate {
   Status status = Status::kFailed;
   std::string message;     ///< always set; safe to show a user
@@ -43,6 +66,16 @@ struct Estimate {
   std::vector<int> frames_used;
   int iterations = 0;      ///< iterative methods; 0 otherwise
   double cost = 0;         ///< final 0.5 * sum of squared whitened residuals (mle), else 0
+  /// The motion model the state assumes: "static", "constant_velocity" or
+  /// "ground_constant_velocity" (constant velocity with the base on the ground).
+  std::string model = "constant_velocity";
+  std::vector<CueShare> cues;          ///< the cues of the likelihood (empty: closed forms, linear)
+  std::optional<SizeEstimate> size_m;  ///< the object's height, when the size cue was used
+  std::vector<int> rejected_frames;    ///< frames the robust fit left out as outliers
+  std::optional<FitTest> fit;          ///< goodness of fit, for the likelihood methods
+  /// true: the covariance is a first-order propagation, not checked against the errors (linear,
+  /// paper, stereo, parallel); see docs/method.md.
+  bool covariance_first_order = false;
 
   [[nodiscard]] bool ok() const { return status == Status::kOk; }
 };

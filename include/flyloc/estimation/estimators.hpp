@@ -17,7 +17,11 @@ enum class Method {
   kStereo,    ///< stationary target, 2 frames (classical two-view)
   kParallel,  ///< target moving parallel to the flight line, 3 frames
   kLinear,    ///< all frames, pseudo-linear least squares
-  kMle,       ///< all frames, maximum likelihood on the bearings (default)
+  kMle,       ///< all frames, maximum likelihood on the bearings, constant velocity
+  kStatic,    ///< all frames, maximum likelihood, stationary target (triangulation)
+  kBearingAngle,  ///< all frames, bearings + box size with the height unknown, constant velocity
+  kGround,    ///< all frames, bearings + size + the ground, constant velocity on the ground
+  kAuto,      ///< the model and cues the data support, chosen by a likelihood-ratio test (default)
 };
 [[nodiscard]] std::string_view to_string(Method m);
 [[nodiscard]] std::optional<Method> parse_method(std::string_view name);
@@ -50,6 +54,28 @@ struct EstimateOptions {
   // max_range_sigma_ratio * range. Otherwise the status is kUnobservable.
   double min_rcond = 1e-12;
   double max_range_sigma_ratio = 1.0;
+  // cues of the upright-object likelihood (static, bearing-angle, ground, auto; docs/method.md)
+  /// A prior on the object's height H, m: (mean, sigma). Absent: H is unknown.
+  std::optional<Vec2> size_prior_m;
+  /// 1-sigma of the ground's slope between camera and target, rad, and of the height above ground.
+  double ground_slope_sigma_rad = 0.02;
+  double agl_sigma_m = 0.1;
+  /// 1-sigma relative error of the distances between the camera positions (the telemetry's
+  /// scale: GPS noise over the baseline, visual-odometry scale drift). A nuisance state eps with
+  /// this prior: camera i sits at c_ref + (1 + eps)(c_i - c_ref). 0: the telemetry's scale is exact.
+  double baseline_sigma = 0.02;
+  /// 1-sigma noise of each frame's camera position, m per axis (white): weighs each bearing by
+  /// the target's distance as well as the pixel noise.
+  double camera_sigma_m = 0.1;
+  /// The box centre is on the object's visible side, not at its centre: the position covariance
+  /// gains (this fraction of the object's width)^2 per axis. 0: the box centre is the centre.
+  double aim_sigma_fraction = 0.25;
+  /// Significance of the fit test: a fit's residuals reject the assumed noise (then the covariance
+  /// is inflated) below this p-value.
+  double test_alpha = 0.01;
+  /// auto keeps the static model unless the likelihood-ratio test of the moving model's
+  /// improvement has a p-value below this.
+  double model_alpha = 0.01;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };

@@ -11,6 +11,16 @@
 
 namespace flyloc {
 
+/// A detection box seen as an upright object: undistorted normalized image coordinates
+/// (x/z, y/z in the camera frame) of the box centre and of the top and bottom edges at the centre
+/// column, each with the same 1-sigma (pixel noise / focal length).
+struct BoxRays {
+  Vec2 center = Vec2::Zero();
+  double top_y = 0;
+  double bottom_y = 0;
+  double sigma = 0;
+};
+
 struct Observation {
   int frame = 0;        ///< frame number (telemetry/detections)
   double time_s = 0;    ///< capture time, s
@@ -20,6 +30,8 @@ struct Observation {
   Vec2 pixel = Vec2::Zero();           ///< image point the bearing came from (box centre), px
   std::optional<Box> box;              ///< detection box, px
   double confidence = 1.0;
+  std::optional<BoxRays> box_rays;     ///< set with the box when its edges undistort
+  std::optional<double> agl_m;         ///< camera height above the ground below it, m (ground cue)
 
   [[nodiscard]] Vec3 b_world() const { return T_world_cam.R * b_cam; }
   [[nodiscard]] const Vec3& camera_position() const { return T_world_cam.t; }

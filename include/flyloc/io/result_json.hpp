@@ -14,7 +14,9 @@ inline constexpr const char* kResultSchema = "flyloc.localization/1";
 
 void write_result_file(const std::string& path, const LocalizeResult& result);
 
-/// Reads a result file back (for later tools). Throws InputError naming the file and key.
+/// Reads a result file back (for later tools). Keys added since the first version (state_cov,
+/// iterations, cost, detections, model, cues, size_m, rejected_frames, fit,
+/// covariance_first_order) may be absent. Throws InputError naming the file and key path.
 [[nodiscard]] LocalizeResult read_result_file(const std::string& path);
 
 }  // namespace flyloc::io

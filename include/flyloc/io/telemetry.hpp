@@ -20,13 +20,16 @@ struct TelemetryReadOptions {
   std::optional<Geodetic> origin;
 };
 
-/// Reads telemetry.csv. Columns by name, any order, unknown ones ignored. Throws InputError
-/// naming file, line and column for any malformed input (the list is in docs/formats.md).
+/// Reads telemetry.csv. Columns by name, any order, unknown ones ignored; the optional agl_m
+/// (the camera's height above the ground below it, m) fills CameraSample::agl_m. Throws
+/// InputError naming file, line and column for any malformed input (the list is in
+/// docs/formats.md).
 [[nodiscard]] Telemetry read_telemetry(const std::string& path,
                                        const TelemetryReadOptions& options = {});
 
 /// telemetry.csv text: frame,time_s,x_m,y_m,z_m,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg (plus
-/// lat_deg,lon_deg,alt_m when the origin is set), numbers in shortest round-trip form.
+/// lat_deg,lon_deg,alt_m when the origin is set, and agl_m when every sample has one), numbers
+/// in shortest round-trip form.
 [[nodiscard]] std::string telemetry_to_csv(const Telemetry& telemetry);
 /// Writes telemetry_to_csv atomically (atomic_file.hpp).
 void write_telemetry(const std::string& path, const Telemetry& telemetry);
@@ -46,7 +49,7 @@ void write_baselines(const std::string& path, const Telemetry& telemetry);
 
 /// What a stream file holds.
 enum class StreamContent {
-  kPosition,  ///< time_s + x_m,y_m,z_m or lat_deg,lon_deg,alt_m in every row (gps.csv)
+  kPosition,  ///< time_s + x_m,y_m,z_m or lat_deg,lon_deg,alt_m in every row (gps.csv), optional agl_m
   kAttitude,  ///< time_s + qw,qx,qy,qz or yaw_deg,pitch_deg,roll_deg in every row (attitude.csv)
   kBoth,      ///< both forms; a row may leave the position or the attitude fields empty (a gap)
 };
@@ -64,7 +67,8 @@ enum class StreamContent {
                                                       const std::string& attitude_path,
                                                       const TelemetryReadOptions& options = {});
 
-/// gps.csv text: time_s,x_m,y_m,z_m (plus lat_deg,lon_deg,alt_m when the origin is set).
+/// gps.csv text: time_s,x_m,y_m,z_m (plus lat_deg,lon_deg,alt_m when the origin is set, and
+/// agl_m when every position has one).
 [[nodiscard]] std::string position_stream_to_csv(const TelemetryStreams& streams);
 /// attitude.csv text: time_s,qw,qx,qy,qz,yaw_deg,pitch_deg,roll_deg (qw >= 0).
 [[nodiscard]] std::string attitude_stream_to_csv(const TelemetryStreams& streams);

@@ -18,6 +18,9 @@ struct LocalizeOptions {
   double pixel_sigma = 3.0;     ///< pixel noise the covariance assumes, px
   std::optional<int> at_frame;  ///< report the state at this frame (default: last frame used)
   std::optional<int> target;    ///< only this id (default: every id)
+  /// The camera's height above the ground below it, m, for every frame (the ground cue); a
+  /// telemetry sample's own agl_m takes precedence. Absent: only the telemetry's, if any.
+  std::optional<double> agl_m;
 
   [[nodiscard]] std::string validate() const;
 };
@@ -46,8 +49,10 @@ struct LocalizeInput {
 [[nodiscard]] LocalizeResult localize(const LocalizeInput& input, const LocalizeOptions& options);
 
 /// Observations of one target id from its detections (several detections of id -1 in one frame:
-/// the most confident is kept). Throws InputError as localize().
+/// the most confident is kept). Each one's agl_m is its telemetry sample's, else `agl_m`.
+/// Throws InputError as localize().
 [[nodiscard]] std::vector<Observation> observations_for(const LocalizeInput& input, int id,
-                                                        double pixel_sigma);
+                                                        double pixel_sigma,
+                                                        std::optional<double> agl_m = std::nullopt);
 
 }  // namespace flyloc

@@ -18,6 +18,7 @@ struct PositionSample {
   double time_s = 0;             ///< telemetry clock, s
   Vec3 p_world = Vec3::Zero();   ///< camera centre, ENU m
   int source_line = 0;           ///< line in the file it was read from (0: not from a file)
+  std::optional<double> agl_m{}; ///< height above the ground below the camera, m (optional column)
 };
 
 struct AttitudeSample {
@@ -56,7 +57,8 @@ struct FrameTime {
 [[nodiscard]] std::optional<Quat> attitude_at_time(std::span<const AttitudeSample> attitudes, double t);
 
 /// One CameraSample per frame, in the order given (frames must increase strictly, and so must
-/// their times): its pose interpolated at t = time_s - time_offset_s, and time_s = t (the
+/// their times): its pose interpolated at t = time_s - time_offset_s (and agl_m linearly, when
+/// both neighbouring positions have one), and time_s = t (the
 /// telemetry clock, so results and the streams share one clock). The result's origin is the
 /// streams'. Throws InputError (source: the stream's file, field time_s) when a frame's t lies
 /// outside either stream's span, naming the frame, its time and the span; and for a stream with

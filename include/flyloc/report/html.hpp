@@ -17,6 +17,7 @@
 
 namespace flyloc::eval {
 struct PaperEvalResult;
+struct CaseEvalResult;
 }
 
 namespace flyloc::report {
@@ -102,6 +103,12 @@ void write_localization_report(const std::string& path, const LocalizationReport
 /// against depth (log scale) with the CRLB and the paper's published figures.
 [[nodiscard]] std::string eval_report_html(const eval::PaperEvalResult& result,
                                            const std::string& title = "flyloc eval paper");
+
+/// `flyloc eval cases` as a report: relative range error against true range (per pool; filled
+/// markers where the 95 % ellipsoid covers the truth), the status and the 95 % coverage per group
+/// as bars, then the group table, every case, and the cases that could not be read.
+[[nodiscard]] std::string case_eval_report_html(const eval::CaseEvalResult& result,
+                                                const std::string& title = "flyloc eval cases");
 
 /// Base64 (RFC 4648, with padding), for data: URIs.
 [[nodiscard]] std::string base64(std::string_view bytes);

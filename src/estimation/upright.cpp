@@ -1,0 +1,763 @@
+// The upright-object likelihood (docs/math.md §11, docs/method.md "Cues and models"): bearings,
+// the box's top and bottom with the object's height H unknown, the ground and a size prior as
+// parts of one maximum-likelihood problem, under the static, constant-velocity and
+// constant-velocity-on-the-ground models. `auto` fits the static and a moving model and keeps the
+// static one unless a likelihood-ratio test rejects it; every answer passes a chi-square fit test,
+// and a fit its residuals reject has its covariance inflated by the estimated noise scale.
+#include <algorithm>
+#include <array>
+#include <boost/math/special_functions/gamma.hpp>
+#include <cmath>
+#include <fmt/format.h>
+#include <optional>
+
+#include "flyloc/estimation/metrics.hpp"
+#include "solvers.hpp"
+
+namespace flyloc::detail {
+namespace {
+
+constexpr int kMaxParams = 8;  // position 3, velocity 3, height 1, telemetry scale 1
+using MatP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
+using VecP = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
+using RowP = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxParams>;
+using Mat6P = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxParams>;
+
+const Vec3 kUp = Vec3::UnitZ();
+
+enum class Motion { kStatic, kConstantVelocity, kGroundVelocity };
+
+std::string_view motion_name(Motion m) {
+  switch (m) {
+    case Motion::kStatic: return "static";
+    case Motion::kConstantVelocity: return "constant_velocity";
+    case Motion::kGroundVelocity: return "ground_constant_velocity";
+  }
+  return "constant_velocity";
+}
+
+struct Cues {
+  bool size = false;    // box top and bottom, H a state
+  bool ground = false;  // the base on the ground (needs size: the bottom edge)
+  bool prior = false;   // H ~ N(mean, sigma)
+};
+
+// The parameter vector: position (3) at t_ref, velocity (0, 2 horizontal, or 3), H (when size).
+struct Layout {
+  Motion motion = Motion::kStatic;
+  Cues cues;
+  [[nodiscard]] int nv() const {
+    return motion == Motion::kStatic ? 0 : motion == Motion::kGroundVelocity ? 2 : 3;
+  }
+  bool scale = false;  // the telemetry's scale error eps, a nuisance state with its prior
+  [[nodiscard]] int n() const { return 3 + nv() + (cues.size ? 1 : 0) + (scale ? 1 : 0); }
+  [[nodiscard]] int iH() const { return 3 + nv(); }
+  [[nodiscard]] int iE() const { return n() - 1; }
+  [[nodiscard]] Vec3 velocity(const VecP& th) const {
+    Vec3 v = Vec3::Zero();
+    for (int k = 0; k < nv(); ++k) v(k) = th(3 + k);
+    return v;
+  }
+  // d(position, velocity)/d theta (6 x n).
+  [[nodiscard]] Mat6P G() const {
+    Mat6P g = Mat6P::Zero(6, n());
+    g.topLeftCorner<3, 3>().setIdentity();
+    for (int k = 0; k < nv(); ++k) g(3 + k, 3 + k) = 1;
+    return g;
+  }
+};
+
+// What one frame measures, in undistorted normalized image coordinates.
+struct Measured {
+  Vec2 center;
+  double top = 0, bottom = 0, sigma = 0;
+  bool edges = false;
+};
+
+std::optional<Measured> measured(const Observation& o) {
+  Measured m;
+  if (o.box_rays) {
+    m.center = o.box_rays->center;
+    m.top = o.box_rays->top_y;
+    m.bottom = o.box_rays->bottom_y;
+    m.sigma = o.box_rays->sigma;
+    m.edges = true;
+    return m;
+  }
+  const Vec3& b = o.b_cam;
+  if (!(b.z() > 1e-3)) return std::nullopt;  // the normalized image plane needs a forward bearing
+  m.center = {b.x() / b.z(), b.y() / b.z()};
+  // Angular sigma to the image plane: the radial scale 1 / b_z^2 (the larger of the two).
+  m.sigma = std::sqrt(std::max(1e-24, 0.5 * o.cov_b_cam.trace())) / (b.z() * b.z());
+  return m;
+}
+
+// kTelemetry: the prior on the telemetry's scale, a nuisance (not reported as a cue).
+enum Cue { kBearings = 0, kSize = 1, kGround = 2, kPrior = 3, kTelemetry = 4, kCueCount = 5 };
+constexpr std::array<const char*, kCueCount> kCueNames{"bearings", "size", "ground", "size_prior", "telemetry"};
+
+struct Terms {
+  MatP H;  // J^T W J
+  VecP g;  // J^T W r
+  double cost = 0;  // 0.5 sum rho
+  double chi2 = 0;  // sum r^2 (unweighted)
+  int rows = 0;
+  std::array<MatP, kCueCount> info;  // per cue J^T W J (when asked for)
+  std::vector<double> sq;            // per frame squared residual norm
+};
+
+struct Context {
+  const Problem* p = nullptr;
+  Layout layout;
+  std::vector<Measured> meas;
+  double ground_z = 0;      // the ground's height, m
+  double ground_sigma = 1;  // of the base height, m (slope x distance and the agl's own)
+  Vec2 camera_centroid = Vec2::Zero();
+  double prior_mean = 0, prior_sigma = 1;
+  std::vector<double> weights;  // robust, per frame
+  double camera_var = 0;        // camera position noise per axis, m^2
+  std::vector<std::array<double, 3>> row_sd;  // each row's sigma, frozen per solve
+};
+
+// Projection of a world point into camera o: normalized (x, y) and d(x, y)/d point.
+bool project(const Observation& o, const Vec3& q, Vec2* xy, Mat23* J) {
+  const Mat3& R = o.T_world_cam.R;
+  const Vec3 qc = R.transpose() * (q - o.camera_position());
+  if (!(qc.z() > 1e-9 * qc.norm()) || !(qc.z() > 0)) return false;
+  const double iz = 1 / qc.z();
+  const double x = qc.x() * iz, y = qc.y() * iz;
+  *xy = {x, y};
+  Mat23 P;
+  P << iz, 0, -x * iz, 0, iz, -y * iz;
+  *J = P * R.transpose();
+  return true;
+}
+
+// freeze: take each row's variance at this th and keep it in c.row_sd (the variances depend on
+// the state through dr/dq; holding them fixed during a solve keeps the cost and its gradient
+// consistent, and the solve is repeated with them taken at the optimum).
+bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
+              std::vector<std::array<double, 3>>* freeze = nullptr) {
+  const Layout& L = c.layout;
+  const int n = L.n();
+  const Problem& p = *c.p;
+  const EstimateOptions& opt = *p.options;
+  t->H.setZero(n, n);
+  t->g.setZero(n);
+  t->cost = t->chi2 = 0;
+  t->rows = 0;
+  t->sq.assign(p.obs.size(), 0.0);
+  if (with_info) {
+    for (auto& m : t->info) m.setZero(n, n);
+  }
+  const Vec3 pos = th.head<3>();
+  const Vec3 vel = L.velocity(th);
+  const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
+  // Camera i at c_ref + (1 + eps)(c_i - c_ref): the same as the target shifted by -eps arm.
+  const double eps = L.scale ? th(L.iE()) : 0.0;
+  for (std::size_t i = 0; i < p.obs.size(); ++i) {
+    const Observation& o = p.obs[i];
+    const Measured& m = c.meas[i];
+    const double tau = o.time_s - p.ref.time_s;
+    const Vec3 arm = o.camera_position() - p.ref.camera_position;
+    const Vec3 q = pos + tau * vel - eps * arm;
+    // d q / d theta for a point alpha * H above the centre.
+    const auto dq = [&](double alpha) {
+      Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxParams> D =
+          Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxParams>::Zero(3, n);
+      D.leftCols<3>().setIdentity();
+      for (int k = 0; k < L.nv(); ++k) D(k, 3 + k) = tau;
+      if (L.cues.size) D.col(L.iH()) = alpha * kUp;
+      if (L.scale) D.col(L.iE()) = -arm;
+      return D;
+    };
+    Vec2 xy;
+    Mat23 Jc;
+    if (!project(o, q, &xy, &Jc)) return false;
+    const double is = 1.0;  // rows are whitened below, once their camera-noise share is known
+    const auto Dc = dq(0.0);
+    // Rows: (r, J), dr/dq and the cue each row informs.
+    std::array<std::pair<double, RowP>, 3> rows;
+    std::array<Eigen::RowVector3d, 3> dq_row;
+    std::array<Cue, 3> cue{};
+    int k = 0;
+    rows[k] = {(xy.x() - m.center.x()) * is, RowP(Jc.row(0) * Dc * is)};
+    dq_row[k] = Jc.row(0) * is;
+    cue[k++] = kBearings;
+    if (L.cues.size && m.edges) {
+      Vec2 xt, xb;
+      Mat23 Jt, Jb;
+      if (!project(o, q + Hh * kUp, &xt, &Jt) || !project(o, q - Hh * kUp, &xb, &Jb)) return false;
+      const double rt = (xt.y() - m.top) * is, rb = (xb.y() - m.bottom) * is;
+      const RowP Jrt = Jt.row(1) * dq(0.5) * is, Jrb = Jb.row(1) * dq(-0.5) * is;
+      // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
+      const double h = std::sqrt(0.5);
+      rows[k] = {h * (rt + rb), RowP(h * (Jrt + Jrb))};
+      dq_row[k] = h * is * (Jt.row(1) + Jb.row(1));
+      cue[k++] = kBearings;
+      rows[k] = {h * (rb - rt), RowP(h * (Jrb - Jrt))};
+      dq_row[k] = h * is * (Jb.row(1) - Jt.row(1));
+      cue[k++] = kSize;
+    } else {
+      rows[k] = {(xy.y() - m.center.y()) * is, RowP(Jc.row(1) * Dc * is)};
+      dq_row[k] = Jc.row(1) * is;
+      cue[k++] = kBearings;
+    }
+    // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
+    for (int r = 0; r < k; ++r) {
+      double sd = 0;
+      if (freeze || c.row_sd.size() != p.obs.size()) {
+        sd = std::sqrt(m.sigma * m.sigma + c.camera_var * dq_row[r].squaredNorm());
+        if (freeze) {
+          freeze->resize(p.obs.size());
+          (*freeze)[i][r] = sd;
+        }
+      } else {
+        sd = c.row_sd[i][r];
+      }
+      rows[r].first /= sd;
+      rows[r].second /= sd;
+      dq_row[r] /= sd;
+    }
+    double s2 = 0;
+    for (int r = 0; r < k; ++r) s2 += rows[r].first * rows[r].first;
+    t->sq[i] = s2;
+    t->chi2 += s2;
+    t->rows += k;
+    t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
+    const double w = c.weights.empty() ? 1.0 : c.weights[i];
+    for (int r = 0; r < k; ++r) {
+      const RowP& J = rows[r].second;
+      t->H.noalias() += w * J.transpose() * J;
+      t->g.noalias() += w * J.transpose() * rows[r].first;
+      if (with_info) t->info[cue[r]].noalias() += w * J.transpose() * J;
+    }
+  }
+  const auto pseudo = [&](double r, const RowP& J, Cue cu) {
+    t->chi2 += r * r;
+    t->cost += 0.5 * r * r;
+    t->rows += 1;
+    t->H.noalias() += J.transpose() * J;
+    t->g.noalias() += J.transpose() * r;
+    if (with_info) t->info[cu].noalias() += J.transpose() * J;
+  };
+  if (L.cues.ground) {
+    RowP J = RowP::Zero(n);
+    J(2) = 1 / c.ground_sigma;
+    J(L.iH()) = -0.5 / c.ground_sigma;
+    pseudo((pos.z() - Hh - c.ground_z) / c.ground_sigma, J, kGround);
+  }
+  if (L.cues.prior) {
+    RowP J = RowP::Zero(n);
+    J(L.iH()) = 1 / c.prior_sigma;
+    pseudo((th(L.iH()) - c.prior_mean) / c.prior_sigma, J, kPrior);
+  }
+  if (L.scale) {
+    RowP J = RowP::Zero(n);
+    J(L.iE()) = 1 / opt.baseline_sigma;
+    pseudo(eps / opt.baseline_sigma, J, kTelemetry);
+  }
+  return true;
+}
+
+struct Fit {
+  bool converged = false;
+  bool valid = false;  // evaluated at least at the start
+  VecP th;
+  Terms terms;
+  int iterations = 0;
+};
+
+constexpr double kStallDecrement = 1e-9;
+constexpr double kConvergedDecrement = 1e-14;
+
+// Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
+Fit run_lm(Context& c, const VecP& start) {
+  Fit f;
+  const EstimateOptions& opt = *c.p->options;
+  const bool robust = opt.loss != RobustLoss::kNone;
+  c.weights.assign(c.p->obs.size(), 1.0);
+  auto reweight = [&](const Terms& t) {
+    for (std::size_t i = 0; i < t.sq.size(); ++i) c.weights[i] = robust_weight(opt.loss, opt.loss_scale, t.sq[i]);
+  };
+  VecP th = start;
+  Terms t;
+  std::vector<std::array<double, 3>> frozen;
+  if (!evaluate(c, th, &t, false, &frozen)) return f;
+  c.row_sd = std::move(frozen);
+  if (robust) {
+    reweight(t);
+    if (!evaluate(c, th, &t, false)) return f;
+  }
+  f.valid = true;
+  double lambda = 1e-4;
+  bool converged = false;
+  int it = 0;
+  for (; it < opt.max_iterations && !converged; ++it) {
+    bool accepted = false;
+    while (!accepted && lambda < 1e12) {
+      MatP Hd = t.H;
+      Hd.diagonal() *= (1.0 + lambda);
+      Hd.diagonal().array() += 1e-30;
+      const VecP delta = Hd.ldlt().solve(-t.g);
+      const VecP th_new = th + delta;
+      Terms t_new;
+      if (delta.allFinite() && evaluate(c, th_new, &t_new, false) && t_new.cost <= t.cost) {
+        // Converged when a full Gauss-Newton step from here would lower the cost by rounding only
+        // (a tiny damped step is no proof: the likelihood can be long and flat).
+        const double decrement = t_new.g.dot(t_new.H.ldlt().solve(t_new.g));
+        converged = std::isfinite(decrement) && decrement <= kConvergedDecrement * (1.0 + t_new.cost);
+        th = th_new;
+        t = std::move(t_new);
+        lambda = std::max(lambda / 10, 1e-12);
+        accepted = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!accepted) {
+      const double decrement = t.g.dot(t.H.ldlt().solve(t.g));
+      converged = std::isfinite(decrement) && decrement <= kStallDecrement * (1.0 + t.cost);
+      ++it;
+      break;
+    }
+    if (robust && !converged) {
+      reweight(t);
+      if (!evaluate(c, th, &t, false)) return f;
+    }
+  }
+  if (robust) reweight(t);
+  evaluate(c, th, &t, true);
+  f.converged = converged;
+  f.th = th;
+  f.terms = std::move(t);
+  f.iterations = it;
+  return f;
+}
+
+// ---- starting points -------------------------------------------------------------------------
+
+// The point nearest all rays (sum of squared perpendicular distances), if well conditioned and
+// in front of every camera.
+std::optional<Vec3> nearest_to_rays(const Problem& p) {
+  Mat3 A = Mat3::Zero();
+  Vec3 y = Vec3::Zero();
+  for (const auto& o : p.obs) {
+    const Vec3 b = o.b_world();
+    const Mat3 P = Mat3::Identity() - b * b.transpose();
+    A += P;
+    y += P * o.camera_position();
+  }
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(A);
+  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return std::nullopt;
+  const Vec3 x = A.ldlt().solve(y);
+  for (const auto& o : p.obs) {
+    if (!(o.b_world().dot(x - o.camera_position()) > 0)) return std::nullopt;
+  }
+  return x;
+}
+
+Vec3 world_dir(const Observation& o, double x, double y) { return o.T_world_cam.R * Vec3(x, y, 1); }
+
+// The base where the last frame's bottom-edge ray meets the ground, and the height where the top
+// ray passes above it: the centre and H.
+std::optional<std::pair<Vec3, double>> ground_start(const Context& c) {
+  const auto& obs = c.p->obs;
+  for (std::size_t j = obs.size(); j-- > 0;) {
+    const Measured& m = c.meas[j];
+    if (!m.edges) continue;
+    const Observation& o = obs[j];
+    const Vec3 db = world_dir(o, m.center.x(), m.bottom), dt = world_dir(o, m.center.x(), m.top);
+    const Vec3& cam = o.camera_position();
+    if (!(db.z() < 0) || !(cam.z() > c.ground_z)) continue;
+    const Vec3 base = cam + (c.ground_z - cam.z()) / db.z() * db;
+    const double lt = (base - cam).head<2>().norm() / std::max(1e-9, dt.head<2>().norm());
+    const double H = std::max(0.05, cam.z() + lt * dt.z() - c.ground_z);
+    return std::pair<Vec3, double>{base + 0.5 * H * kUp, H};
+  }
+  return std::nullopt;
+}
+
+// Along the last frame's centre ray at the depth where the prior height fits the box.
+std::optional<Vec3> prior_start(const Context& c) {
+  const auto& obs = c.p->obs;
+  for (std::size_t j = obs.size(); j-- > 0;) {
+    const Measured& m = c.meas[j];
+    if (!m.edges) continue;
+    const double Z = c.prior_mean / (m.bottom - m.top);
+    return obs[j].camera_position() + Z * world_dir(obs[j], m.center.x(), m.center.y());
+  }
+  return std::nullopt;
+}
+
+// H from a centre: the box heights times the depths.
+double height_from(const Context& c, const Vec3& centre, const Vec3& vel) {
+  std::vector<double> h;
+  const auto& obs = c.p->obs;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    if (!c.meas[i].edges) continue;
+    const Vec3 q = centre + (obs[i].time_s - c.p->ref.time_s) * vel;
+    const double Z = (obs[i].T_world_cam.R.transpose() * (q - obs[i].camera_position())).z();
+    if (Z > 0) h.push_back(Z * (c.meas[i].bottom - c.meas[i].top));
+  }
+  if (h.empty()) return c.layout.cues.prior ? c.prior_mean : 1.0;
+  std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+  return std::max(1e-3, h[h.size() / 2]);
+}
+
+VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optional<double> H) {
+  const Layout& L = c.layout;
+  VecP th(L.n());
+  th.head<3>() = pos;
+  for (int k = 0; k < L.nv(); ++k) th(3 + k) = vel(k);
+  if (L.cues.size) th(L.iH()) = H ? *H : height_from(c, pos, L.velocity(th));
+  if (L.scale) th(L.iE()) = 0;
+  return th;
+}
+
+// ---- one model ------------------------------------------------------------------------------
+
+struct ModelFit {
+  Layout layout;
+  Status status = Status::kFailed;
+  std::string message;
+  VecP th;
+  MatP cov;       // inverse information (not inflated)
+  Terms terms;    // at th, with per-cue information
+  int iterations = 0;
+  double rcond = 0;
+  std::vector<double> weights;
+  [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
+};
+
+Context make_context(const Problem& p, const Layout& L, const std::vector<Measured>& meas) {
+  Context c;
+  c.p = &p;
+  c.layout = L;
+  c.meas = meas;
+  const EstimateOptions& opt = *p.options;
+  c.camera_var = opt.camera_sigma_m * opt.camera_sigma_m;
+  if (opt.size_prior_m) {
+    c.prior_mean = (*opt.size_prior_m)(0);
+    c.prior_sigma = (*opt.size_prior_m)(1);
+  }
+  if (L.cues.ground) {
+    double z = 0;
+    Vec2 ctr = Vec2::Zero();
+    for (const auto& o : p.obs) {
+      z += o.camera_position().z() - *o.agl_m;
+      ctr += o.camera_position().head<2>();
+    }
+    c.ground_z = z / static_cast<double>(p.obs.size());
+    c.camera_centroid = ctr / static_cast<double>(p.obs.size());
+  }
+  return c;
+}
+
+// The base height's sigma for a target at pos: the slope over the distance from the cameras.
+void set_ground_sigma(Context& c, const Vec3& pos) {
+  const EstimateOptions& opt = *c.p->options;
+  const double d = (pos.head<2>() - c.camera_centroid).norm();
+  const double s = std::tan(opt.ground_slope_sigma_rad) * d;
+  c.ground_sigma = std::max(1e-3, std::sqrt(opt.agl_sigma_m * opt.agl_sigma_m + s * s));  // 1 mm floor: exact options
+}
+
+ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
+                   std::vector<VecP> extra_starts_pv) {
+  ModelFit out;
+  out.layout = L;
+  Context c = make_context(p, L, meas);
+  std::vector<VecP> starts;
+  const auto add = [&](const Vec3& pos, const Vec3& vel, std::optional<double> H) {
+    starts.push_back(make_theta(c, pos, vel, H));
+  };
+  if (L.cues.ground) {
+    if (const auto g = ground_start(c)) add(g->first, Vec3::Zero(), g->second);
+  }
+  if (L.cues.prior) {
+    if (const auto x = prior_start(c)) add(*x, Vec3::Zero(), c.prior_mean);
+  }
+  if (const auto x = nearest_to_rays(p)) add(*x, Vec3::Zero(), std::nullopt);
+  for (const VecP& s6 : extra_starts_pv) {
+    Vec3 v = s6.tail<3>();
+    if (L.motion == Motion::kGroundVelocity) v.z() = 0;
+    add(s6.head<3>(), v, std::nullopt);
+  }
+  // A range sweep along the last centre ray: the start of last resort.
+  const Observation& last = p.obs.back();
+  for (double r : {3.0, 10.0, 30.0, 100.0}) add(last.camera_position() + r * last.b_world(), Vec3::Zero(), std::nullopt);
+
+  std::optional<Fit> best;
+  for (const VecP& s : starts) {
+    if (L.cues.ground) set_ground_sigma(c, s.head<3>());
+    Fit f = run_lm(c, s);
+    if (!f.valid) continue;
+    {
+      // The row variances and the ground's slope term depend on the state: refit once with them
+      // taken at the optimum.
+      if (L.cues.ground) set_ground_sigma(c, f.th.head<3>());
+      Fit g = run_lm(c, f.th);
+      if (g.valid) f = std::move(g);
+    }
+    const bool better = !best || (f.converged && !best->converged) ||
+                        (f.converged == best->converged && f.terms.cost < best->terms.cost);
+    if (better) {
+      best = std::move(f);
+      out.weights = c.weights;
+    }
+    // Enough: a converged fit that the residuals accept.
+    if (best && best->converged && best->terms.chi2 <= 2.0 * std::max(1, best->terms.rows - L.n())) break;
+  }
+  if (!best) {
+    out.status = Status::kFailed;
+    out.message = "no starting point puts the target in front of every camera";
+    return out;
+  }
+  out.th = best->th;
+  out.terms = best->terms;
+  out.iterations = best->iterations;
+  double rc = 0;
+  // Jacobi-scaled inverse with its reciprocal condition.
+  const MatP& I = out.terms.H;
+  const VecP d = I.diagonal();
+  if ((d.array() > 0).all() && d.allFinite()) {
+    const VecP sc = d.array().rsqrt();
+    const MatP S = sc.asDiagonal() * I * sc.asDiagonal();
+    const Eigen::LDLT<MatP> ldlt(S);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
+      rc = ldlt.rcond();
+      out.cov = sc.asDiagonal() * ldlt.solve(MatP::Identity(L.n(), L.n())) * sc.asDiagonal();
+    }
+  }
+  out.rcond = rc;
+  if (out.cov.size() == 0 || !out.cov.allFinite() || rc < p.options->min_rcond) {
+    out.status = Status::kUnobservable;
+    out.message = fmt::format("the {} model's information matrix is singular (reciprocal condition {:.1e})",
+                              motion_name(L.motion), rc);
+    out.cov.resize(0, 0);
+    return out;
+  }
+  out.status = best->converged ? Status::kOk : Status::kFailed;
+  out.message = best->converged
+                    ? fmt::format("converged in {} iterations", best->iterations)
+                    : fmt::format("maximum likelihood did not converge in {} iterations", best->iterations);
+  return out;
+}
+
+double chi2_upper_tail(double x, double dof) {
+  if (!(dof > 0)) return 1.0;
+  if (!(x > 0)) return 1.0;
+  return boost::math::gamma_q(0.5 * dof, 0.5 * x);
+}
+
+// Which cues would resolve a depth the bearings and sizes leave open, for messages.
+std::string missing_cues(const Cues& have, bool boxes) {
+  std::vector<std::string> cues;
+  if (!have.ground && boxes) cues.push_back("the camera's height above the ground (an agl_m telemetry column or --agl-m)");
+  if (!have.prior && boxes) cues.push_back("a prior on the object's size (--size-prior-m)");
+  if (!boxes) cues.push_back("detection boxes (their bottom edge, with the camera's height above ground)");
+  cues.push_back("a drone that accelerates");
+  std::string s;
+  for (std::size_t i = 0; i < cues.size(); ++i) {
+    s += (i == 0 ? "" : i + 1 == cues.size() ? " or " : ", ") + cues[i];
+  }
+  return s;
+}
+
+// The covariance an answer reports: the inverse information, inflated by the noise scale when the
+// residuals reject the assumed noise (chi-square test). The telemetry's scale error is already in
+// it: eps is a state with its prior, marginalized by the inverse.
+MatP honest_covariance(const Problem& p, const ModelFit& m, FitTest* fit) {
+  const EstimateOptions& opt = *p.options;
+  fit->chi2 = m.terms.chi2;
+  fit->dof = m.dof();
+  fit->p_value = chi2_upper_tail(fit->chi2, fit->dof);
+  double inflate = 1.0;
+  if (fit->dof > 0 && fit->p_value < opt.test_alpha) {
+    const double s2 = fit->chi2 / fit->dof;
+    if (s2 > 1) {
+      inflate = s2;
+      fit->noise_scale = std::sqrt(s2);
+    }
+  }
+  return inflate * m.cov;
+}
+
+// The box centre lies on the object's visible side, not at its centre (a car seen obliquely, a
+// pedestrian's limbs): a constant offset of the aim point, 1-sigma aim_sigma_fraction times the
+// object's width (the median over frames of the box width at the estimated depth).
+double aim_sigma(const Problem& p, const Vec3& centre, const Vec3& vel) {
+  const double k = p.options->aim_sigma_fraction;
+  if (!(k > 0)) return 0.0;
+  std::vector<double> w;
+  for (const auto& o : p.obs) {
+    if (!o.box || !o.box_rays || !(o.box->height > 0)) continue;
+    const Vec3 q = centre + (o.time_s - p.ref.time_s) * vel;
+    const double Z = (o.T_world_cam.R.transpose() * (q - o.camera_position())).z();
+    if (Z > 0) w.push_back(Z * (o.box_rays->bottom_y - o.box_rays->top_y) * o.box->width / o.box->height);
+  }
+  if (w.empty()) return 0.0;
+  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+  return k * w[w.size() / 2];
+}
+
+Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view method, const Cues& available,
+                     bool boxes) {
+  Estimate e;
+  const EstimateOptions& opt = *p.options;
+  e.method = std::string(method);
+  e.model = std::string(motion_name(m.layout.motion));
+  for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+  e.state.frame = p.ref.frame;
+  e.state.time_s = p.ref.time_s;
+  e.iterations = m.iterations;
+  e.cost = m.terms.cost;
+  e.status = m.status;
+  const std::string resolve = "; it would be resolved by " + missing_cues(available, boxes);
+  if (m.status == Status::kUnobservable) {
+    e.message = m.message + resolve;
+    return e;
+  }
+  if (m.status != Status::kOk) {
+    e.message = m.message;
+    return e;
+  }
+  FitTest fit;
+  const MatP C = honest_covariance(p, m, &fit);
+  e.fit = fit;
+  const Mat6P G = m.layout.G();
+  const Mat6 cov6 = G * C * G.transpose();
+  e.state.position = m.th.head<3>();
+  e.state.velocity = m.layout.velocity(m.th);
+  e.state.covariance = 0.5 * (cov6 + cov6.transpose());
+  const double aim = aim_sigma(p, e.state.position, e.state.velocity);
+  e.state.covariance.topLeftCorner<3, 3>() += aim * aim * Mat3::Identity();
+  e.range_m = (e.state.position - p.ref.camera_position).norm();
+  if (m.layout.cues.size) e.size_m = SizeEstimate{m.th(m.layout.iH()), std::sqrt(C(m.layout.iH(), m.layout.iH()))};
+  // Information shares: tr(C I_cue), normalized over the cues (the telemetry-scale prior, a
+  // nuisance, is left out), so that they sum to 1.
+  double total = 0;
+  for (int k = 0; k < kCueCount; ++k) {
+    const bool used = k == kBearings || (k == kSize && m.layout.cues.size) ||
+                      (k == kGround && m.layout.cues.ground) || (k == kPrior && m.layout.cues.prior);
+    if (!used) continue;
+    e.cues.push_back({kCueNames[k], (m.cov * m.terms.info[k]).trace()});
+    total += e.cues.back().share;
+  }
+  for (auto& cue : e.cues) cue.share = total > 0 ? cue.share / total : 0.0;
+  if (!m.weights.empty()) {
+    for (std::size_t i = 0; i < p.obs.size(); ++i) {
+      if (m.weights[i] < 0.1) e.rejected_frames.push_back(p.obs[i].frame);
+    }
+  }
+  const double sigma_r = range_sigma(e.state, p.ref.camera_position);
+  if (!(sigma_r <= opt.max_range_sigma_ratio * e.range_m)) {
+    e.status = Status::kUnobservable;
+    e.message = fmt::format("the range is not determined: 1-sigma {:.3g} m at {:.3g} m ({} model){}", sigma_r,
+                            e.range_m, e.model, resolve);
+    return e;
+  }
+  e.message = fmt::format("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {} model; {}", p.obs.size(), e.range_m,
+                          sigma_r, e.model, m.message);
+  if (fit.noise_scale) {
+    e.message += fmt::format("; the residuals reject the assumed noise (chi2 {:.1f} on {} dof, p = {:.1e}): "
+                             "covariance inflated by the noise scale {:.2f} squared",
+                             fit.chi2, fit.dof, fit.p_value, *fit.noise_scale);
+  }
+  return e;
+}
+
+}  // namespace
+
+Estimate solve_upright(Method method, const Problem& p) {
+  const EstimateOptions& opt = *p.options;
+  const std::string_view name = to_string(method);
+  std::vector<Measured> meas;
+  meas.reserve(p.obs.size());
+  bool boxes = true;
+  for (const auto& o : p.obs) {
+    const auto m = measured(o);
+    if (!m) {
+      Estimate e;
+      e.method = std::string(name);
+      e.status = Status::kFailed;
+      e.message = fmt::format("frame {}: the bearing is 90 degrees or more off the optical axis", o.frame);
+      return e;
+    }
+    boxes = boxes && m->edges;
+    meas.push_back(*m);
+  }
+  const bool agl = std::all_of(p.obs.begin(), p.obs.end(), [](const Observation& o) { return o.agl_m.has_value(); });
+  Cues avail;
+  avail.size = boxes;
+  avail.ground = boxes && agl;
+  avail.prior = boxes && opt.size_prior_m.has_value();
+  const auto fail = [&](Status s, std::string why) {
+    Estimate e;
+    e.method = std::string(name);
+    e.status = s;
+    e.message = std::move(why);
+    for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+    return e;
+  };
+  if ((method == Method::kBearingAngle || method == Method::kGround) && !boxes) {
+    return fail(Status::kInsufficient, fmt::format("{} needs a detection box in every frame (its top and bottom)", name));
+  }
+  if (method == Method::kGround && !agl) {
+    return fail(Status::kInsufficient, "ground needs the camera's height above the ground: an agl_m telemetry "
+                                       "column or --agl-m");
+  }
+  Solution lin = solve_linear(p);
+  std::vector<VecP> extra;
+  if (lin.status == Status::kOk) extra.push_back(lin.s);
+
+  const auto layout = [&](Motion mo, Cues cues) {
+    Layout L;
+    L.motion = mo;
+    L.cues = cues;
+    L.scale = opt.baseline_sigma > 0;
+    return L;
+  };
+  Cues bearing_angle = avail;
+  bearing_angle.ground = false;
+  switch (method) {
+    case Method::kStatic: return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, {}), name, avail, boxes);
+    case Method::kBearingAngle:
+      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, extra), name,
+                         bearing_angle, boxes);
+    case Method::kGround:
+      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), name, avail, boxes);
+    default: break;
+  }
+  // auto: the static model unless the data reject it in favour of the moving one.
+  const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, {});
+  // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
+  const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
+  std::vector<VecP> from_static = extra;
+  if (st.status == Status::kOk) {
+    VecP s6 = VecP::Zero(6);
+    s6.head<3>() = st.th.head<3>();
+    from_static.insert(from_static.begin(), s6);
+  }
+  const ModelFit mv = fit_model(p, layout(moving, avail), meas, from_static);
+  bool keep_static = st.status == Status::kOk;
+  std::string choice;
+  if (keep_static && mv.terms.rows > 0 && mv.status != Status::kFailed) {
+    // Likelihood ratio: the chi-square drop of the moving model, in units of its own noise
+    // scale where the residuals exceed the assumed noise, on the extra velocity parameters.
+    const int q = mv.layout.nv();
+    const double scale2 = std::max(1.0, mv.dof() > 0 ? mv.terms.chi2 / mv.dof() : 1.0);
+    const double lr = std::max(0.0, st.terms.chi2 - mv.terms.chi2) / scale2;
+    const double p_lr = chi2_upper_tail(lr, q);
+    keep_static = p_lr >= opt.model_alpha;
+    choice = fmt::format("static model {} (likelihood ratio {:.1f} on {} dof, p = {:.2g})",
+                         keep_static ? "kept" : "rejected", lr, q, p_lr);
+  } else if (keep_static) {
+    choice = "static model (the moving model has no fit)";
+  }
+  Estimate e = keep_static ? to_estimate(p, st, name, avail, boxes) : to_estimate(p, mv, name, avail, boxes);
+  if (!choice.empty()) e.message += "; " + choice;
+  return e;
+}
+
+}  // namespace flyloc::detail

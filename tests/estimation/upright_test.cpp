@@ -1,0 +1,214 @@
+// The upright-object methods (static, bearing-angle, ground, auto) on the paper's geometry built
+// independently (support/paper_geometry.hpp): boxes of an upright object of height H standing on
+// the ground, with seeded pixel noise. Tolerances are chi-square intervals of the NEES.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "flyloc/estimation/estimators.hpp"
+#include "support/paper_geometry.hpp"
+#include "support/stats.hpp"
+
+namespace flyloc {
+namespace {
+
+using testing::Geometry;
+using testing::Profile;
+
+const CameraModel kCam = CameraModel::paper(1280, 720, 516.49);
+constexpr double kZ99 = 2.5758;  // standard normal quantile of 99.5 %
+
+struct Upright {
+  TargetState state;  // centre
+  double height = 1.7;
+};
+
+// Boxes of the upright segment centre +- H/2 (world up): centre column, top and bottom rows, each
+// with N(0, sigma_true) noise; the observations assume sigma_assumed.
+std::vector<Observation> boxes(const Geometry& g, const Upright& u, double sigma_true, double sigma_assumed,
+                               std::mt19937_64& rng, std::optional<double> agl = std::nullopt) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<Observation> obs;
+  int frame = 1;
+  for (const auto& [t, T] : testing::poses(g)) {
+    const Vec3 c = u.state.position_at(t);
+    const auto pc = kCam.project(T.inverse() * c);
+    const auto pt = kCam.project(T.inverse() * (c + 0.5 * u.height * Vec3::UnitZ()));
+    const auto pb = kCam.project(T.inverse() * (c - 0.5 * u.height * Vec3::UnitZ()));
+    if (pc && pt && pb) {
+      const double uc = pc->x() + sigma_true * n(rng);
+      const double top = pt->y() + sigma_true * n(rng), bottom = pb->y() + sigma_true * n(rng);
+      const double h = bottom - top;
+      Box b{uc - 0.2 * h, top, 0.4 * h, h};
+      auto o = make_observation(kCam, T, frame, t, b, sigma_assumed);
+      if (o) {
+        o->agl_m = agl;
+        obs.push_back(*o);
+      }
+    }
+    ++frame;
+  }
+  return obs;
+}
+
+// Only the pixel noise: the model the data were made with.
+EstimateOptions exact_model() {
+  EstimateOptions o;
+  o.camera_sigma_m = 0;
+  o.baseline_sigma = 0;
+  o.aim_sigma_fraction = 0;
+  return o;
+}
+
+double nees3(const Estimate& e, const Vec3& truth) {
+  const Vec3 d = e.state.position - truth;
+  return d.dot(e.state.covariance.topLeftCorner<3, 3>().ldlt().solve(d));
+}
+
+// The mean NEES of n answers of a 3-dof consistent estimator lies in chi2(3n)/n.
+void expect_consistent(const std::vector<double>& nees) {
+  ASSERT_GE(nees.size(), 20u);
+  const double k = 3.0 * static_cast<double>(nees.size());
+  double sum = 0;
+  for (double v : nees) sum += v;
+  EXPECT_GT(sum, testing::chi2_quantile(k, -kZ99)) << "mean NEES " << sum / static_cast<double>(nees.size());
+  EXPECT_LT(sum, testing::chi2_quantile(k, kZ99)) << "mean NEES " << sum / static_cast<double>(nees.size());
+}
+
+Upright paper_target(const Geometry& g, double speed, double height = 1.7) {
+  Upright u;
+  u.state = testing::paper_target(g, 45, 15, speed, false, 21, 40);
+  u.state.position.z() = 0.5 * height;  // standing on the ground (z = 0)
+  u.height = height;
+  return u;
+}
+
+TEST(Upright, StaticTargetKeepsTheStaticModelAndIsConsistent) {
+  Geometry g;  // the paper's accelerating sideways flight
+  const Upright u = paper_target(g, 0.0);
+  std::mt19937_64 rng(11);
+  std::vector<double> nees, nees_static;
+  int kept = 0;
+  const int trials = 150;
+  for (int i = 0; i < trials; ++i) {
+    const auto obs = boxes(g, u, 3.0, 3.0, rng);
+    const Estimate a = estimate(Method::kAuto, obs, exact_model());
+    ASSERT_TRUE(a.ok()) << a.message;
+    kept += a.model == "static";
+    if (a.model == "static") nees.push_back(nees3(a, u.state.position));
+    const Estimate s = estimate(Method::kStatic, obs, exact_model());
+    ASSERT_TRUE(s.ok()) << s.message;
+    ASSERT_TRUE(s.size_m.has_value());
+    nees_static.push_back(nees3(s, u.state.position));
+  }
+  // The likelihood-ratio test at 1 % rejects a true static model in 1 % of trials (binomial
+  // 99.9 % bound for 150 trials: at most 6).
+  EXPECT_GE(kept, trials - 6);
+  expect_consistent(nees);
+  expect_consistent(nees_static);
+}
+
+TEST(Upright, MovingTargetOnThePaperFlightChoosesConstantVelocityOnTheGround) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  std::mt19937_64 rng(12);
+  std::vector<double> nees;
+  for (int i = 0; i < 100; ++i) {
+    const Estimate a = estimate(Method::kAuto, boxes(g, u, 3.0, 3.0, rng), exact_model());
+    ASSERT_TRUE(a.ok()) << a.message;
+    ASSERT_EQ(a.model, "ground_constant_velocity") << a.message;
+    ASSERT_TRUE(a.fit.has_value());
+    nees.push_back(nees3(a, u.state.position));
+  }
+  expect_consistent(nees);
+}
+
+TEST(Upright, ConstantDroneSpeedWithoutACueIsUnobservableAndNamesTheCues) {
+  Geometry g;
+  g.profile = Profile::kConstant;
+  const Upright u = paper_target(g, 1.5);
+  std::mt19937_64 rng(13);
+  const auto obs = boxes(g, u, 3.0, 3.0, rng);
+  for (Method m : {Method::kAuto, Method::kBearingAngle, Method::kMle}) {
+    const Estimate e = estimate(m, obs);
+    EXPECT_EQ(e.status, Status::kUnobservable) << to_string(m) << ": " << e.message;
+    if (m != Method::kMle) {
+      EXPECT_NE(e.message.find("--agl-m"), std::string::npos) << e.message;
+      EXPECT_NE(e.message.find("--size-prior-m"), std::string::npos) << e.message;
+    }
+  }
+}
+
+TEST(Upright, ConstantDroneSpeedWithTheGroundIsConsistent) {
+  Geometry g;
+  g.profile = Profile::kConstant;
+  const Upright u = paper_target(g, 1.5);
+  EstimateOptions opt = exact_model();
+  opt.ground_slope_sigma_rad = 0;  // the simulated ground is flat
+  opt.agl_sigma_m = 0.01;
+  std::mt19937_64 rng(14);
+  std::vector<double> nees;
+  for (int i = 0; i < 100; ++i) {
+    const Estimate a = estimate(Method::kAuto, boxes(g, u, 3.0, 3.0, rng, g.height), opt);
+    ASSERT_TRUE(a.ok()) << a.message;
+    EXPECT_EQ(a.model, "ground_constant_velocity");
+    bool ground = false;
+    double total = 0;
+    for (const auto& c : a.cues) {
+      ground = ground || (c.cue == "ground" && c.share > 0);
+      total += c.share;
+    }
+    EXPECT_TRUE(ground);
+    EXPECT_NEAR(total, 1.0, 1e-9);
+    nees.push_back(nees3(a, u.state.position));
+  }
+  expect_consistent(nees);
+}
+
+TEST(Upright, ConstantDroneSpeedWithASizePriorIsConsistent) {
+  Geometry g;
+  g.profile = Profile::kConstant;
+  EstimateOptions opt = exact_model();
+  opt.size_prior_m = Vec2(1.7, 0.1);
+  std::mt19937_64 rng(15);
+  std::normal_distribution<double> height(1.7, 0.1);
+  std::vector<double> nees;
+  for (int i = 0; i < 100; ++i) {
+    const Upright u = paper_target(g, 1.5, height(rng));
+    const Estimate a = estimate(Method::kAuto, boxes(g, u, 3.0, 3.0, rng), opt);
+    ASSERT_TRUE(a.ok()) << a.message;
+    nees.push_back(nees3(a, u.state.position));
+  }
+  expect_consistent(nees);
+}
+
+TEST(Upright, ResidualsThatRejectTheNoiseInflateTheCovariance) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  std::mt19937_64 rng(16);
+  // 6 px of noise, 2 px assumed: the noise scale is 3, estimated from ~110 residual dof to about
+  // 3 / sqrt(2 * 110) = 0.2 (1 sigma).
+  const Estimate a = estimate(Method::kAuto, boxes(g, u, 6.0, 2.0, rng), exact_model());
+  ASSERT_TRUE(a.ok()) << a.message;
+  ASSERT_TRUE(a.fit && a.fit->noise_scale) << a.message;
+  EXPECT_NEAR(*a.fit->noise_scale, 3.0, 0.8);
+  EXPECT_LT(a.fit->p_value, 0.01);
+  EXPECT_NE(a.message.find("inflated"), std::string::npos) << a.message;
+}
+
+TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  std::mt19937_64 rng(17);
+  const Estimate ground = estimate(Method::kGround, boxes(g, u, 3.0, 3.0, rng));
+  EXPECT_EQ(ground.status, Status::kInsufficient);
+  EXPECT_NE(ground.message.find("agl_m"), std::string::npos) << ground.message;
+  // Bare bearings (no boxes) have no size cue.
+  auto obs = testing::observe(g, u.state, kCam, 3.0, &rng);
+  const Estimate ba = estimate(Method::kBearingAngle, obs);
+  EXPECT_EQ(ba.status, Status::kInsufficient);
+  EXPECT_NE(ba.message.find("box"), std::string::npos) << ba.message;
+}
+
+}  // namespace
+}  // namespace flyloc
