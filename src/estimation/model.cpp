@@ -118,20 +118,10 @@ MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
 namespace {
 // Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
 template <int K>
-std::optional<MatS> inverse_with_rcond_fixed(const MatS& A_in, double* rcond) {
-  using M = Eigen::Matrix<double, K, K>;
-  using V = Eigen::Matrix<double, K, 1>;
-  const M A = A_in;
-  const V d = A.diagonal();
-  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
-  const V s = d.array().rsqrt();
-  const M S = s.asDiagonal() * A * s.asDiagonal();
-  const Eigen::LDLT<M> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  *rcond = ldlt.rcond();
-  const M inv = s.asDiagonal() * ldlt.solve(M::Identity()) * s.asDiagonal();
-  if (!inv.allFinite()) return std::nullopt;
-  return MatS(inv);
+std::optional<MatS> inverse_with_rcond_fixed(const MatS& A, double* rcond) {
+  const auto inv = scaled_inverse(Eigen::Matrix<double, K, K>(A), rcond);
+  if (!inv) return std::nullopt;
+  return MatS(*inv);
 }
 }  // namespace
 

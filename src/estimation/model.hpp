@@ -2,6 +2,7 @@
 // Internal: the bearing likelihood shared by mle, the CRLB and the observability checks, and the
 // motion models (full constant velocity, stationary, velocity along one direction).
 #include <Eigen/Dense>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -59,6 +60,25 @@ struct Prepared {
 [[nodiscard]] MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
                                const MotionModel& model, std::span<const double> weights = {},
                                std::span<const Prepared> prepared = {});
+
+/// The kernel of inverse_with_rcond for any Eigen matrix type M (fixed or bounded size): the
+/// inverse of the Jacobi-scaled A by one LDLT, *rcond its reciprocal condition; empty when A is
+/// not positive definite or the inverse is not finite.
+template <class M>
+std::optional<M> scaled_inverse(const M& A, double* rcond) {
+  using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
+  *rcond = 0;
+  const V d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const V s = d.array().rsqrt();
+  const M S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::LDLT<M> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
+  *rcond = ldlt.rcond();
+  const M inv = s.asDiagonal() * ldlt.solve(M::Identity(A.rows(), A.cols())) * s.asDiagonal();
+  if (!inv.allFinite()) return std::nullopt;
+  return inv;
+}
 
 /// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with LDLT's estimate of the scaled
 /// matrix's reciprocal condition number (1-norm) in *rcond; empty if it is not positive definite.

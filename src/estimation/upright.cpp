@@ -174,33 +174,33 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     Vec2 xy;
     Mat23 Jc;
     if (!project(o, q, &xy, &Jc)) return false;
-    const double is = 1.0;  // rows are whitened below, once their camera-noise share is known
+    // Rows in normalized image units; whitened below, once their camera-noise share is known.
     const auto Dc = dq(0.0);
     // Rows: (r, J), dr/dq and the cue each row informs.
     std::array<std::pair<double, RowP>, 3> rows;
     std::array<Eigen::RowVector3d, 3> dq_row;
     std::array<Cue, 3> cue{};
     int k = 0;
-    rows[k] = {(xy.x() - m.center.x()) * is, RowP(Jc.row(0) * Dc * is)};
-    dq_row[k] = Jc.row(0) * is;
+    rows[k] = {xy.x() - m.center.x(), RowP(Jc.row(0) * Dc)};
+    dq_row[k] = Jc.row(0);
     cue[k++] = kBearings;
     if (L.cues.size && m.edges) {
       Vec2 xt, xb;
       Mat23 Jt, Jb;
       if (!project(o, q + Hh * kUp, &xt, &Jt) || !project(o, q - Hh * kUp, &xb, &Jb)) return false;
-      const double rt = (xt.y() - m.top) * is, rb = (xb.y() - m.bottom) * is;
-      const RowP Jrt = Jt.row(1) * dq(0.5) * is, Jrb = Jb.row(1) * dq(-0.5) * is;
+      const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
+      const RowP Jrt = Jt.row(1) * dq(0.5), Jrb = Jb.row(1) * dq(-0.5);
       // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
       const double h = std::sqrt(0.5);
       rows[k] = {h * (rt + rb), RowP(h * (Jrt + Jrb))};
-      dq_row[k] = h * is * (Jt.row(1) + Jb.row(1));
+      dq_row[k] = h * (Jt.row(1) + Jb.row(1));
       cue[k++] = kBearings;
       rows[k] = {h * (rb - rt), RowP(h * (Jrb - Jrt))};
-      dq_row[k] = h * is * (Jb.row(1) - Jt.row(1));
+      dq_row[k] = h * (Jb.row(1) - Jt.row(1));
       cue[k++] = kSize;
     } else {
-      rows[k] = {(xy.y() - m.center.y()) * is, RowP(Jc.row(1) * Dc * is)};
-      dq_row[k] = Jc.row(1) * is;
+      rows[k] = {xy.y() - m.center.y(), RowP(Jc.row(1) * Dc)};
+      dq_row[k] = Jc.row(1);
       cue[k++] = kBearings;
     }
     // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
@@ -425,7 +425,6 @@ struct ModelFit {
   MatP cov;       // inverse information (not inflated)
   Terms terms;    // at th, with per-cue information
   int iterations = 0;
-  double rcond = 0;
   std::vector<double> weights;
   [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
 };
@@ -517,20 +516,8 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   out.terms = best->terms;
   out.iterations = best->iterations;
   double rc = 0;
-  // Jacobi-scaled inverse with its reciprocal condition.
-  const MatP& I = out.terms.H;
-  const VecP d = I.diagonal();
-  if ((d.array() > 0).all() && d.allFinite()) {
-    const VecP sc = d.array().rsqrt();
-    const MatP S = sc.asDiagonal() * I * sc.asDiagonal();
-    const Eigen::LDLT<MatP> ldlt(S);
-    if (ldlt.info() == Eigen::Success && ldlt.isPositive()) {
-      rc = ldlt.rcond();
-      out.cov = sc.asDiagonal() * ldlt.solve(MatP::Identity(L.n(), L.n())) * sc.asDiagonal();
-    }
-  }
-  out.rcond = rc;
-  if (out.cov.size() == 0 || !out.cov.allFinite() || rc < p.options->min_rcond) {
+  if (const auto inv = scaled_inverse(out.terms.H, &rc)) out.cov = *inv;
+  if (out.cov.size() == 0 || rc < p.options->min_rcond) {
     out.status = Status::kUnobservable;
     out.message = fmt::format("the {} model's information matrix is singular (reciprocal condition {:.1e})",
                               motion_name(L.motion), rc);
@@ -672,17 +659,22 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view metho
 Estimate solve_upright(Method method, const Problem& p) {
   const EstimateOptions& opt = *p.options;
   const std::string_view name = to_string(method);
+  const auto fail = [&](Status s, std::string why) {
+    Estimate e;
+    e.method = std::string(name);
+    e.status = s;
+    e.message = std::move(why);
+    for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
+    return e;
+  };
   std::vector<Measured> meas;
   meas.reserve(p.obs.size());
   bool boxes = true;
   for (const auto& o : p.obs) {
     const auto m = measured(o);
     if (!m) {
-      Estimate e;
-      e.method = std::string(name);
-      e.status = Status::kFailed;
-      e.message = fmt::format("frame {}: the bearing is 90 degrees or more off the optical axis", o.frame);
-      return e;
+      return fail(Status::kFailed,
+                  fmt::format("frame {}: the bearing is 90 degrees or more off the optical axis", o.frame));
     }
     boxes = boxes && m->edges;
     meas.push_back(*m);
@@ -692,14 +684,6 @@ Estimate solve_upright(Method method, const Problem& p) {
   avail.size = boxes;
   avail.ground = boxes && agl;
   avail.prior = boxes && opt.size_prior_m.has_value();
-  const auto fail = [&](Status s, std::string why) {
-    Estimate e;
-    e.method = std::string(name);
-    e.status = s;
-    e.message = std::move(why);
-    for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
-    return e;
-  };
   if ((method == Method::kBearingAngle || method == Method::kGround) && !boxes) {
     return fail(Status::kInsufficient, fmt::format("{} needs a detection box in every frame (its top and bottom)", name));
   }

@@ -13,10 +13,12 @@
 
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/estimation/metrics.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/case_truth.hpp"
 #include "flyloc/io/detections.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "quantile.hpp"
 
 namespace flyloc::eval {
 
@@ -47,15 +49,7 @@ bool is_case_folder(const fs::path& p) {
                      [&](const char* f) { return fs::exists(p / f, ec); });
 }
 
-// Linear interpolation between order statistics (type 7); NaN when empty.
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
+using detail::quantile;
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return NAN;
@@ -201,7 +195,7 @@ std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOpti
       r.range_m = e.range_m;
       r.range_error_rel = std::abs(e.range_m - r.true_range_m) / r.true_range_m;
       r.position_error_m = d.norm();
-      r.horizontal_error_m = d.head<2>().norm();
+      r.horizontal_error_m = horizontal_error(e.state.position, tf->position);
       r.nees_3d = nees<3>(d, C);
       r.nees_h = nees<2>(d.head<2>(), C.topLeftCorner<2, 2>());
       r.covered95_3d = r.nees_3d <= kChi2Dof3P95;

@@ -15,6 +15,7 @@
 #include "flyloc/pipeline/localize.hpp"
 #include "flyloc/pipeline/wind.hpp"
 #include "flyloc/sim/scenario.hpp"
+#include "quantile.hpp"
 
 namespace flyloc::eval {
 
@@ -36,14 +37,7 @@ void push_finite(std::vector<double>& v, double x) {
   if (std::isfinite(x)) v.push_back(x);
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto i = static_cast<std::size_t>(std::floor(pos));
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1 - f) + v[i + 1] * f : v[i];
-}
+using detail::quantile;
 
 // Published medians of Tables 2, 4 and 5 (Yow & Kim 2020; docs/math.md §9); 30 and 90 deg are lost.
 std::optional<Published> published_for(double direction_deg) {

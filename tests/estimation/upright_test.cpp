@@ -196,6 +196,24 @@ TEST(Upright, ResidualsThatRejectTheNoiseInflateTheCovariance) {
   EXPECT_NE(a.message.find("inflated"), std::string::npos) << a.message;
 }
 
+// The aim point: the position covariance gains (aim_sigma_fraction x the object's width)^2 per
+// axis. These boxes are 0.4 of their height wide and the camera is level, so depth x angular
+// height is H and the width is 0.4 H: sigma_a = 0.25 x 0.4 x 1.7 m = 0.17 m.
+TEST(Upright, TheAimPointAddsToThePositionCovariance) {
+  Geometry g;
+  const Upright u = paper_target(g, 0.0);
+  std::mt19937_64 rng(18);
+  const auto obs = boxes(g, u, 0.01, 0.01, rng);
+  EstimateOptions with = exact_model();
+  with.aim_sigma_fraction = 0.25;
+  const Estimate a = estimate(Method::kStatic, obs, exact_model());
+  const Estimate b = estimate(Method::kStatic, obs, with);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << " / " << b.message;
+  EXPECT_EQ(a.state.position, b.state.position);
+  const Mat3 added = b.state.covariance.topLeftCorner<3, 3>() - a.state.covariance.topLeftCorner<3, 3>();
+  EXPECT_TRUE(added.isApprox(0.17 * 0.17 * Mat3::Identity(), 1e-3)) << added;
+}
+
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {
   Geometry g;
   const Upright u = paper_target(g, 1.5);
