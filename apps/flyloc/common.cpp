@@ -132,6 +132,9 @@ void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
                "MEAN,SIGMA: a prior on the object's height, m, e.g. 1.7,0.1 (default: height unknown)");
   c.add_option("--ground-slope-deg", f.ground_slope_deg,
                "1-sigma slope of the ground between camera and target, deg (default 1.15 = 0.02 rad)");
+  c.add_option("--speed-sigma-mps", f.speed_sigma_mps,
+               "auto: 1-sigma speed of a motion its model test cannot see, m/s, kept in a static answer's "
+               "covariance (default 3; 0: none)");
 }
 
 namespace {
@@ -187,6 +190,10 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
   else if (f.loss == "cauchy") opt.estimate.loss = RobustLoss::kCauchy;
   else throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", f.loss));
   opt.agl_m = f.agl_m;
+  if (opt.method != Method::kAuto) {
+    reject_if_given(c, "--speed-sigma-mps", "is the undetected motion of auto's static answers; give --method auto");
+  }
+  if (f.speed_sigma_mps) opt.estimate.speed_sigma_mps = *f.speed_sigma_mps;
   if (given(c, "--size-prior-m")) opt.estimate.size_prior_m = parse_size_prior(f.size_prior_m);
   if (f.ground_slope_deg) {
     if (!(*f.ground_slope_deg >= 0 && *f.ground_slope_deg < 45)) {
@@ -199,7 +206,8 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
   check_valid(opt.validate(), {{"pixel_sigma", "--pixel-sigma"}, {"loss_scale", "--loss-scale"},
                                {"max_range_sigma_ratio", "--max-range-sigma"}, {"frames", "--frames"},
                                {"agl_m", "--agl-m"}, {"size_prior_m", "--size-prior-m"},
-                               {"ground_slope_sigma_rad", "--ground-slope-deg"}});
+                               {"ground_slope_sigma_rad", "--ground-slope-deg"},
+                               {"speed_sigma_mps", "--speed-sigma-mps"}});
   return opt;
 }
 

@@ -77,14 +77,15 @@ struct EstimateFlags {
   std::optional<double> agl_m;
   std::string size_prior_m;
   std::optional<double> ground_slope_deg;
+  std::optional<double> speed_sigma_mps;
 };
 /// --method --frames --at-frame --pixel-sigma --loss --loss-scale --max-range-sigma --agl-m
-/// --size-prior-m --ground-slope-deg, bound to `f` (which must outlive `c`).
+/// --size-prior-m --ground-slope-deg --speed-sigma-mps, bound to `f` (which must outlive `c`).
 void add_estimate_flags(CLI::App& c, EstimateFlags& f);
 /// The LocalizeOptions the flags ask for (target unset), parsed and validated. Throws
 /// InputError naming the flag: a malformed or out-of-range value, or a flag that cannot take
 /// effect with the method given (--loss with a closed form; --agl-m, --size-prior-m,
-/// --ground-slope-deg with a bearing-only method).
+/// --ground-slope-deg with a bearing-only method; --speed-sigma-mps without auto).
 LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c);
 /// The checks that need the telemetry (`source` names it in messages): --agl-m when the telemetry
 /// has an agl_m column (nothing is silently preferred), --ground-slope-deg without a ground cue

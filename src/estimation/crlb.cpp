@@ -1,6 +1,9 @@
 #include "flyloc/estimation/crlb.hpp"
 
+#include <algorithm>
+
 #include "model.hpp"
+#include "solvers.hpp"
 
 namespace flyloc {
 
@@ -16,6 +19,23 @@ std::optional<Mat6> crlb(const TargetState& truth, std::span<const Observation> 
   const auto inv = detail::inverse_with_rcond(info, &rcond);
   if (!inv || rcond < min_rcond) return std::nullopt;
   return Mat6(*inv);
+}
+
+std::optional<Mat6> upright_crlb(Method method, const TargetState& truth, double height_m,
+                                 std::span<const Observation> observations, const EstimateOptions& options) {
+  if (!(method == Method::kStatic || method == Method::kBearingAngle || method == Method::kGround ||
+        method == Method::kAuto) ||
+      observations.empty() || !(height_m > 0)) {
+    return std::nullopt;
+  }
+  detail::Problem p;
+  p.options = &options;
+  p.obs.assign(observations.begin(), observations.end());
+  std::stable_sort(p.obs.begin(), p.obs.end(),
+                   [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+  p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
+  p.prep = detail::prepare(p.obs);
+  return detail::upright_crlb(method, p, truth.position_at(p.ref.time_s), truth.velocity, height_m);
 }
 
 }  // namespace flyloc

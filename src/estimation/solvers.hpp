@@ -38,5 +38,10 @@ struct Solution {
 /// static, bearing-angle, ground and auto: the upright-object likelihood (upright.cpp), which
 /// reports its own Estimate (it has states and checks the 6-state Solution does not).
 [[nodiscard]] Estimate solve_upright(Method method, const Problem& p);
+/// The inverse Fisher information of (position, velocity) at p.ref of the model an upright-object
+/// method fits, at the true centre `pos`, velocity `vel` and height `height_m` (the nuisances at
+/// their prior means); auto: the static model when vel is zero, else its moving one.
+[[nodiscard]] std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& pos, const Vec3& vel,
+                                               double height_m);
 
 }  // namespace flyloc::detail

@@ -17,7 +17,7 @@
 namespace flyloc::detail {
 namespace {
 
-constexpr int kMaxParams = 8;  // position 3, velocity 3, height 1, telemetry scale 1
+constexpr int kMaxParams = 10;  // position 3, velocity 3, height 1, ground slope 2, telemetry scale 1
 using MatP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
 using VecP = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
 using RowP = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxParams>;
@@ -42,7 +42,8 @@ struct Cues {
   bool prior = false;   // H ~ N(mean, sigma)
 };
 
-// The parameter vector: position (3) at t_ref, velocity (0, 2 horizontal, or 3), H (when size).
+// The parameter vector: position (3) at t_ref, velocity (0, 2 horizontal, or 3), H (when size),
+// the ground's slope (2, with the ground cue), the telemetry's scale (1).
 struct Layout {
   Motion motion = Motion::kStatic;
   Cues cues;
@@ -50,8 +51,10 @@ struct Layout {
     return motion == Motion::kStatic ? 0 : motion == Motion::kGroundVelocity ? 2 : 3;
   }
   bool scale = false;  // the telemetry's scale error eps, a nuisance state with its prior
-  [[nodiscard]] int n() const { return 3 + nv() + (cues.size ? 1 : 0) + (scale ? 1 : 0); }
+  bool slope = false;  // the ground's slope (tan, east and north), nuisance states with their prior
+  [[nodiscard]] int n() const { return 3 + nv() + (cues.size ? 1 : 0) + (slope ? 2 : 0) + (scale ? 1 : 0); }
   [[nodiscard]] int iH() const { return 3 + nv(); }
+  [[nodiscard]] int iS() const { return 3 + nv() + (cues.size ? 1 : 0); }
   [[nodiscard]] int iE() const { return n() - 1; }
   [[nodiscard]] Vec3 velocity(const VecP& th) const {
     Vec3 v = Vec3::Zero();
@@ -93,6 +96,17 @@ std::optional<Measured> measured(const Observation& o) {
 }
 
 // kTelemetry: the prior on the telemetry's scale, a nuisance (not reported as a cue).
+// The range profile's search: the nearest range it tries (a fraction of the optimum's), the
+// farthest (a multiple), and the most doublings of its step.
+constexpr double kProfileFloor = 0.05;
+constexpr double kProfileCeiling = 100.0;
+constexpr int kProfileSteps = 8;
+const double kProfileRoot = std::sqrt(7.814727903251178);  // chi-square(3) 95 %
+
+// The range pin's sigma, relative to how far it moves the range: stiff against the data there,
+// yet well conditioned after Jacobi scaling.
+constexpr double kPinSigma = 1e-3;
+
 enum Cue { kBearings = 0, kSize = 1, kGround = 2, kPrior = 3, kTelemetry = 4, kCueCount = 5 };
 constexpr std::array<const char*, kCueCount> kCueNames{"bearings", "size", "ground", "size_prior", "telemetry"};
 
@@ -104,6 +118,7 @@ struct Terms {
   int rows = 0;
   std::array<MatP, kCueCount> info;  // per cue J^T W J (when asked for)
   std::vector<double> sq;            // per frame squared residual norm
+  double pin_chi2 = 0;               // the range pin's share of chi2
 };
 
 struct Context {
@@ -111,12 +126,15 @@ struct Context {
   Layout layout;
   std::vector<Measured> meas;
   double ground_z = 0;      // the ground's height, m
-  double ground_sigma = 1;  // of the base height, m (slope x distance and the agl's own)
+  double ground_sigma = 1;  // of the ground's height under the cameras, m (the agl's own)
+  double slope_sigma = 0;   // tan of the ground slope's 1-sigma
   Vec2 camera_centroid = Vec2::Zero();
   double prior_mean = 0, prior_sigma = 1;
   std::vector<double> weights;  // robust, per frame
   double camera_var = 0;        // camera position noise per axis, m^2
   std::vector<std::array<double, 3>> row_sd;  // each row's sigma, frozen per solve
+  double pin_range = 0;  // > 0: a stiff pseudo-row holds the range there (the range profile)
+  double pin_sd = 0;     // its sigma, m
 };
 
 // Projection of a world point into camera o: normalized (x, y) and d(x, y)/d point.
@@ -144,7 +162,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   const EstimateOptions& opt = *p.options;
   t->H.setZero(n, n);
   t->g.setZero(n);
-  t->cost = t->chi2 = 0;
+  t->cost = t->chi2 = t->pin_chi2 = 0;
   t->rows = 0;
   t->sq.assign(p.obs.size(), 0.0);
   if (with_info) {
@@ -242,10 +260,26 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     if (with_info) t->info[cu].noalias() += J.transpose() * J;
   };
   if (L.cues.ground) {
+    // The base on the ground: a plane through the ground under the cameras, tilted by the slope.
     RowP J = RowP::Zero(n);
-    J(2) = 1 / c.ground_sigma;
-    J(L.iH()) = -0.5 / c.ground_sigma;
-    pseudo((pos.z() - Hh - c.ground_z) / c.ground_sigma, J, kGround);
+    J(2) = 1;
+    J(L.iH()) = -0.5;
+    double res = pos.z() - Hh - c.ground_z;
+    if (L.slope) {
+      const Vec2 d = pos.head<2>() - c.camera_centroid;
+      const Vec2 sl(th(L.iS()), th(L.iS() + 1));
+      res -= sl.dot(d);
+      J(0) = -sl.x();
+      J(1) = -sl.y();
+      J(L.iS()) = -d.x();
+      J(L.iS() + 1) = -d.y();
+    }
+    pseudo(res / c.ground_sigma, RowP(J / c.ground_sigma), kGround);
+    for (int k = 0; L.slope && k < 2; ++k) {
+      RowP Jk = RowP::Zero(n);
+      Jk(L.iS() + k) = 1 / c.slope_sigma;
+      pseudo(th(L.iS() + k) / c.slope_sigma, Jk, kGround);
+    }
   }
   if (L.cues.prior) {
     RowP J = RowP::Zero(n);
@@ -256,6 +290,17 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     RowP J = RowP::Zero(n);
     J(L.iE()) = 1 / opt.baseline_sigma;
     pseudo(eps / opt.baseline_sigma, J, kTelemetry);
+  }
+  if (c.pin_range > 0) {
+    const Vec3 d = pos - p.ref.camera_position;
+    const double r = d.norm();
+    if (!(r > 0)) return false;
+    const double sd = c.pin_sd;
+    RowP J = RowP::Zero(n);
+    J.head<3>() = d.transpose() / (r * sd);
+    const double res = (r - c.pin_range) / sd;
+    pseudo(res, J, kTelemetry);
+    t->pin_chi2 = res * res;
   }
   return true;
 }
@@ -335,10 +380,23 @@ Fit run_lm(Context& c, const VecP& start) {
   return f;
 }
 
+// The terms at a fit's optimum with the row variances taken there: a solve holds them at its
+// start, and a cost compared across starts (or with a profile point) must not depend on where
+// that was.
+void settle(Context& c, Fit* f) {
+  Terms t;
+  std::vector<std::array<double, 3>> frozen;
+  if (!evaluate(c, f->th, &t, true, &frozen)) return;
+  c.row_sd = std::move(frozen);
+  f->terms = std::move(t);
+}
+
 // ---- starting points -------------------------------------------------------------------------
 
 // The point nearest all rays (sum of squared perpendicular distances), if well conditioned and
 // in front of every camera.
+constexpr double kNearestStartM = 0.1;
+
 std::optional<Vec3> nearest_to_rays(const Problem& p) {
   Mat3 A = Mat3::Zero();
   Vec3 y = Vec3::Zero();
@@ -351,8 +409,9 @@ std::optional<Vec3> nearest_to_rays(const Problem& p) {
   const Eigen::SelfAdjointEigenSolver<Mat3> eig(A);
   if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(2))) return std::nullopt;
   const Vec3 x = A.ldlt().solve(y);
+  // Rays from (nearly) one point meet there: a start at the cameras is no start.
   for (const auto& o : p.obs) {
-    if (!(o.b_world().dot(x - o.camera_position()) > 0)) return std::nullopt;
+    if (!(o.b_world().dot(x - o.camera_position()) > kNearestStartM)) return std::nullopt;
   }
   return x;
 }
@@ -411,6 +470,7 @@ VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optiona
   th.head<3>() = pos;
   for (int k = 0; k < L.nv(); ++k) th(3 + k) = vel(k);
   if (L.cues.size) th(L.iH()) = H ? *H : height_from(c, pos, L.velocity(th));
+  if (L.slope) th.segment<2>(L.iS()).setZero();
   if (L.scale) th(L.iE()) = 0;
   return th;
 }
@@ -426,6 +486,10 @@ struct ModelFit {
   Terms terms;    // at th, with per-cue information
   int iterations = 0;
   std::vector<double> weights;
+  // auto's static answer: the covariance reported instead of cov, in motion_layout's parameters
+  // (undetected_motion); empty otherwise.
+  MatP motion_cov;
+  Layout motion_layout;
   [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
 };
 
@@ -449,16 +513,10 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
     }
     c.ground_z = z / static_cast<double>(p.obs.size());
     c.camera_centroid = ctr / static_cast<double>(p.obs.size());
+    c.ground_sigma = std::max(1e-3, opt.agl_sigma_m);  // 1 mm floor: exact options
+    c.slope_sigma = std::tan(opt.ground_slope_sigma_rad);
   }
   return c;
-}
-
-// The base height's sigma for a target at pos: the slope over the distance from the cameras.
-void set_ground_sigma(Context& c, const Vec3& pos) {
-  const EstimateOptions& opt = *c.p->options;
-  const double d = (pos.head<2>() - c.camera_centroid).norm();
-  const double s = std::tan(opt.ground_slope_sigma_rad) * d;
-  c.ground_sigma = std::max(1e-3, std::sqrt(opt.agl_sigma_m * opt.agl_sigma_m + s * s));  // 1 mm floor: exact options
 }
 
 ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
@@ -488,15 +546,13 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
 
   std::optional<Fit> best;
   for (const VecP& s : starts) {
-    if (L.cues.ground) set_ground_sigma(c, s.head<3>());
     Fit f = run_lm(c, s);
     if (!f.valid) continue;
     {
-      // The row variances and the ground's slope term depend on the state: refit once with them
-      // taken at the optimum.
-      if (L.cues.ground) set_ground_sigma(c, f.th.head<3>());
+      // The row variances depend on the state: refit once with them taken at the optimum.
       Fit g = run_lm(c, f.th);
       if (g.valid) f = std::move(g);
+      settle(c, &f);
     }
     const bool better = !best || (f.converged && !best->converged) ||
                         (f.converged == best->converged && f.terms.cost < best->terms.cost);
@@ -554,7 +610,7 @@ std::string missing_cues(const Cues& have, bool boxes) {
 // The covariance an answer reports: the inverse information, inflated by the noise scale when the
 // residuals reject the assumed noise (chi-square test). The telemetry's scale error is already in
 // it: eps is a state with its prior, marginalized by the inverse.
-MatP honest_covariance(const Problem& p, const ModelFit& m, FitTest* fit) {
+double noise_inflation(const Problem& p, const ModelFit& m, FitTest* fit) {
   const EstimateOptions& opt = *p.options;
   fit->chi2 = m.terms.chi2;
   fit->dof = m.dof();
@@ -567,7 +623,34 @@ MatP honest_covariance(const Problem& p, const ModelFit& m, FitTest* fit) {
       fit->noise_scale = std::sqrt(s2);
     }
   }
-  return inflate * m.cov;
+  return inflate;
+}
+
+// A static answer of auto: the test keeps the static model when it cannot see the motion, and a
+// motion it cannot see (along the depth ambiguity above all) still moves the answer. The moving
+// model's information at the static solution, with the prior v ~ N(0, speed_sigma^2 I), gives
+// what such a motion does to the position (math.md §11.13). False: no prior, or singular.
+bool undetected_motion(const Problem& p, const Layout& moving, const std::vector<Measured>& meas, ModelFit* st) {
+  const double sv = p.options->speed_sigma_mps;
+  if (!(sv > 0)) return false;
+  Context c = make_context(p, moving, meas);
+  VecP th = VecP::Zero(moving.n());
+  th.head<3>() = st->th.head<3>();
+  if (moving.cues.size) th(moving.iH()) = st->th(st->layout.iH());
+  if (moving.slope) th.segment<2>(moving.iS()) = st->th.segment<2>(st->layout.iS());
+  if (moving.scale) th(moving.iE()) = st->th(st->layout.iE());
+  if (st->weights.size() == p.obs.size()) c.weights = st->weights;
+  Terms t;
+  std::vector<std::array<double, 3>> frozen;
+  if (!evaluate(c, th, &t, false, &frozen)) return false;
+  MatP info = t.H;
+  for (int k = 0; k < moving.nv(); ++k) info(3 + k, 3 + k) += 1 / (sv * sv);
+  double rc = 0;
+  const auto inv = scaled_inverse(info, &rc);
+  if (!inv || rc < p.options->min_rcond) return false;
+  st->motion_cov = *inv;
+  st->motion_layout = moving;
+  return true;
 }
 
 // The box centre lies on the object's visible side, not at its centre (a car seen obliquely, a
@@ -588,8 +671,109 @@ double aim_sigma(const Problem& p, const Vec3& centre, const Vec3& vel) {
   return k * w[w.size() / 2];
 }
 
-Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view method, const Cues& available,
-                     bool boxes) {
+// The camera's mean velocity over the frames (least squares), for the scale family's velocity.
+Vec3 camera_velocity(const Problem& p) {
+  double tm = 0;
+  Vec3 cm = Vec3::Zero();
+  for (const auto& o : p.obs) {
+    tm += o.time_s;
+    cm += o.camera_position();
+  }
+  const double n = static_cast<double>(p.obs.size());
+  tm /= n;
+  cm /= n;
+  double stt = 0;
+  Vec3 stc = Vec3::Zero();
+  for (const auto& o : p.obs) {
+    stt += (o.time_s - tm) * (o.time_s - tm);
+    stc += (o.time_s - tm) * (o.camera_position() - cm);
+  }
+  return stt > 0 ? Vec3(stc / stt) : Vec3::Zero();
+}
+
+// The range profile (math.md §11.14): twice the rise of the cost, minimized over every other
+// state with the range pinned at r, in units of the noise scale. The start is the optimum moved
+// along the scale family of §11.12, which every cue but the ground and the size prior leaves
+// invariant. nullopt: no start in front of every camera.
+std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas,
+                                   double r, double inflate) {
+  const Layout& L = m.layout;
+  Context c = make_context(p, L, meas);
+  const Vec3 c0 = p.ref.camera_position;
+  const double s = r / (m.th.head<3>() - c0).norm();
+  VecP th = m.th;
+  th.head<3>() = c0 + s * (m.th.head<3>() - c0);
+  if (L.cues.size) th(L.iH()) = s * m.th(L.iH());
+  const Vec3 v = s * L.velocity(m.th) + (1 - s) * camera_velocity(p);
+  for (int k = 0; k < L.nv(); ++k) th(3 + k) = v(k);
+  c.pin_range = r;
+  c.pin_sd = std::max(kPinSigma * std::abs(r - (m.th.head<3>() - c0).norm()), 1e-9 * r);
+  Fit f = run_lm(c, th);
+  if (!f.valid) return std::nullopt;
+  settle(c, &f);
+  return std::max(0.0, 2 * (f.terms.cost - 0.5 * f.terms.pin_chi2 - m.terms.cost)) / inflate;
+}
+
+struct RangeProfile {
+  double sigma = 0;  // 1-sigma half-width of the likelihood interval (the wider side), m
+  double lo = 0, hi = 0;  // that interval, m
+  bool determined = true;  // false: flat to near zero range or beyond 100 times it
+};
+
+// Where the likelihood along the range is flatter than its curvature at the optimum says (a
+// near-degenerate problem), the interval comes from the profile. On each side the point where
+// chi-square has risen by kProfileRise, the 95 % contour of a 3-dof ellipsoid (found from 2
+// sigma_q out, doubling, interpolated in the square root of the rise), gives the half-width:
+// that distance / sqrt(kProfileRise), never below sigma_q. So the reported ellipsoid reaches
+// as far along the range as the likelihood's own 95 % region. A side that stays flat down to
+// kProfileFloor of the range reaches zero; one flat beyond kProfileCeiling times it is not
+// determined.
+RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas, double r0,
+                           double sigma_q, double inflate) {
+  RangeProfile out;
+  out.sigma = sigma_q;
+  out.lo = r0 - sigma_q;
+  out.hi = r0 + sigma_q;
+  for (const int side : {-1, 1}) {
+    double delta = 2 * sigma_q, prev_delta = 0, prev_root = 0;
+    double half = sigma_q;
+    for (int k = 0;; ++k) {
+      const bool floor = side < 0 && delta >= (1 - kProfileFloor) * r0;
+      if (floor) delta = (1 - kProfileFloor) * r0;
+      const auto rise = profile_rise(p, m, meas, r0 + side * delta, inflate);
+      if (!rise) {
+        // No fit in front of every camera there: the likelihood ends within delta.
+        if (side > 0) out.determined = false;
+        half = std::max(sigma_q, delta / kProfileRoot);
+        break;
+      }
+      const double root = std::sqrt(*rise);
+      if (root >= kProfileRoot) {
+        const double at = prev_delta + (kProfileRoot - prev_root) * (delta - prev_delta) / (root - prev_root);
+        half = std::max(sigma_q, at / kProfileRoot);
+        break;
+      }
+      if (floor) {
+        half = std::max(sigma_q, r0 / kProfileRoot);
+        break;
+      }
+      if (delta > kProfileCeiling * r0 || k >= kProfileSteps) {
+        out.determined = false;
+        break;
+      }
+      prev_delta = delta;
+      prev_root = root;
+      delta *= 2;
+    }
+    if (!out.determined) return out;
+    out.sigma = std::max(out.sigma, half);
+    (side < 0 ? out.lo : out.hi) = r0 + side * half;
+  }
+  return out;
+}
+
+Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas, std::string_view method,
+                     const Cues& available, bool boxes) {
   Estimate e;
   const EstimateOptions& opt = *p.options;
   e.method = std::string(method);
@@ -610,9 +794,12 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view metho
     return e;
   }
   FitTest fit;
-  const MatP C = honest_covariance(p, m, &fit);
+  const bool undetected = m.motion_cov.size() > 0;
+  const Layout& shown = undetected ? m.motion_layout : m.layout;
+  const double inflate = noise_inflation(p, m, &fit);
+  const MatP C = inflate * (undetected ? m.motion_cov : m.cov);
   e.fit = fit;
-  const Mat6P G = m.layout.G();
+  const Mat6P G = shown.G();
   const Mat6 cov6 = G * C * G.transpose();
   e.state.position = m.th.head<3>();
   e.state.velocity = m.layout.velocity(m.th);
@@ -620,7 +807,21 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view metho
   const double aim = aim_sigma(p, e.state.position, e.state.velocity);
   e.state.covariance.topLeftCorner<3, 3>() += aim * aim * Mat3::Identity();
   e.range_m = (e.state.position - p.ref.camera_position).norm();
-  if (m.layout.cues.size) e.size_m = SizeEstimate{m.th(m.layout.iH()), std::sqrt(C(m.layout.iH(), m.layout.iH()))};
+  // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14).
+  const Vec3 los = (e.state.position - p.ref.camera_position) / e.range_m;
+  const Mat3 own = (m.layout.G() * m.cov * m.layout.G().transpose()).topLeftCorner<3, 3>();
+  const double sigma_q = std::sqrt(std::max(0.0, inflate * los.dot(own * los)));
+  const RangeProfile prof = range_profile(p, m, meas, e.range_m, sigma_q, inflate);
+  if (!prof.determined) {
+    e.status = Status::kUnobservable;
+    e.message = fmt::format("the range is not determined: the {} model's likelihood stays flat from {:.3g} m "
+                            "toward zero or beyond {:.3g} times it{}",
+                            e.model, e.range_m, kProfileCeiling, resolve);
+    return e;
+  }
+  const bool flat = prof.sigma > 1.05 * sigma_q;
+  if (flat) e.state.covariance.topLeftCorner<3, 3>() += (prof.sigma * prof.sigma - sigma_q * sigma_q) * los * los.transpose();
+  if (m.layout.cues.size) e.size_m = SizeEstimate{m.th(m.layout.iH()), std::sqrt(C(shown.iH(), shown.iH()))};
   // Information shares: tr(C I_cue), normalized over the cues (the telemetry-scale prior, a
   // nuisance, is left out), so that they sum to 1.
   double total = 0;
@@ -646,6 +847,15 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view metho
   }
   e.message = fmt::format("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {} model; {}", p.obs.size(), e.range_m,
                           sigma_r, e.model, m.message);
+  if (flat) {
+    e.message += fmt::format("; the range's likelihood is flatter than its curvature: its 1-sigma interval "
+                             "{:.3g}-{:.3g} m is the profile's",
+                             prof.lo, prof.hi);
+  }
+  if (undetected) {
+    e.message += fmt::format("; the covariance allows a motion of {:.3g} m/s (1 sigma) the test could not see",
+                             opt.speed_sigma_mps);
+  }
   if (fit.noise_scale) {
     e.message += fmt::format("; the residuals reject the assumed noise (chi2 {:.1f} on {} dof, p = {:.1e}): "
                              "covariance inflated by the noise scale {:.2f} squared",
@@ -654,7 +864,71 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, std::string_view metho
   return e;
 }
 
+// The cues the observations and options support: boxes in every frame give the size, and with an
+// agl in every frame the ground; a size prior needs boxes.
+Cues available_cues(const Problem& p, const std::vector<Measured>& meas, bool* boxes, bool* agl) {
+  *boxes = std::all_of(meas.begin(), meas.end(), [](const Measured& m) { return m.edges; });
+  *agl = std::all_of(p.obs.begin(), p.obs.end(), [](const Observation& o) { return o.agl_m.has_value(); });
+  Cues c;
+  c.size = *boxes;
+  c.ground = *boxes && *agl;
+  c.prior = *boxes && p.options->size_prior_m.has_value();
+  return c;
+}
+
+Layout make_layout(const EstimateOptions& opt, Motion mo, Cues cues) {
+  Layout L;
+  L.motion = mo;
+  L.cues = cues;
+  L.scale = opt.baseline_sigma > 0;
+  L.slope = cues.ground && opt.ground_slope_sigma_rad > 0;
+  return L;
+}
+
 }  // namespace
+
+std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& pos, const Vec3& vel, double height_m) {
+  std::vector<Measured> meas;
+  for (const auto& o : p.obs) {
+    const auto m = measured(o);
+    if (!m) return std::nullopt;
+    meas.push_back(*m);
+  }
+  bool boxes = false, agl = false;
+  const Cues avail = available_cues(p, meas, &boxes, &agl);
+  Cues cues = avail;
+  Motion mo = Motion::kStatic;
+  switch (method) {
+    case Method::kStatic: break;
+    case Method::kBearingAngle:
+      mo = Motion::kConstantVelocity;
+      cues.ground = false;
+      break;
+    case Method::kGround:
+      if (!avail.ground) return std::nullopt;
+      mo = Motion::kGroundVelocity;
+      break;
+    case Method::kAuto:
+      if (vel.squaredNorm() > 0) mo = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
+      break;
+    default: return std::nullopt;
+  }
+  const Layout L = make_layout(*p.options, mo, cues);
+  const Context c = make_context(p, L, meas);
+  const VecP th = make_theta(c, pos, vel, height_m);
+  Terms t;
+  std::vector<std::array<double, 3>> frozen;
+  if (!evaluate(c, th, &t, false, &frozen)) return std::nullopt;
+  Context at = c;
+  at.row_sd = std::move(frozen);
+  if (!evaluate(at, th, &t, false)) return std::nullopt;
+  double rc = 0;
+  const auto inv = scaled_inverse(t.H, &rc);
+  if (!inv || rc < p.options->min_rcond) return std::nullopt;
+  const Mat6P G = L.G();
+  const Mat6 C = G * (*inv) * G.transpose();
+  return Mat6(0.5 * (C + C.transpose()));
+}
 
 Estimate solve_upright(Method method, const Problem& p) {
   const EstimateOptions& opt = *p.options;
@@ -669,21 +943,16 @@ Estimate solve_upright(Method method, const Problem& p) {
   };
   std::vector<Measured> meas;
   meas.reserve(p.obs.size());
-  bool boxes = true;
   for (const auto& o : p.obs) {
     const auto m = measured(o);
     if (!m) {
       return fail(Status::kFailed,
                   fmt::format("frame {}: the bearing is 90 degrees or more off the optical axis", o.frame));
     }
-    boxes = boxes && m->edges;
     meas.push_back(*m);
   }
-  const bool agl = std::all_of(p.obs.begin(), p.obs.end(), [](const Observation& o) { return o.agl_m.has_value(); });
-  Cues avail;
-  avail.size = boxes;
-  avail.ground = boxes && agl;
-  avail.prior = boxes && opt.size_prior_m.has_value();
+  bool boxes = false, agl = false;
+  const Cues avail = available_cues(p, meas, &boxes, &agl);
   if ((method == Method::kBearingAngle || method == Method::kGround) && !boxes) {
     return fail(Status::kInsufficient, fmt::format("{} needs a detection box in every frame (its top and bottom)", name));
   }
@@ -695,22 +964,16 @@ Estimate solve_upright(Method method, const Problem& p) {
   std::vector<VecP> extra;
   if (lin.status == Status::kOk) extra.push_back(lin.s);
 
-  const auto layout = [&](Motion mo, Cues cues) {
-    Layout L;
-    L.motion = mo;
-    L.cues = cues;
-    L.scale = opt.baseline_sigma > 0;
-    return L;
-  };
+  const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
   Cues bearing_angle = avail;
   bearing_angle.ground = false;
   switch (method) {
-    case Method::kStatic: return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, {}), name, avail, boxes);
+    case Method::kStatic: return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, {}), meas, name, avail, boxes);
     case Method::kBearingAngle:
-      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, extra), name,
+      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, extra), meas, name,
                          bearing_angle, boxes);
     case Method::kGround:
-      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), name, avail, boxes);
+      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), meas, name, avail, boxes);
     default: break;
   }
   // auto: the static model unless the data reject it in favour of the moving one.
@@ -724,6 +987,8 @@ Estimate solve_upright(Method method, const Problem& p) {
     from_static.insert(from_static.begin(), s6);
   }
   const ModelFit mv = fit_model(p, layout(moving, avail), meas, from_static);
+  ModelFit st_shown = st;
+  if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
   bool keep_static = st.status == Status::kOk;
   std::string choice;
   if (keep_static && mv.terms.rows > 0 && mv.status != Status::kFailed) {
@@ -739,7 +1004,7 @@ Estimate solve_upright(Method method, const Problem& p) {
   } else if (keep_static) {
     choice = "static model (the moving model has no fit)";
   }
-  Estimate e = keep_static ? to_estimate(p, st, name, avail, boxes) : to_estimate(p, mv, name, avail, boxes);
+  Estimate e = keep_static ? to_estimate(p, st_shown, meas, name, avail, boxes) : to_estimate(p, mv, meas, name, avail, boxes);
   if (!choice.empty()) e.message += "; " + choice;
   return e;
 }

@@ -69,6 +69,18 @@ TEST_F(CuesCli, ValuesOutOfRangeNameTheFlag) {
     refused({"--agl-m", "30", "--ground-slope-deg=" + bad}, {"--ground-slope-deg"});
   }
   refused({"--method", "nonsense"}, {"--method", "auto", "bearing-angle"});
+  for (const std::string bad : {"-1", "nan", "inf"}) refused({"--speed-sigma-mps=" + bad}, {"--speed-sigma-mps"});
+}
+
+// --speed-sigma-mps is auto's (the undetected motion of its static answers): with another method
+// it cannot take effect.
+TEST_F(CuesCli, SpeedSigmaNeedsAuto) {
+  ASSERT_FALSE(HasFailure());
+  for (const char* m : {"static", "mle", "ground", "linear"}) {
+    refused({"--method", m, "--speed-sigma-mps", "1"}, {"--speed-sigma-mps", "--method auto"});
+  }
+  const Outcome ok = sb_.run(localize({"--speed-sigma-mps", "0.5"}));
+  EXPECT_EQ(ok.code, 0) << ok;
 }
 
 TEST_F(CuesCli, CuesOfTheUprightObjectModelNeedAMethodThatUsesThem) {

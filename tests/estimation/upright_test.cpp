@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "support/paper_geometry.hpp"
 #include "support/stats.hpp"
@@ -57,6 +58,7 @@ EstimateOptions exact_model() {
   o.camera_sigma_m = 0;
   o.baseline_sigma = 0;
   o.aim_sigma_fraction = 0;
+  o.speed_sigma_mps = 0;  // a static target is static
   return o;
 }
 
@@ -212,6 +214,116 @@ TEST(Upright, TheAimPointAddsToThePositionCovariance) {
   EXPECT_EQ(a.state.position, b.state.position);
   const Mat3 added = b.state.covariance.topLeftCorner<3, 3>() - a.state.covariance.topLeftCorner<3, 3>();
   EXPECT_TRUE(added.isApprox(0.17 * 0.17 * Mat3::Identity(), 1e-3)) << added;
+}
+
+// At constant camera speed w, a target moving along the flight line at u looks exactly like a
+// static one at w / (w - u) of its range (math.md §11.12): the test keeps the static model and
+// the answer is off along the line of sight by about u / w of the range. With u drawn from auto's
+// speed prior, the static answer's covariance (the moving model's information with that prior,
+// §11.13) is consistent; the static model's own is not.
+TEST(Upright, AnUndetectedMotionIsInAutosStaticCovariance) {
+  Geometry g;
+  g.profile = Profile::kConstant;  // 2 m/s
+  const double sv = 0.2;
+  EstimateOptions with = exact_model();
+  with.speed_sigma_mps = sv;
+  std::mt19937_64 rng(19);
+  std::normal_distribution<double> speed(0.0, sv);
+  std::vector<double> nees, nees_own;
+  int kept = 0;
+  const int trials = 100;
+  for (int i = 0; i < trials; ++i) {
+    Upright u = paper_target(g, 0.0);
+    u.state.velocity = Vec3(speed(rng), 0, 0);  // along the flight line (the camera flies to -x)
+    const auto obs = boxes(g, u, 3.0, 3.0, rng);
+    const Estimate a = estimate(Method::kAuto, obs, with);
+    ASSERT_TRUE(a.ok()) << a.message;
+    if (a.model != "static") continue;
+    ++kept;
+    nees.push_back(nees3(a, u.state.position));
+    const Estimate own = estimate(Method::kAuto, obs, exact_model());
+    ASSERT_TRUE(own.ok() && own.model == "static") << own.message;
+    EXPECT_EQ(own.state.position, a.state.position);
+    nees_own.push_back(nees3(own, u.state.position));
+  }
+  EXPECT_GE(kept, trials - 6);  // the 1 % test's binomial 99.9 % bound, as above
+  expect_consistent(nees);
+  double sum = 0;
+  for (double v : nees_own) sum += v;
+  EXPECT_GT(sum, testing::chi2_quantile(3.0 * static_cast<double>(nees_own.size()), kZ99));
+}
+
+// A hovering camera ranges a static object from the ground alone: the depression of its base
+// below the horizon, against a ground whose slope is uncertain (math.md §11.14). Far away the
+// likelihood is flat toward infinity and the answer is unobservable; nearer it is skewed: the
+// interval comes from the range profile, wider than the curvature's on the far side, and the
+// ellipsoid's extent along the range covers the truth as often as it claims.
+TEST(Upright, AFlatRangeLikelihoodGivesTheProfilesInterval) {
+  Geometry g;
+  g.profile = Profile::kHover;
+  EstimateOptions opt = exact_model();
+  opt.agl_sigma_m = 0.01;
+  const double slope = opt.ground_slope_sigma_rad;  // 0.02 rad
+  std::mt19937_64 rng(20);
+  {
+    Upright far = paper_target(g, 0.0);
+    far.state.position.y() = 80.0;
+    const Estimate e = estimate(Method::kStatic, boxes(g, far, 3.0, 3.0, rng, g.height), opt);
+    EXPECT_EQ(e.status, Status::kUnobservable) << e.message;
+    EXPECT_NE(e.message.find("not determined"), std::string::npos) << e.message;
+  }
+  // The ground under the object is off by N(0, (slope d)^2), the estimator's own model.
+  std::normal_distribution<double> n(0.0, 1.0);
+  int answered = 0, covered = 0, widened = 0;
+  const int trials = 200;
+  for (int i = 0; i < trials; ++i) {
+    Upright u = paper_target(g, 0.0);
+    const double d = 15.0;
+    u.state.position.y() = d;
+    u.state.position.z() = 0.5 * u.height + std::tan(slope) * d * n(rng);
+    const Estimate e = estimate(Method::kStatic, boxes(g, u, 3.0, 3.0, rng, g.height), opt);
+    if (!e.ok()) continue;
+    ++answered;
+    // The range along the line of sight, against the ellipsoid's 95 % extent there.
+    const Vec3 los = (e.state.position - Vec3(0, 0, g.height)).normalized();
+    const double sr = std::sqrt(los.dot(e.state.covariance.topLeftCorner<3, 3>() * los));
+    covered += std::abs(los.dot(e.state.position - u.state.position)) <= std::sqrt(7.814727903251178) * sr;
+    widened += e.message.find("profile") != std::string::npos;
+  }
+  EXPECT_GE(answered, trials / 2);  // a guard: coverage is what is tested
+  // Binomial: 95 % coverage gives at least 0.95 - 3.09 sqrt(0.95 0.05 / n) of n (99.9 %).
+  EXPECT_GE(covered, answered * (0.95 - 3.09 * std::sqrt(0.95 * 0.05 / answered)));
+  EXPECT_GE(widened, answered / 2);
+}
+
+// upright_crlb is the bound of the model each method fits: the static and ground fits of the
+// exact model are efficient, so their errors against it have a chi-square(3) NEES.
+TEST(Upright, ErrorsMatchTheUprightCrlb) {
+  Geometry g;
+  EstimateOptions opt = exact_model();
+  opt.ground_slope_sigma_rad = 0;
+  opt.agl_sigma_m = 0.05;
+  for (const double speed : {0.0, 1.5}) {
+    const Upright u = paper_target(g, speed);
+    const Method m = speed == 0 ? Method::kStatic : Method::kGround;
+    std::mt19937_64 rng(21);
+    const auto bound = upright_crlb(m, u.state, u.height, boxes(g, u, 3.0, 3.0, rng, g.height), opt);
+    ASSERT_TRUE(bound.has_value());
+    const Mat3 C = bound->topLeftCorner<3, 3>();
+    std::vector<double> nees;
+    for (int i = 0; i < 100; ++i) {
+      const Estimate e = estimate(m, boxes(g, u, 3.0, 3.0, rng, g.height), opt);
+      ASSERT_TRUE(e.ok()) << e.message;
+      const Vec3 d = e.state.position - u.state.position;
+      nees.push_back(d.dot(C.ldlt().solve(d)));
+    }
+    expect_consistent(nees);
+  }
+  // Not a method of the upright model; a ground bound without the height above ground.
+  std::mt19937_64 rng(22);
+  const Upright u = paper_target(g, 1.5);
+  EXPECT_FALSE(upright_crlb(Method::kMle, u.state, u.height, boxes(g, u, 3.0, 3.0, rng, g.height)).has_value());
+  EXPECT_FALSE(upright_crlb(Method::kGround, u.state, u.height, boxes(g, u, 3.0, 3.0, rng)).has_value());
 }
 
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {

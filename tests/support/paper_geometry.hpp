@@ -12,7 +12,7 @@
 
 namespace flyloc::testing {
 
-enum class Profile { kPaper, kBrief, kConstant };
+enum class Profile { kPaper, kBrief, kConstant, kHover };
 
 /// Distance flown along the line at time t (docs/math.md §1 profiles).
 inline double flown(Profile p, double t) {
@@ -21,6 +21,7 @@ inline double flown(Profile p, double t) {
     case Profile::kPaper: return 2.6537 * (t - tau * (1 - std::exp(-t / tau)));
     case Profile::kBrief: return 11.11 * (t - tau * (1 - std::exp(-t / tau)));
     case Profile::kConstant: return 2.0 * t;
+    case Profile::kHover: return 0.0;
   }
   return 0;
 }

@@ -6,6 +6,7 @@
 
 #include "flyloc/core/types.hpp"
 #include "flyloc/estimation/estimate.hpp"
+#include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/observation.hpp"
 
 namespace flyloc {
@@ -21,5 +22,17 @@ namespace flyloc {
 [[nodiscard]] std::optional<Mat6> crlb(const TargetState& truth,
                                        std::span<const Observation> observations,
                                        double min_rcond = 1e-12);
+
+/// CRLB of (position, velocity) at the last observation's time for the model that an
+/// upright-object method fits (docs/math.md §11): `static` (the static model), `bearing-angle`
+/// (3D constant velocity, size), `ground` (constant velocity on the ground, size, ground), `auto`
+/// (static when truth.velocity is zero, else constant velocity on the ground with boxes, in 3D
+/// without), each with the cues `options` and the observations support (boxes: size; agl: ground;
+/// a size prior). `truth` is the object's centre at truth.time_s, `height_m` its height. The
+/// nuisances (telemetry scale, ground slope) are at their prior means and marginalised. Empty
+/// for another method, an observation behind the camera, or a singular information.
+[[nodiscard]] std::optional<Mat6> upright_crlb(Method method, const TargetState& truth, double height_m,
+                                               std::span<const Observation> observations,
+                                               const EstimateOptions& options = {});
 
 }  // namespace flyloc

@@ -76,6 +76,10 @@ struct EstimateOptions {
   /// auto keeps the static model unless the likelihood-ratio test of the moving model's
   /// improvement has a p-value below this.
   double model_alpha = 0.01;
+  /// When auto keeps the static model, a slow motion the test could not detect still moves the
+  /// answer: its covariance is the moving model's at the static solution with a prior
+  /// N(0, speed_sigma_mps^2) on each velocity component. 0: the static model's own covariance.
+  double speed_sigma_mps = 3.0;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
