@@ -23,6 +23,10 @@ foreach(_dir core geometry geodesy estimation sim render detection calibration t
   endif()
 endforeach()
 target_compile_definitions(io_test PRIVATE FLYLOC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# The KITTI dev cases are read in place (their licence keeps them out of the repository).
+set(FLYLOC_KITTI_DEV_DIR "${PROJECT_SOURCE_DIR}/../shared/data/kitti-dev" CACHE PATH
+    "The KITTI dev cases for the eval cases tests (tests/eval/synthetic_control_test.cpp, tests/e2e/eval_cases_test.cpp)")
+target_compile_definitions(eval_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
 
 file(GLOB _stat CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/statistical/*_test.cpp)
 if(_stat)
@@ -47,8 +51,5 @@ if(_e2e)
   target_compile_definitions(e2e_test PRIVATE FLYLOC_BINARY="$<TARGET_FILE:flyloc>"
                              FLYLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(e2e_test flyloc)
-  # The KITTI dev cases are read in place (their licence keeps them out of the repository).
-  set(FLYLOC_KITTI_DEV_DIR "${PROJECT_SOURCE_DIR}/../shared/data/kitti-dev" CACHE PATH
-      "The KITTI dev cases for the eval cases tests (tests/e2e/eval_cases_test.cpp)")
   target_compile_definitions(e2e_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
 endif()

@@ -2,6 +2,7 @@
 // flyloc eval cases: localize on a folder of labelled cases, compared with their truth.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdint>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
@@ -44,6 +45,8 @@ struct CasesArgs {
   std::string dir, glob;
   std::optional<int> limit;
   EstimateFlags est;
+  bool synthetic_control = false;
+  std::uint64_t seed = 1;
   bool json = false;
   std::string out, report;
 };
@@ -53,6 +56,7 @@ void run_cases(const CasesArgs& a, const CLI::App& c) {
   opt.localize = localize_options(a.est, c);
   opt.cases_glob = a.glob;
   opt.limit = a.limit;
+  if (a.synthetic_control) opt.synthetic_control = eval::SyntheticControlOptions{.seed = a.seed};
   check_valid(opt.validate(), {{"limit", "--limit"}});
   check_output_files({{"--out", a.out}, {"--report", a.report}});
   Progress progress("eval cases");
@@ -96,6 +100,10 @@ void add_eval(CLI::App& app) {
   k->add_option("--cases", b->glob, "only the case folders whose name matches this glob, e.g. '0011_*'");
   k->add_option("--limit", b->limit, "at most this many cases (the first in name order)");
   add_estimate_flags(*k, b->est);
+  auto* control = k->add_flag("--synthetic-control", b->synthetic_control,
+                              "the synthetic control: each case's geometry with data drawn from the estimator's "
+                              "model, scored against the model trajectory (docs/formats.md)");
+  k->add_option("--seed", b->seed, "random seed of the synthetic control")->capture_default_str()->needs(control);
   k->add_flag("--json", b->json, "JSON (groups and every case) instead of markdown");
   k->add_option("--out", b->out, "write to this file instead of stdout");
   k->add_option("--report", b->report, "also write an HTML report with plots (docs/report.md)");

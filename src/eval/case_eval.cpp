@@ -14,6 +14,7 @@
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/estimation/metrics.hpp"
+#include "flyloc/eval/synthetic_control.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/case_truth.hpp"
 #include "flyloc/io/detections.hpp"
@@ -134,7 +135,8 @@ std::vector<std::string> case_folders(const std::string& dir, const CaseEvalOpti
   return names;
 }
 
-std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOptions& options) {
+std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOptions& options,
+                                   const std::optional<SyntheticControlOptions>& control) {
   const fs::path dir(folder);
   const std::string name = dir.filename().empty() ? dir.parent_path().filename().string() : dir.filename().string();
   const std::string camera_path = (dir / "camera.yaml").string(), telemetry_path = (dir / "telemetry.csv").string(),
@@ -163,7 +165,31 @@ std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOpti
                                    detections_path, ids.size()));
     }
   }
-  const LocalizeResult result = localize({camera, telemetry, detections, detections_path}, o);
+  // The synthetic control: the case's data replaced by draws from the estimator's model, scored
+  // against the model trajectory; the true camera is the case's telemetry either way.
+  std::optional<ControlCase> synthetic;
+  if (control && !detections.empty()) {
+    const int id = truth.target_id ? *truth.target_id : detections.front().id;
+    synthetic = make_control_case(name, camera, telemetry, detections, id, truth, o, control->seed, truth_path);
+    if (synthetic->detections.empty()) {
+      throw InputError(detections_path, 0, "",
+                       fmt::format("the synthetic control has no box in view ({} frames behind the camera or "
+                                   "outside the image)",
+                                   synthetic->skipped_frames));
+    }
+  }
+  const LocalizeResult result =
+      synthetic ? localize({camera, synthetic->telemetry, synthetic->detections, detections_path + " (synthetic)"}, o)
+                : localize({camera, telemetry, detections, detections_path}, o);
+  // The true centre at a frame, or nullopt.
+  const auto truth_at = [&](int frame) -> std::optional<Vec3> {
+    if (synthetic) {
+      const CameraSample* s = telemetry.find(frame);
+      return s ? std::optional<Vec3>(synthetic->trajectory.at(s->time_s)) : std::nullopt;
+    }
+    const io::CaseTruthFrame* f = truth.find(frame);
+    return f ? std::optional<Vec3>(f->position) : std::nullopt;
+  };
 
   std::vector<CaseRow> rows;
   for (const TargetResult& t : result.targets) {
@@ -178,9 +204,10 @@ std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOpti
     r.message = e.message;
     r.frame = e.state.frame;
     r.detections = t.detections;
-    const io::CaseTruthFrame* tf = truth.find(e.state.frame);
+    if (synthetic) r.skipped_frames = synthetic->skipped_frames;
+    const std::optional<Vec3> tf = truth_at(e.state.frame);
     const CameraSample* cam = telemetry.find(e.state.frame);
-    if (tf && cam) r.true_range_m = (tf->position - cam->T_world_cam.t).norm();
+    if (tf && cam) r.true_range_m = (*tf - cam->T_world_cam.t).norm();
     if (e.ok()) {
       if (!tf) {
         throw InputError(truth_path, 0, "frames",
@@ -190,12 +217,12 @@ std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOpti
         throw InputError(telemetry_path, 0, "frame",
                          fmt::format("has no row for frame {}, the reference frame of the estimate", e.state.frame));
       }
-      const Vec3 d = e.state.position - tf->position;
+      const Vec3 d = e.state.position - *tf;
       const Mat3 C = e.state.covariance.topLeftCorner<3, 3>();
       r.range_m = e.range_m;
       r.range_error_rel = std::abs(e.range_m - r.true_range_m) / r.true_range_m;
       r.position_error_m = d.norm();
-      r.horizontal_error_m = horizontal_error(e.state.position, tf->position);
+      r.horizontal_error_m = horizontal_error(e.state.position, *tf);
       r.nees_3d = nees<3>(d, C);
       r.nees_h = nees<2>(d.head<2>(), C.topLeftCorner<2, 2>());
       r.covered95_3d = r.nees_3d <= kChi2Dof3P95;
@@ -255,7 +282,7 @@ CaseEvalResult run_case_eval(const std::string& dir, const CaseEvalOptions& opti
   for (int i = 0; i < total; ++i) {
     const std::string& name = res.case_names[static_cast<std::size_t>(i)];
     try {
-      auto rows = evaluate_case((fs::path(dir) / name).string(), options.localize);
+      auto rows = evaluate_case((fs::path(dir) / name).string(), options.localize, options.synthetic_control);
       res.rows.insert(res.rows.end(), std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));
     } catch (const InputError& e) {
       res.input_errors.push_back({name, e.source(), e.field(), e.what()});
@@ -316,6 +343,7 @@ Json options_json(const CaseEvalOptions& o) {
   j["cases_glob"] = o.cases_glob;
   j["limit"] = opt(o.limit);
   j["moved_threshold_m"] = o.moved_threshold_m;
+  j["synthetic_control"] = o.synthetic_control ? Json({{"seed", o.synthetic_control->seed}}) : Json(nullptr);
   return j;
 }
 
@@ -328,6 +356,21 @@ std::string to_markdown(const CaseEvalResult& r) {
                               r.dir, r.case_names.size(), r.rows.size(), to_string(l.method), l.pixel_sigma,
                               l.agl_m ? fmt::format(", camera {:g} m above the ground", *l.agl_m) : "",
                               r.input_errors.size(), r.input_errors.size() == 1 ? "" : "s");
+  if (r.options.synthetic_control) {
+    int skipped = 0, skipped_cases = 0;
+    for (const auto& row : r.rows) {
+      skipped += row.skipped_frames;
+      skipped_cases += row.skipped_frames > 0 ? 1 : 0;
+    }
+    s += fmt::format("Synthetic control (seed {}): each case's camera and telemetry poses with telemetry and boxes "
+                     "drawn from the estimator's model, scored against the model trajectory, not the truth{}.\n\n",
+                     r.options.synthetic_control->seed,
+                     skipped > 0 ? fmt::format("; {} frame{} of {} case{} left out (box behind the camera or outside "
+                                               "the image)",
+                                               skipped, skipped == 1 ? "" : "s", skipped_cases,
+                                               skipped_cases == 1 ? "" : "s")
+                                 : "");
+  }
   s += "| group | cases | ok | unobservable | insufficient | failed | range err median | range err p90 | "
        "pos err median m | 95 % covers 3D | 95 % covers horiz. | mean NEES 3D [95 % interval] | "
        "mean NEES horiz. [95 % interval] |\n";
@@ -399,6 +442,7 @@ std::string to_json(const CaseEvalResult& r) {
                      {"nees_h", c.nees_h},
                      {"covered95_3d", c.ok() ? Json(c.covered95_3d) : Json(nullptr)},
                      {"covered95_h", c.ok() ? Json(c.covered95_h) : Json(nullptr)}});
+    if (r.options.synthetic_control) cases.back()["skipped_frames"] = c.skipped_frames;
   }
   j["cases"] = std::move(cases);
   Json errors = Json::array();

@@ -130,6 +130,10 @@ CaseTruth parse_case_truth(const std::string& text, const std::string& source_na
     t.window_frames = r.integer(*v, "window_frames");
     if (*t.window_frames < 1) r.fail("window_frames", "must be at least 1");
   }
+  if (const Json* v = Reader::member(doc, "dimensions_hwl_m")) {
+    t.dimensions_hwl_m = r.vec3(*v, "dimensions_hwl_m");
+    if (!(t.dimensions_hwl_m->minCoeff() > 0)) r.fail("dimensions_hwl_m", "must be three sizes > 0 m");
+  }
   if (const Json* ego = Reader::member(doc, "ego")) {
     if (!ego->is_object()) r.fail("ego", "must be an object, not " + type_of(*ego));
     if (const Json* v = Reader::member(*ego, "manoeuvre")) t.manoeuvre = r.boolean(*v, "ego.manoeuvre");

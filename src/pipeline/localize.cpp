@@ -22,9 +22,8 @@ std::string LocalizeOptions::validate() const {
 namespace {
 
 // A box must lie in the camera's image, up to kBoxMarginFraction of its size past a border (boxes
-// clipped at the edge). Anything else is a detection of another camera or a corrupt row.
-constexpr double kBoxMarginFraction = 0.02;
-
+// clipped at the edge). Anything else is a detection of another camera or a corrupt row. The
+// same conditions as box_fits_image, one by one for the message.
 void check_box(const LocalizeInput& in, const Detection& d) {
   const Box& b = d.box;
   const double w = in.camera.width(), h = in.camera.height();
@@ -45,6 +44,14 @@ void check_box(const LocalizeInput& in, const Detection& d) {
 }
 
 }  // namespace
+
+bool box_fits_image(const CameraModel& camera, const Box& b) {
+  const double w = camera.width(), h = camera.height();
+  const double mx = 0.5 + kBoxMarginFraction * w, my = 0.5 + kBoxMarginFraction * h;
+  return b.width > 0 && std::isfinite(b.width) && b.height > 0 && std::isfinite(b.height) && b.left >= -mx &&
+         b.left <= w - 0.5 && b.top >= -my && b.top <= h - 0.5 && b.left + b.width <= w + mx - 1.0 &&
+         b.top + b.height <= h + my - 1.0;
+}
 
 std::vector<Observation> observations_for(const LocalizeInput& in, int id, double pixel_sigma,
                                           std::optional<double> agl_m) {

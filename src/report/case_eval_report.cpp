@@ -214,6 +214,12 @@ std::string case_eval_report_html(const eval::CaseEvalResult& r, const std::stri
                       page::fixed(l.pixel_sigma, 2),
                       l.agl_m ? fmt::format(", camera {} m above the ground", page::fixed(*l.agl_m, 2)) : "",
                       r.input_errors.size(), r.input_errors.size() == 1 ? "" : "s");
+  if (r.options.synthetic_control) {
+    body += fmt::format("<p class='summary'>Synthetic control (seed {}): each case's camera and telemetry poses with "
+                        "telemetry and boxes drawn from the estimator's model, scored against the model trajectory, "
+                        "not the truth.</p>\n",
+                        r.options.synthetic_control->seed);
+  }
   body += "<nav><a href='#groups'>groups</a><a href='#cases'>cases</a>";
   if (!r.input_errors.empty()) body += "<a href='#errors'>input errors</a>";
   body += "</nav></header>\n";

@@ -151,13 +151,33 @@ TEST(EvalCases, MalformedTruthIsListedAsAnInputErrorOfItsCase) {
   EXPECT_EQ(j.at("cases").size(), 3u);
 }
 
+TEST(EvalCases, SyntheticControlSaysSoAndKeepsItsSeed) {
+  REQUIRE_KITTI_DEV();
+  Sandbox box;
+  const std::string dir = link_cases(box);
+  Outcome r = box.run({"eval", "cases", dir, "--synthetic-control"});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "3 cases, 3 targets")) << r;
+  EXPECT_TRUE(contains(r.out, "\nSynthetic control (seed 1): ")) << r;
+  r = box.run({"eval", "cases", dir, "--synthetic-control", "--seed", "7", "--json"});
+  ASSERT_EQ(r.code, 0) << r;
+  const Json j = Json::parse(r.out);
+  EXPECT_EQ(j.at("options").at("synthetic_control").at("seed"), 7);
+  ASSERT_EQ(j.at("cases").size(), 3u);
+  for (const Json& c : j.at("cases")) EXPECT_TRUE(c.at("skipped_frames").is_number_integer()) << c;
+  // The seed means nothing without the control.
+  r = box.run({"eval", "cases", dir, "--seed", "7"});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "--synthetic-control")) << r;
+}
+
 TEST(EvalCases, HelpListsTheSelectionOutputAndEveryEstimationFlag) {
   Sandbox box;
   const Outcome r = box.run({"eval", "cases", "--help"});
   ASSERT_EQ(r.code, 0) << r;
   for (const char* flag : {"DIR", "--cases", "--limit", "--json", "--out", "--report", "--method", "--frames",
                            "--at-frame", "--pixel-sigma", "--loss", "--loss-scale", "--max-range-sigma", "--agl-m",
-                           "--size-prior-m", "--ground-slope-deg"}) {
+                           "--size-prior-m", "--ground-slope-deg", "--synthetic-control", "--seed"}) {
     EXPECT_TRUE(contains(r.out, flag)) << flag << "\n" << r;
   }
   const Outcome e = box.run({"eval", "--help"});

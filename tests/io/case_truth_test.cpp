@@ -43,6 +43,7 @@ TEST(case_truth, ReadsTheFieldsFlylocUses) {
   EXPECT_EQ(t.manoeuvre, true);
   ASSERT_TRUE(t.ego_path_length_m);
   EXPECT_DOUBLE_EQ(*t.ego_path_length_m, 4.963);
+  EXPECT_EQ(t.dimensions_hwl_m, Vec3(1.5, 1.6, 3.7));
   EXPECT_FALSE(t.target_id);
   ASSERT_EQ(t.frames.size(), 2u);
   EXPECT_EQ(t.frames[0].frame, 7);
@@ -70,6 +71,7 @@ TEST(case_truth, GenericSchemaWithOnlyTheRequiredFields) {
   EXPECT_FALSE(t.window_frames);
   EXPECT_FALSE(t.manoeuvre);
   EXPECT_FALSE(t.ego_path_length_m);
+  EXPECT_FALSE(t.dimensions_hwl_m);
   ASSERT_EQ(t.frames.size(), 1u);
   EXPECT_EQ(t.frames[0].position, Vec3(1, 2, 3));
 }
@@ -111,6 +113,8 @@ TEST(case_truth, EveryBrokenFieldIsAnInputErrorNamingItsKey) {
       {R"("path_length_m": 4.963)", R"("path_length_m": "far")", "ego.path_length_m", "must be a number"},
       {R"("path_length_m": 4.963)", R"("path_length_m": -1)", "ego.path_length_m", ">= 0"},
       {R"("ego": {)", R"("ego": 5, "x": {)", "ego", "must be an object"},
+      {"[1.5, 1.6, 3.7]", "[1.5, 1.6]", "dimensions_hwl_m", "[x, y, z]"},
+      {"[1.5, 1.6, 3.7]", "[1.5, 0, 3.7]", "dimensions_hwl_m", "sizes > 0"},
       {R"("frames": [)", R"("framez": [)", "frames", "is missing"},
       {R"("frames": [)", R"("frames": 5, "x": [)", "frames", "must be an array"},
       {R"({"frame": 7,)", R"({)", "frames[0].frame", "is missing"},

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/pipeline/localize.hpp"
@@ -97,6 +99,32 @@ TEST(Localize, ValidateNamesAglM) {
   const auto out = sim::simulate(*sc);
   o.agl_m = -1;
   EXPECT_THROW((void)localize({out.camera, out.telemetry, out.detections, "sim"}, o), InputError);
+}
+
+// A 100 x 50 image: the margin is 0.5 + 2 px across and 0.5 + 1 px down; observations_for
+// rejects exactly the boxes box_fits_image refuses.
+TEST(Localize, BoxFitsImageIsTheRuleLocalizeApplies) {
+  const CameraModel camera(100, 50, 100, 100, 49.5, 24.5);
+  Telemetry telemetry;
+  telemetry.samples.push_back({.frame = 1, .time_s = 0, .T_world_cam = {}});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::pair<Box, bool>> boxes{
+      {{0, 0, 10, 10}, true},          {{-2.5, -1.5, 10, 10}, true},   {{-2.6, 0, 10, 10}, false},
+      {{0, -1.6, 10, 10}, false},      {{91.5, 0, 10, 10}, true},      {{91.6, 0, 10, 10}, false},
+      {{0, 40.5, 10, 10}, true},       {{0, 40.6, 10, 10}, false},     {{0, 0, 0, 10}, false},
+      {{0, 0, 10, nan}, false},        {{99.5, 49.5, 1, 0.5}, true},   {{99.6, 0, 0.1, 10}, false}};
+  for (const auto& [box, fits] : boxes) {
+    SCOPED_TRACE(::testing::Message() << box.left << " " << box.top << " " << box.width << " " << box.height);
+    EXPECT_EQ(box_fits_image(camera, box), fits);
+    const std::vector<Detection> d{{.frame = 1, .id = 1, .box = box}};
+    bool threw = false;
+    try {
+      (void)observations_for({camera, telemetry, d}, 1, 1.0);
+    } catch (const InputError&) {
+      threw = true;
+    }
+    EXPECT_EQ(threw, !fits);
+  }
 }
 
 }  // namespace

@@ -65,6 +65,13 @@ TEST(case_eval_report, HasThePlotsBarsAndTables) {
   EXPECT_NE(html.find("&lt;msg&gt;"), std::string::npos);
   EXPECT_EQ(html.find("nan"), std::string::npos);
   EXPECT_NE(html.find("frames[0].position_m"), std::string::npos);
+  EXPECT_EQ(html.find("Synthetic control"), std::string::npos);
+}
+
+TEST(case_eval_report, SaysWhenItIsTheSyntheticControl) {
+  eval::CaseEvalResult r = hand_made();
+  r.options.synthetic_control = eval::SyntheticControlOptions{.seed = 4};
+  EXPECT_NE(case_eval_report_html(r).find("Synthetic control (seed 4)"), std::string::npos);
 }
 
 }  // namespace

@@ -3,8 +3,11 @@
 /// "Labelled cases (eval cases)"), each estimate compared with the case's truth at the
 /// estimate's reference frame, and the answers summarised by group: answered share, relative
 /// range error, position error, coverage of the 95 % ellipsoids and ellipses, and the mean NEES
-/// with its chi-square interval. No printing; bad external input throws InputError.
+/// with its chi-square interval. With the synthetic control (synthetic_control.hpp), the same on
+/// data drawn from the estimator's own model on each case's geometry. No printing; bad external
+/// input throws InputError.
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -24,11 +27,19 @@ inline constexpr double kChi2Dof2P95 = 5.991464547107979;
 /// 0 < p < 1.
 [[nodiscard]] double chi_square_quantile(double dof, double p);
 
+/// The synthetic control (docs/formats.md, "The synthetic control"): each case's telemetry
+/// positions and boxes drawn from the estimator's model (make_control_case), scored against the
+/// model trajectory instead of the truth.
+struct SyntheticControlOptions {
+  std::uint64_t seed = 1;
+};
+
 struct CaseEvalOptions {
   LocalizeOptions localize;      ///< passed to localize() for every case
   std::string cases_glob;        ///< fnmatch(3) pattern on the case folders' names; empty: all
   std::optional<int> limit;      ///< at most this many cases (the first in name order)
   double moved_threshold_m = 5.0;  ///< the "static, camera moved >= ..." group
+  std::optional<SyntheticControlOptions> synthetic_control;  ///< absent: the cases' own data
   /// Called after each case with (done, total); for a progress bar.
   std::function<void(int, int)> progress;
 
@@ -62,6 +73,9 @@ struct CaseRow {
   double nees_h = NAN;   ///< the same with the horizontal 2x2 block
   bool covered95_3d = false;  ///< nees_3d <= kChi2Dof3P95
   bool covered95_h = false;   ///< nees_h <= kChi2Dof2P95
+  /// Synthetic control only: the case's frames whose synthetic box was behind the camera or not
+  /// inside the image, left out.
+  int skipped_frames = 0;
 
   [[nodiscard]] bool ok() const { return status == Status::kOk; }
 };
@@ -103,8 +117,11 @@ struct CaseEvalResult {
 [[nodiscard]] std::vector<std::string> case_folders(const std::string& dir, const CaseEvalOptions& options);
 
 /// One case: reads its four files, localizes, compares with the truth. Throws InputError for
-/// bad input (its files, or a truth without the estimate's reference frame).
-[[nodiscard]] std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOptions& options);
+/// bad input (its files, or a truth without the estimate's reference frame). With `control`:
+/// localizes the case's synthetic data (make_control_case) and compares with its trajectory;
+/// also throws InputError when the truth lacks dimensions_hwl_m or no synthetic box is in view.
+[[nodiscard]] std::vector<CaseRow> evaluate_case(const std::string& folder, const LocalizeOptions& options,
+                                                 const std::optional<SyntheticControlOptions>& control = std::nullopt);
 
 /// The summary of rows by the groups above (in that order).
 [[nodiscard]] std::vector<GroupStats> group_stats(const std::vector<CaseRow>& rows,
@@ -115,9 +132,11 @@ struct CaseEvalResult {
 /// without a case (matching the glob).
 [[nodiscard]] CaseEvalResult run_case_eval(const std::string& dir, const CaseEvalOptions& options);
 
-/// Markdown: a header line, the group table, the input errors.
+/// Markdown: a header line (and one naming the synthetic control), the group table, the input
+/// errors.
 [[nodiscard]] std::string to_markdown(const CaseEvalResult& result);
-/// JSON ("schema": "flyloc.eval.cases/1"): options, groups, cases (rows), input errors.
+/// JSON ("schema": "flyloc.eval.cases/1"): options (with "synthetic_control": {"seed": N} or
+/// null), groups, cases (rows), input errors.
 [[nodiscard]] std::string to_json(const CaseEvalResult& result);
 
 }  // namespace flyloc::eval

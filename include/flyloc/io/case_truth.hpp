@@ -31,6 +31,8 @@ struct CaseTruth {
   std::optional<int> window_frames;    ///< window_frames: the number of frames of the window
   std::optional<bool> manoeuvre;       ///< ego.manoeuvre: the camera turned or changed speed
   std::optional<double> ego_path_length_m;  ///< ego.path_length_m: how far the camera moved, m
+  /// dimensions_hwl_m: the object's height, width and length, m (each > 0)
+  std::optional<Vec3> dimensions_hwl_m;
   std::vector<CaseTruthFrame> frames;  ///< as in the file; frame numbers unique
 
   /// The entry of a frame, or nullptr.

@@ -12,6 +12,14 @@
 
 namespace flyloc {
 
+/// A detection box must lie in the camera's image, up to this fraction of the image's size past a
+/// border (boxes clipped at the edge); localize() rejects any other box as bad input.
+inline constexpr double kBoxMarginFraction = 0.02;
+
+/// True when localize() accepts the box: a finite positive width and height, and inside the
+/// image up to kBoxMarginFraction past each border (pixel centres 0..width-1 +- 0.5).
+[[nodiscard]] bool box_fits_image(const CameraModel& camera, const Box& box);
+
 struct LocalizeOptions {
   Method method = Method::kMle;
   EstimateOptions estimate;     ///< frames, robust loss, observability thresholds
