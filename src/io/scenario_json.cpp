@@ -28,8 +28,10 @@ constexpr Names<TargetMotion> kMotions{{{TargetMotion::kStationary, "stationary"
                                         {TargetMotion::kLinear, "linear"},
                                         {TargetMotion::kCurved, "curved"},
                                         {TargetMotion::kErratic, "erratic"}}};
-constexpr std::array<std::pair<Side, const char*>, 2> kSides{
-    {{Side::kLeft, "left"}, {Side::kRight, "right"}}};
+constexpr Names<Side> kSides{{{Side::kLeft, "left"},
+                              {Side::kRight, "right"},
+                              {Side::kForward, "forward"},
+                              {Side::kBackward, "backward"}}};
 
 template <typename E, std::size_t N>
 const char* name_of(const std::array<std::pair<E, const char*>, N>& names, E value) {
@@ -180,7 +182,7 @@ void parse_flight(const Reader& r, const Json& j, sim::FlightOptions& o) {
   const std::string p = "flight";
   r.object(j, p, {"pattern", "num_frames", "first_frame", "frame_interval_s", "max_speed_mps",
                   "time_constant_s", "sine_period_s", "direction", "start_position_m",
-                  "camera_yaw_deg", "camera_pitch_deg", "stabilised", "wind"});
+                  "climb_rate_mps", "camera_yaw_deg", "camera_pitch_deg", "stabilised", "wind"});
   using V = const Json&;
   using F = const std::string&;
   with(j, p, "pattern", [&](V v, F f) { o.pattern = r.name(v, f, kPatterns); });
@@ -192,6 +194,7 @@ void parse_flight(const Reader& r, const Json& j, sim::FlightOptions& o) {
   with(j, p, "sine_period_s", [&](V v, F f) { o.sine_period_s = r.number(v, f); });
   with(j, p, "direction", [&](V v, F f) { o.direction = r.name(v, f, kSides); });
   with(j, p, "start_position_m", [&](V v, F f) { o.start_position = r.vec3(v, f); });
+  with(j, p, "climb_rate_mps", [&](V v, F f) { o.climb_rate_mps = r.number(v, f); });
   with(j, p, "camera_yaw_deg", [&](V v, F f) { o.camera_yaw_deg = r.number(v, f); });
   with(j, p, "camera_pitch_deg", [&](V v, F f) { o.camera_pitch_deg = r.number(v, f); });
   with(j, p, "stabilised", [&](V v, F f) { o.stabilised = r.boolean(v, f); });
@@ -238,13 +241,16 @@ std::vector<sim::TargetOptions> parse_targets(const Reader& r, const Json& j,
 
 void parse_measurement(const Reader& r, const Json& j, sim::MeasurementOptions& o) {
   const std::string p = "measurement";
-  r.object(j, p, {"pixel_sigma", "box_size_sigma", "dropout_probability", "field_of_view",
-                  "position_noise_m", "attitude_noise_deg"});
+  r.object(j, p, {"pixel_sigma", "box_size_sigma", "dropout_probability",
+                  "false_detection_probability", "field_of_view", "position_noise_m",
+                  "attitude_noise_deg"});
   using V = const Json&;
   using F = const std::string&;
   with(j, p, "pixel_sigma", [&](V v, F f) { o.pixel_sigma = r.number(v, f); });
   with(j, p, "box_size_sigma", [&](V v, F f) { o.box_size_sigma = r.number(v, f); });
   with(j, p, "dropout_probability", [&](V v, F f) { o.dropout_probability = r.number(v, f); });
+  with(j, p, "false_detection_probability",
+       [&](V v, F f) { o.false_detection_probability = r.number(v, f); });
   with(j, p, "field_of_view", [&](V v, F f) { o.field_of_view = r.boolean(v, f); });
   with(j, p, "position_noise_m", [&](V v, F f) { o.position_noise_m = r.number(v, f); });
   with(j, p, "attitude_noise_deg", [&](V v, F f) { o.attitude_noise_deg = r.number(v, f); });
@@ -361,6 +367,7 @@ std::string scenario_to_json(const sim::Scenario& sc) {
   fl["sine_period_s"] = f.sine_period_s;
   fl["direction"] = name_of(kSides, f.direction);
   fl["start_position_m"] = vec_json(f.start_position);
+  fl["climb_rate_mps"] = f.climb_rate_mps;
   fl["camera_yaw_deg"] = f.camera_yaw_deg;
   fl["camera_pitch_deg"] = f.camera_pitch_deg;
   fl["stabilised"] = f.stabilised;
@@ -391,6 +398,7 @@ std::string scenario_to_json(const sim::Scenario& sc) {
   mj["pixel_sigma"] = m.pixel_sigma;
   mj["box_size_sigma"] = m.box_size_sigma;
   mj["dropout_probability"] = m.dropout_probability;
+  mj["false_detection_probability"] = m.false_detection_probability;
   mj["field_of_view"] = m.field_of_view;
   mj["position_noise_m"] = m.position_noise_m;
   mj["attitude_noise_deg"] = m.attitude_noise_deg;

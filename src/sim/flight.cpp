@@ -61,8 +61,15 @@ double flight_speed(const FlightOptions& f, double t) {
 
 Vec3 flight_direction(const FlightOptions& f) {
   const double yaw = deg2rad(f.camera_yaw_deg);
-  const Vec3 r0(std::cos(yaw), -std::sin(yaw), 0.0);
-  return f.direction == Side::kLeft ? Vec3(-r0) : r0;
+  const Vec3 r0(std::cos(yaw), -std::sin(yaw), 0.0);  // right vector at zero roll
+  const Vec3 f0(std::sin(yaw), std::cos(yaw), 0.0);   // heading of the optical axis
+  switch (f.direction) {
+    case Side::kLeft: return -r0;
+    case Side::kRight: return r0;
+    case Side::kForward: return f0;
+    case Side::kBackward: return -f0;
+  }
+  return r0;
 }
 
 double bank_angle(const FlightOptions& f, double t) {
@@ -80,12 +87,20 @@ CameraSample pose_at(const FlightOptions& f, const WindField* wind, double t) {
   s.time_s = t;
   // Banking toward the flight direction lifts the camera's trailing side: flying left (-x of
   // the camera) raises its right side, which is a negative roll. The bank follows the air-relative
-  // pattern: the wind carries the drone without tilting it (sec. 2.1).
-  const double bank = f.stabilised ? 0.0 : bank_angle(f, t);
-  const double roll = f.direction == Side::kLeft ? -bank : bank;
+  // pattern: the wind carries the drone without tilting it (sec. 2.1). Flying forward or backward
+  // the airframe pitches instead, and the gimbal holds the camera's pitch: no roll.
+  // (Sideways, the expression is kept as it was, so that a level roll stays -0 flying left and
+  // existing outputs are bit-identical.)
+  double roll = 0.0;
+  if (f.direction == Side::kLeft || f.direction == Side::kRight) {
+    const double bank = f.stabilised ? 0.0 : bank_angle(f, t);
+    roll = f.direction == Side::kLeft ? -bank : bank;
+  }
   s.T_world_cam.R = R_world_cam_from_ypr(deg2rad(f.camera_yaw_deg), deg2rad(f.camera_pitch_deg), roll);
   s.T_world_cam.t = f.start_position + flight_distance(f, t) * flight_direction(f);
   if (wind) s.T_world_cam.t += wind->drift(t);
+  // Only when climbing or descending: a level flight's z stays exactly as before (even -0).
+  if (f.climb_rate_mps != 0) s.T_world_cam.t.z() += f.climb_rate_mps * t;
   return s;
 }
 

@@ -41,6 +41,19 @@ Scenario paper_like(const std::string& name, const FlightOptions& f, const Paper
   return sc;
 }
 
+// A target on the ground (centre at half its height), at the point where the camera's optical
+// axis meets the plane of its centre at time t: in the middle of the image then.
+TargetOptions on_axis_on_ground(const FlightOptions& f, double t) {
+  TargetOptions target;
+  const double z = target.height_m / 2;
+  const Pose3 T_world_cam = camera_pose_at(f, t).T_world_cam;
+  const Vec3 axis = T_world_cam.R.col(2);
+  target.position = T_world_cam.t + (z - T_world_cam.t.z()) / axis.z() * axis;
+  target.position.z() = z;  // exactly, whatever the rounding above
+  target.reference_time_s = t;
+  return target;
+}
+
 // max_speed_mps of a flight such that its last frame is `distance_m` from its first.
 double speed_to_cover(FlightOptions f, double distance_m) {
   f.max_speed_mps = 1.0;
@@ -89,6 +102,41 @@ const std::vector<std::pair<std::string, std::function<Scenario()>>>& table() {
          sc.targets.push_back(paper_target(
              sc.flight, {.direction_deg = 30, .depth_m = 14, .speed_mps = 1.2, .toward = true,
                          .ahead_frame = 30}, 2));
+         return sc;
+       }},
+      {"forward-accelerating",
+       [] {
+         // The paper's profile flown forward from 10 m, looking 10 deg down; a pedestrian on the
+         // ground walks across, 30.5 m ahead at the first image and 15.0 m at the last.
+         Scenario sc;
+         sc.name = "forward-accelerating";
+         sc.flight = {.direction = Side::kForward, .start_position = Vec3(0, 0, 10),
+                      .camera_pitch_deg = -10};
+         TargetOptions target;
+         target.position = Vec3(-2, 30.5, target.height_m / 2);
+         target.velocity = Vec3(0.5, 0, 0);  // east, across the flight line
+         sc.targets.push_back(target);
+         return sc;
+       }},
+      {"descending",
+       [] {
+         // 5 m/s forward while descending at 1 m/s from 50 m, looking 45 deg down; a pedestrian
+         // on the ground walks across at 1.4 m/s, in the image centre at frame 21 (t = 4 s).
+         Scenario sc;
+         sc.name = "descending";
+         sc.flight = {.pattern = FlightPattern::kConstant, .max_speed_mps = 5.0,
+                      .direction = Side::kForward, .start_position = Vec3(0, 0, 50),
+                      .climb_rate_mps = -1.0, .camera_pitch_deg = -45};
+         TargetOptions target = on_axis_on_ground(sc.flight, frame_time(sc.flight, 21));
+         target.velocity = Vec3(1.4, 0, 0);  // east, across the flight line
+         sc.targets.push_back(target);
+         return sc;
+       }},
+      {"false-detections",
+       [] {
+         Scenario sc = paper_scenario({});
+         sc.name = "false-detections";
+         sc.measurement.false_detection_probability = 0.1;
          return sc;
        }},
   };

@@ -15,7 +15,13 @@ using flyloc::mix64;
 
 // One independent stream per purpose and target, so that adding a target or switching on one kind
 // of noise leaves every other draw unchanged.
-enum class Stream : std::uint64_t { kTelemetry = 1, kMotion = 2, kMeasurement = 3, kWind = 4 };
+enum class Stream : std::uint64_t {
+  kTelemetry = 1,
+  kMotion = 2,
+  kMeasurement = 3,
+  kWind = 4,
+  kFalseDetection = 5,
+};
 
 class Rng {
  public:

@@ -82,8 +82,11 @@ SimulationOutput simulate(const Scenario& sc) {
   out.truth = simulate_truth(sc);
 
   const auto targets = sorted_by_id(sc.targets);
-  std::vector<detail::Rng> rngs;
-  for (const auto& t : targets) rngs.emplace_back(sc.seed, detail::Stream::kMeasurement, t.id);
+  std::vector<detail::Rng> rngs, false_rngs;  // the second: false detections, their own stream
+  for (const auto& t : targets) {
+    rngs.emplace_back(sc.seed, detail::Stream::kMeasurement, t.id);
+    false_rngs.emplace_back(sc.seed, detail::Stream::kFalseDetection, t.id);
+  }
   const CameraModel& cam = sc.camera;
   const MeasurementOptions& m = sc.measurement;
   // Truth rows are frame-major in id order, like the loops below.
@@ -97,6 +100,12 @@ SimulationOutput simulate(const Scenario& sc) {
       const double kh = 1 + m.box_size_sigma * rng.normal();
       const Vec2 noise(rng.normal(), rng.normal());
       const bool dropped = rng.uniform() < m.dropout_probability;
+      // Three more per target and frame, visible or not, from the false-detection stream: whether
+      // the box is replaced, then its left and top (uniform over the placements inside the image).
+      auto& false_rng = false_rngs[k];
+      const bool replaced = false_rng.uniform() < m.false_detection_probability;
+      const double u_left = false_rng.uniform();
+      const double u_top = false_rng.uniform();
 
       const Vec3 p_cam = T_cam_world * truth->p_world;
       if (!(p_cam.z() > 0)) continue;
@@ -105,9 +114,16 @@ SimulationOutput simulate(const Scenario& sc) {
       const double w = cam.fx() * targets[k].width_m / p_cam.z() * kw;
       const double h = cam.fy() * targets[k].height_m / p_cam.z() * kh;
       const Vec2 c = *px + m.pixel_sigma * noise;
-      const Box box{c.x() - w / 2, c.y() - h / 2, w, h};
+      Box box{c.x() - w / 2, c.y() - h / 2, w, h};
       if (m.field_of_view && !inside(cam, box)) continue;
       if (dropped) continue;
+      if (replaced) {
+        // Edges at -0.5 and size - 0.5. A box larger than the image (possible only without
+        // field_of_view) gets the placements that cover it instead: the same formula.
+        box.left = -0.5 + u_left * (cam.width() - w);
+        box.top = -0.5 + u_top * (cam.height() - h);
+        out.false_detections.emplace_back(pose.frame, targets[k].id);
+      }
       out.detections.push_back({pose.frame, targets[k].id, box, 1.0, 0});
     }
   }

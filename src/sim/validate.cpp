@@ -2,6 +2,7 @@
 // sec. 6), so the JSON reader can name the field without a second table of names.
 #include <climits>
 #include <cmath>
+#include <sstream>
 #include <string>
 #include <unordered_map>
 
@@ -13,6 +14,13 @@ namespace {
 bool finite(const Vec3& v) { return v.allFinite(); }
 bool non_negative(double x) { return std::isfinite(x) && x >= 0; }
 bool positive(double x) { return std::isfinite(x) && x > 0; }
+bool probability(double x) { return x >= 0 && x <= 1; }  // false for NaN
+
+std::string number_text(double x) {
+  std::ostringstream os;
+  os << x;  // 6 significant digits: -3.2, 42.2
+  return os.str();
+}
 
 }  // namespace
 
@@ -28,6 +36,21 @@ std::string FlightOptions::validate() const {
   if (!finite(start_position)) return "start_position_m must be finite";
   if (!std::isfinite(camera_yaw_deg)) return "camera_yaw_deg must be finite";
   if (!(std::abs(camera_pitch_deg) <= 90)) return "camera_pitch_deg must be in [-90, 90]";
+  if (!std::isfinite(climb_rate_mps)) return "climb_rate_mps must be finite";
+  if (climb_rate_mps != 0) {
+    // z is linear in t, so above the ground at both ends is above it throughout. (A level flight
+    // keeps accepting any height, as it always did.)
+    const double t_last = static_cast<double>(num_frames - 1) * frame_interval_s;
+    const double z_last = start_position.z() + climb_rate_mps * t_last;
+    if (!(start_position.z() > 0)) {
+      return "climb_rate_mps needs the camera above z = 0: start_position_m has z = " +
+             number_text(start_position.z()) + " m";
+    }
+    if (!(z_last > 0)) {
+      return "climb_rate_mps takes the camera to z = " + number_text(z_last) +
+             " m at the last frame (t = " + number_text(t_last) + " s): it must stay above z = 0";
+    }
+  }
   if (auto e = wind.validate(); !e.empty()) return "wind." + e;
   return {};
 }
@@ -47,8 +70,9 @@ std::string TargetOptions::validate() const {
 std::string MeasurementOptions::validate() const {
   if (!non_negative(pixel_sigma)) return "pixel_sigma must be a number >= 0";
   if (!non_negative(box_size_sigma)) return "box_size_sigma must be a number >= 0";
-  if (!(dropout_probability >= 0 && dropout_probability <= 1)) {
-    return "dropout_probability must be in [0, 1]";
+  if (!probability(dropout_probability)) return "dropout_probability must be in [0, 1]";
+  if (!probability(false_detection_probability)) {
+    return "false_detection_probability must be in [0, 1]";
   }
   if (!non_negative(position_noise_m)) return "position_noise_m must be a number >= 0";
   if (!non_negative(attitude_noise_deg)) return "attitude_noise_deg must be a number >= 0";

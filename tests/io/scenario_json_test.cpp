@@ -76,6 +76,67 @@ TEST(scenario_json, RoundTripsEveryField) {
   EXPECT_EQ(sim::simulate(back).truth.back().p_world, sim::simulate(sc).truth.back().p_world);
 }
 
+TEST(scenario_json, RoundTripsDirectionClimbAndFalseDetections) {
+  for (const auto side : {sim::Side::kLeft, sim::Side::kRight, sim::Side::kForward,
+                          sim::Side::kBackward}) {
+    sim::Scenario sc = *sim::preset("descending");
+    sc.flight.direction = side;
+    sc.flight.climb_rate_mps = -1.0 / 3.0;
+    sc.measurement.false_detection_probability = 0.1 + 0.2;  // needs full precision
+    const std::string text = scenario_to_json(sc);
+    const sim::Scenario back = parse_scenario_json(text, "x");
+    EXPECT_EQ(scenario_to_json(back), text);
+    EXPECT_EQ(back.flight.direction, side);
+    EXPECT_EQ(back.flight.climb_rate_mps, -1.0 / 3.0);
+    EXPECT_EQ(back.measurement.false_detection_probability, 0.1 + 0.2);
+    EXPECT_EQ(sim::simulate(back).false_detections, sim::simulate(sc).false_detections);
+  }
+  const auto sc = parse_scenario_json(R"({"flight": {"direction": "forward", "climb_rate_mps": 0.5},
+      "measurement": {"false_detection_probability": 0.25}})", "x");
+  EXPECT_EQ(sc.flight.direction, sim::Side::kForward);
+  EXPECT_EQ(sc.flight.climb_rate_mps, 0.5);
+  EXPECT_EQ(sc.measurement.false_detection_probability, 0.25);
+  EXPECT_EQ(parse_scenario_json(R"({"flight": {"direction": "backward"}})", "x").flight.direction,
+            sim::Side::kBackward);
+}
+
+TEST(scenario_json, NewKeysAreOptionalAndZeroChangesNothing) {
+  // A file written before the keys existed reads as the same scenario as one that gives them as 0.
+  const std::string old = R"({"preset": "paper", "seed": 5,
+      "measurement": {"pixel_sigma": 2, "dropout_probability": 0.3, "box_size_sigma": 0.1}})";
+  const std::string zeros = R"({"preset": "paper", "seed": 5, "flight": {"climb_rate_mps": 0},
+      "measurement": {"pixel_sigma": 2, "dropout_probability": 0.3, "box_size_sigma": 0.1,
+                      "false_detection_probability": 0}})";
+  const auto a = parse_scenario_json(old, "old.json"), b = parse_scenario_json(zeros, "new.json");
+  EXPECT_EQ(a.flight.climb_rate_mps, 0.0);
+  EXPECT_EQ(a.measurement.false_detection_probability, 0.0);
+  EXPECT_EQ(scenario_to_json(a), scenario_to_json(b));
+  const auto oa = sim::simulate(a), ob = sim::simulate(b);
+  ASSERT_EQ(oa.detections.size(), ob.detections.size());
+  for (std::size_t i = 0; i < oa.detections.size(); ++i) {
+    EXPECT_EQ(oa.detections[i].box.left, ob.detections[i].box.left);
+    EXPECT_EQ(oa.detections[i].box.top, ob.detections[i].box.top);
+  }
+  EXPECT_TRUE(ob.false_detections.empty());
+}
+
+TEST(scenario_json, NewKeysAreChecked) {
+  expect_field(R"({"flight": {"direction": "up"}})", "flight.direction");
+  const std::string message = error_of(R"({"flight": {"direction": "up"}})").what();
+  EXPECT_NE(message.find("left, right, forward, backward"), std::string::npos) << message;
+  expect_field(R"({"flight": {"climb_rate_mps": "fast"}})", "flight.climb_rate_mps");
+  expect_field(R"({"flight": {"climb_rate_mps": -1}})", "flight.climb_rate_mps");  // 1.5 m, 7.8 s
+  expect_field(R"({"preset": "descending", "flight": {"num_frames": 400}})",
+               "flight.climb_rate_mps");  // 50 m at 1 m/s lasts 50 s, not 79.8
+  expect_field(R"({"measurement": {"false_detection_probability": 1.5}})",
+               "measurement.false_detection_probability");
+  expect_field(R"({"measurement": {"false_detection_probability": -0.01}})",
+               "measurement.false_detection_probability");
+  expect_field(R"({"measurement": {"false_detection_probability": true}})",
+               "measurement.false_detection_probability");
+  expect_field(R"({"measurement": {"false_detections": 0.1}})", "measurement.false_detections");
+}
+
 TEST(scenario_json, EmptyObjectIsTheDefaultScenario) {
   EXPECT_EQ(scenario_to_json(parse_scenario_json("{}", "x")), scenario_to_json(sim::Scenario{}));
 }

@@ -111,6 +111,65 @@ TEST(sim_flight, LookingEastFlyingLeftMovesNorth) {
   EXPECT_NEAR(moved.dot(forward), 0.0, 1e-12);
 }
 
+TEST(sim_flight, ForwardFliesAlongTheHorizontalProjectionOfTheOpticalAxis) {
+  for (double pitch : {0.0, -20.0, -45.0, 30.0}) {
+    FlightOptions f{.direction = Side::kForward, .start_position = Vec3(5, -3, 10),
+                    .camera_yaw_deg = 33, .camera_pitch_deg = pitch};
+    const auto forward = simulate_flight(f);
+    f.direction = Side::kBackward;
+    const auto backward = simulate_flight(f);
+    for (std::size_t i = 1; i < forward.size(); ++i) {
+      const Vec3 axis = forward[i].T_world_cam.R.col(2);
+      const Vec3 heading = Vec3(axis.x(), axis.y(), 0).normalized();
+      const double s = flight_distance(f, forward[i].time_s);
+      EXPECT_LT((forward[i].T_world_cam.t - (f.start_position + s * heading)).norm(), 1e-12) << i;
+      EXPECT_LT((backward[i].T_world_cam.t - (f.start_position - s * heading)).norm(), 1e-12) << i;
+    }
+    EXPECT_LT((flight_direction(f) + Vec3(std::sin(deg2rad(33)), std::cos(deg2rad(33)), 0)).norm(),
+              1e-15);
+  }
+  // Looking north, forward is north; looking east, forward is east.
+  EXPECT_LT((flight_direction({.direction = Side::kForward}) - Vec3(0, 1, 0)).norm(), 1e-15);
+  EXPECT_LT((flight_direction({.direction = Side::kForward, .camera_yaw_deg = 90}) - Vec3(1, 0, 0))
+                .norm(), 1e-15);
+}
+
+TEST(sim_flight, ForwardAndBackwardDoNotRollOrChangeThePitch) {
+  // The airframe pitches by the bank angle (7.7 deg for the paper profile); the gimbal takes it up.
+  for (Side side : {Side::kForward, Side::kBackward}) {
+    for (auto pattern : {FlightPattern::kAccelerate, FlightPattern::kSine}) {
+      const FlightOptions f{.pattern = pattern, .direction = side, .camera_yaw_deg = 120,
+                            .camera_pitch_deg = -10};
+      for (const auto& s : simulate_flight(f)) {
+        const auto a = ypr_from_R_world_cam(s.T_world_cam.R);
+        EXPECT_NEAR(a.roll_rad, 0.0, 1e-12) << s.frame;
+        EXPECT_NEAR(a.pitch_rad, deg2rad(-10), 1e-12) << s.frame;
+        EXPECT_NEAR(a.yaw_rad, deg2rad(120), 1e-12) << s.frame;
+      }
+      EXPECT_GT(std::abs(bank_angle(f, 1.0)), 0.01);  // the airframe does tilt
+    }
+  }
+}
+
+TEST(sim_flight, ClimbRateChangesHeightLinearly) {
+  const FlightOptions level{.start_position = Vec3(1, 2, 20), .camera_pitch_deg = -30,
+                            .wind = {.steady_mps = Vec3(0.3, -0.2, 4), .gust_sigma_mps = 0.5}};
+  for (double rate : {-1.5, 0.75}) {
+    FlightOptions f = level;
+    f.climb_rate_mps = rate;
+    const auto flat = simulate_flight(level);
+    const auto poses = simulate_flight(f);
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+      const double t = poses[i].time_s;
+      EXPECT_NEAR(poses[i].T_world_cam.t.z(), 20 + rate * t, 1e-12) << i;
+      // Horizontal motion (flight and wind) and attitude as in the level flight.
+      EXPECT_EQ(poses[i].T_world_cam.t.head<2>(), flat[i].T_world_cam.t.head<2>()) << i;
+      EXPECT_EQ(poses[i].T_world_cam.R, flat[i].T_world_cam.R) << i;
+      EXPECT_NEAR(camera_pose_at(f, t + 0.05).T_world_cam.t.z(), 20 + rate * (t + 0.05), 1e-12);
+    }
+  }
+}
+
 TEST(sim_flight, FramesAndTimes) {
   const auto poses = simulate_flight({.num_frames = 3, .first_frame = 7, .frame_interval_s = 0.5});
   ASSERT_EQ(poses.size(), 3u);

@@ -6,6 +6,7 @@
 
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/sim/scenario.hpp"
+#include "../support/stats.hpp"
 
 namespace flyloc::sim {
 namespace {
@@ -138,6 +139,126 @@ TEST(sim_measurements, DropoutFractionIsBinomial) {
   EXPECT_NEAR(kept, n * (1 - p), 4 * std::sqrt(n * p * (1 - p)));
   sc.measurement.dropout_probability = 1.0;
   EXPECT_TRUE(simulate(sc).detections.empty());
+}
+
+bool box_inside(const CameraModel& cam, const Box& b) {
+  return b.left >= -0.5 && b.top >= -0.5 && b.left + b.width <= cam.width() - 0.5 &&
+         b.top + b.height <= cam.height() - 0.5;
+}
+
+// A noisy two-target flight, with or without false detections.
+Scenario noisy_two_targets(double false_probability) {
+  Scenario sc = *preset("two-targets");
+  sc.flight.num_frames = 400;
+  sc.flight.frame_interval_s = 0.02;
+  sc.measurement = {.pixel_sigma = 2, .box_size_sigma = 0.05, .dropout_probability = 0.2,
+                    .false_detection_probability = false_probability,
+                    .position_noise_m = 0.1, .attitude_noise_deg = 0.2};
+  return sc;
+}
+
+void expect_same(const std::vector<Detection>& a, const std::vector<Detection>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].frame, b[i].frame);
+    EXPECT_EQ(a[i].id, b[i].id);
+    EXPECT_EQ(a[i].box.left, b[i].box.left);
+    EXPECT_EQ(a[i].box.top, b[i].box.top);
+    EXPECT_EQ(a[i].box.width, b[i].box.width);
+    EXPECT_EQ(a[i].box.height, b[i].box.height);
+  }
+}
+
+TEST(sim_false_detections, ProbabilityZeroChangesNothing) {
+  Scenario without = noisy_two_targets(0.0);
+  without.measurement = {.pixel_sigma = 2, .box_size_sigma = 0.05, .dropout_probability = 0.2,
+                         .position_noise_m = 0.1, .attitude_noise_deg = 0.2};  // field not set
+  const auto a = simulate(without), b = simulate(noisy_two_targets(0.0));
+  EXPECT_TRUE(a.false_detections.empty());
+  EXPECT_TRUE(b.false_detections.empty());
+  expect_same(a.detections, b.detections);
+  ASSERT_EQ(a.telemetry.samples.size(), b.telemetry.samples.size());
+  for (std::size_t i = 0; i < a.telemetry.samples.size(); ++i) {
+    EXPECT_EQ(a.telemetry.samples[i].T_world_cam.t, b.telemetry.samples[i].T_world_cam.t);
+  }
+}
+
+TEST(sim_false_detections, ListMatchesTheBoxesThatMoved) {
+  const Scenario sc = noisy_two_targets(0.1);
+  const auto clean = simulate(noisy_two_targets(0.0));
+  const auto out = simulate(sc);
+  // Same detections (frame, id, size): only the replaced ones moved, and the list says which.
+  ASSERT_EQ(out.detections.size(), clean.detections.size());
+  ASSERT_GT(out.false_detections.size(), 20u);
+  std::vector<std::pair<int, int>> moved;
+  for (std::size_t i = 0; i < out.detections.size(); ++i) {
+    const Detection& d = out.detections[i];
+    const Detection& c = clean.detections[i];
+    ASSERT_EQ(d.frame, c.frame);
+    ASSERT_EQ(d.id, c.id);
+    EXPECT_EQ(d.box.width, c.box.width);
+    EXPECT_EQ(d.box.height, c.box.height);
+    EXPECT_EQ(d.confidence, 1.0);
+    if (d.box.left != c.box.left || d.box.top != c.box.top) {
+      moved.emplace_back(d.frame, d.id);
+      EXPECT_TRUE(box_inside(sc.camera, d.box)) << d.frame << " " << d.id;
+    }
+  }
+  EXPECT_EQ(out.false_detections, moved);  // sorted by frame then id, like the detections
+  // The false boxes' own stream leaves every other draw as it was.
+  for (std::size_t i = 0; i < out.telemetry.samples.size(); ++i) {
+    EXPECT_EQ(out.telemetry.samples[i].T_world_cam.R, clean.telemetry.samples[i].T_world_cam.R);
+  }
+}
+
+TEST(sim_false_detections, FractionIsBinomialAndPositionsCoverTheImage) {
+  Scenario sc = hover(5000);
+  sc.measurement.false_detection_probability = 0.1;
+  const auto out = simulate(sc);
+  ASSERT_EQ(out.detections.size(), 5000u);
+  const auto [lo, hi] = testing::binomial_interval(5000, 0.1, 0.001);  // two-sided 99.9 %
+  const int k = static_cast<int>(out.false_detections.size());
+  EXPECT_GE(k, lo);
+  EXPECT_LE(k, hi);
+  EXPECT_GT(lo, 400);  // the interval is about 500 +- 70
+  EXPECT_LT(hi, 600);
+  // Their placement is uniform: u = (left + 0.5) / (width - w) and the same for top are U(0, 1),
+  // mean 1/2 with standard error 1 / sqrt(12 k) (99.9 %: 3.29 of them), reaching both ends.
+  std::map<int, const Detection*> by_frame;
+  for (const auto& d : out.detections) by_frame[d.frame] = &d;
+  for (const bool horizontal : {true, false}) {
+    double sum = 0, lowest = 1, highest = 0;
+    for (const auto& [frame, id] : out.false_detections) {
+      const Box& b = by_frame.at(frame)->box;
+      const double u = horizontal ? (b.left + 0.5) / (sc.camera.width() - b.width)
+                                  : (b.top + 0.5) / (sc.camera.height() - b.height);
+      ASSERT_GE(u, 0.0);
+      ASSERT_LT(u, 1.0);
+      sum += u;
+      lowest = std::min(lowest, u);
+      highest = std::max(highest, u);
+    }
+    EXPECT_NEAR(sum / k, 0.5, 3.29 / std::sqrt(12.0 * k)) << horizontal;
+    EXPECT_LT(lowest, 0.05);  // P(no u below 0.05 in ~500) = 0.95^500, about 1e-11
+    EXPECT_GT(highest, 0.95);
+  }
+}
+
+TEST(sim_false_detections, ABoxLargerThanTheImageCoversIt) {
+  // Without the field-of-view cut, a target 0.5 m ahead has a box 1756 px high: its false boxes
+  // cover the image vertically and lie inside it horizontally.
+  Scenario sc = stationary_scenario(0.5);
+  sc.flight.pattern = FlightPattern::kHover;
+  sc.measurement = {.pixel_sigma = 0, .false_detection_probability = 1.0, .field_of_view = false};
+  const auto out = simulate(sc);
+  ASSERT_EQ(out.false_detections.size(), 40u);
+  for (const auto& d : out.detections) {
+    EXPECT_GT(d.box.height, sc.camera.height());
+    EXPECT_LE(d.box.top, -0.5);
+    EXPECT_GE(d.box.top + d.box.height, sc.camera.height() - 0.5);
+    EXPECT_GE(d.box.left, -0.5);
+    EXPECT_LE(d.box.left + d.box.width, sc.camera.width() - 0.5);
+  }
 }
 
 TEST(sim_measurements, SortedByFrameThenId) {

@@ -1,11 +1,13 @@
 #pragma once
 /// Measurement-level simulator: a quadrotor flight pattern, target motions, and the detections a
-/// camera would report (pixel noise, dropouts, field of view, optional pose noise).
+/// camera would report (pixel noise, dropouts, false detections, field of view, optional pose
+/// noise).
 /// Conventions: docs/notation.md; model and presets: docs/simulator.md.
 #include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "flyloc/core/records.hpp"
@@ -20,7 +22,10 @@ enum class FlightPattern {
   kHover,       ///< no motion
 };
 
-enum class Side { kLeft, kRight };  ///< flight direction as seen from the camera
+/// Flight direction as seen from the camera (docs/simulator.md sec. 2): sideways, along -+ its
+/// right vector (kLeft, kRight), or along +- the horizontal projection of its optical axis
+/// (kForward, kBackward).
+enum class Side { kLeft, kRight, kForward, kBackward };
 
 /// Wind (paper sec. 7.2; docs/simulator.md sec. 2.1). The drone flies its pattern relative to the
 /// air, so the wind carries it: its ground position gains the integral of the wind velocity since
@@ -74,9 +79,12 @@ struct FlightOptions {
   double sine_period_s = 4.0;
   Side direction = Side::kLeft;
   Vec3 start_position = Vec3(0, 0, 1.5);  ///< camera centre at the first image, ENU m
+  /// Vertical speed of the camera centre, m/s (negative: descending): z gains climb_rate_mps * t.
+  double climb_rate_mps = 0.0;
   double camera_yaw_deg = 0.0;    ///< heading of the optical axis, clockwise from north
   double camera_pitch_deg = 0.0;  ///< elevation of the optical axis
-  /// false: the camera rolls with the airframe (bank angle atan((a + v / tau) / g)).
+  /// false: the camera rolls with the airframe (bank angle atan((a + v / tau) / g)) in a sideways
+  /// flight. Forward and backward flights never roll the camera (the gimbal takes up the pitch).
   bool stabilised = false;
   WindOptions wind{};  ///< calm by default
 
@@ -103,11 +111,14 @@ inline constexpr int kMaxFrames = 1'000'000;  ///< FlightOptions::validate's cap
 [[nodiscard]] double flight_distance(const FlightOptions& flight, double t_s);
 /// Speed ds/dt, m/s.
 [[nodiscard]] double flight_speed(const FlightOptions& flight, double t_s);
-/// Unit flight direction in ENU: horizontal, -r0 (kLeft) or +r0 (kRight), where
-/// r0 = (cos yaw, -sin yaw, 0) is the camera's right vector at zero roll.
+/// Unit flight direction in ENU: horizontal, -r0 (kLeft), +r0 (kRight), +f0 (kForward) or -f0
+/// (kBackward), where r0 = (cos yaw, -sin yaw, 0) is the camera's right vector at zero roll and
+/// f0 = (sin yaw, cos yaw, 0) the horizontal heading of its optical axis (defined at any pitch).
+/// The climb (climb_rate_mps) is not part of it.
 [[nodiscard]] Vec3 flight_direction(const FlightOptions& flight);
-/// Signed airframe bank phi = atan((a + v / tau) / g), rad: positive banks toward the flight
-/// direction. The camera roll is -phi for kLeft, +phi for kRight (0 when stabilised).
+/// Signed airframe tilt phi = atan((a + v / tau) / g), rad: positive leans toward the flight
+/// direction (a bank for sideways flight, a nose-down pitch for forward flight). The camera roll
+/// is -phi for kLeft, +phi for kRight, 0 when stabilised and 0 for kForward and kBackward.
 [[nodiscard]] double bank_angle(const FlightOptions& flight, double t_s);
 
 enum class TargetMotion {
@@ -140,6 +151,9 @@ struct MeasurementOptions {
   double pixel_sigma = 3.0;          ///< std dev of the box-centre noise, px (each axis)
   double box_size_sigma = 0.0;       ///< relative std dev of box width/height
   double dropout_probability = 0.0;  ///< chance that a visible target is not detected
+  /// Chance that a detection (after field of view and dropout) is replaced by a false box: same
+  /// id and size, centre uniform over the positions where the box lies inside the image.
+  double false_detection_probability = 0.0;
   bool field_of_view = true;         ///< drop detections whose box is not entirely in the image
   double position_noise_m = 0.0;     ///< std dev added to the reported camera positions
   double attitude_noise_deg = 0.0;   ///< std dev of a random rotation added to reported attitude
@@ -168,6 +182,9 @@ struct SimulationOutput {
   Telemetry true_telemetry;  ///< true poses
   std::vector<Detection> detections;  ///< sorted by frame then id
   std::vector<TruthRow> truth;        ///< every target at every frame (visible or not)
+  /// (frame, id) of every detection whose box is a false one (false_detection_probability),
+  /// sorted; each is also in `detections`.
+  std::vector<std::pair<int, int>> false_detections;
 };
 
 /// Deterministic for a given scenario (seed included); the random draws and their order are in
@@ -196,9 +213,10 @@ struct PaperPreset {
 /// A stationary target straight ahead at `depth_m` at the first image (Tables 7-8).
 [[nodiscard]] Scenario stationary_scenario(double depth_m);
 
-/// Named presets: "paper" (45 deg, 10 m, 1.4 m/s), "paper-0", "paper-30", "paper-45", "paper-60",
-/// "paper-90", "stationary", "constant-speed" (depth-ambiguous), "sine", "curved", "erratic",
-/// "two-targets". Empty if the name is unknown.
+/// Named presets (docs/simulator.md sec. 7): "paper" (45 deg, 10 m, 1.4 m/s), "paper-0",
+/// "paper-30", "paper-45", "paper-60", "paper-90", "stationary", "constant-speed"
+/// (depth-ambiguous), "sine", "curved", "erratic", "two-targets", "forward-accelerating",
+/// "descending", "false-detections". Empty if the name is unknown.
 [[nodiscard]] std::optional<Scenario> preset(const std::string& name);
 [[nodiscard]] std::vector<std::string> preset_names();
 
