@@ -88,6 +88,11 @@ void run(const SimulateArgs& a, const CLI::App& cmd) {
   files.add(path("baselines.csv"), io::baselines_to_csv(out.telemetry));
   files.add(path("detections.txt"), io::detections_to_csv(out.detections));
   files.add(path("truth.csv"), io::truth_to_csv(out.truth));
+  // Only when the scenario makes false boxes: other runs write the same files as before.
+  const bool false_boxes = sc.measurement.false_detection_probability > 0;
+  if (false_boxes) {
+    files.add(path("false_detections.csv"), io::false_detections_to_csv(out.false_detections));
+  }
   files.add(path("scenario.json"), io::scenario_to_json(sc));
   if (st) {
     std::vector<FrameTime> frames;
@@ -102,7 +107,9 @@ void run(const SimulateArgs& a, const CLI::App& cmd) {
   if (!a.quiet) {
     std::printf("simulated '%s': %zu frames, %zu targets, %zu detections -> %s/\n", sc.name.c_str(),
                 out.telemetry.samples.size(), sc.targets.size(), out.detections.size(), a.out.c_str());
-    std::printf("files: camera.yaml telemetry.csv baselines.csv detections.txt truth.csv scenario.json%s\n",
+    std::printf("files: camera.yaml telemetry.csv baselines.csv detections.txt truth.csv scenario.json"
+                "%s%s\n",
+                false_boxes ? " false_detections.csv" : "",
                 streams ? " gps.csv attitude.csv frames.csv" : "");
   }
 }

@@ -39,4 +39,10 @@ void write_truth(const std::string& path, std::span<const TruthRow> truth) {
   write_file_atomic(path, truth_to_csv(truth));
 }
 
+std::string false_detections_to_csv(std::span<const std::pair<int, int>> rows) {
+  std::string out = "frame,id\n";
+  for (const auto& [frame, id] : rows) out += fmt::format("{},{}\n", frame, id);
+  return out;
+}
+
 }  // namespace flyloc::io

@@ -191,6 +191,33 @@ TEST(Simulate, WritesTheSixFilesAndNothingElse) {
   EXPECT_EQ(scenario.at("name"), "paper");
 }
 
+TEST(Simulate, FalseDetectionsAlsoListsTheFalseBoxes) {
+  Sandbox sb;
+  const Outcome r = sb.run({"simulate", "--preset", "false-detections", "--out", sb.path("fd"),
+                            "--seed", "3"});
+  ASSERT_EQ(r.code, 0) << r;
+  std::vector<std::string> expected = kSimulatedFiles;
+  expected.push_back("false_detections.csv");
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(entries(sb.path("fd")), expected);
+  EXPECT_TRUE(contains(r.out, "false_detections.csv")) << r;
+  // The same flight, target and seed as "paper": detections.txt differs exactly in the listed rows.
+  const std::string paper = sb.simulate("paper", 3);
+  ASSERT_FALSE(HasFailure());
+  const auto listed = read_lines(sb.path("fd/false_detections.csv"));
+  ASSERT_FALSE(listed.empty());
+  EXPECT_EQ(listed[0], "frame,id");
+  const auto fd = read_lines(sb.path("fd/detections.txt"));
+  const auto plain = read_lines(paper + "/detections.txt");
+  ASSERT_EQ(fd.size(), plain.size());
+  std::vector<std::string> differ{"frame,id"};
+  for (std::size_t i = 0; i < fd.size(); ++i) {
+    if (fd[i] != plain[i]) differ.push_back(join({split(fd[i])[0], split(fd[i])[1]}));
+  }
+  EXPECT_EQ(differ, listed);
+  EXPECT_EQ(read_text(sb.path("fd/truth.csv")), read_text(paper + "/truth.csv"));
+}
+
 class LocalizeEveryFrameMethod : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(LocalizeEveryFrameMethod, PaperPresetIsLocalizedNearTruth) {
@@ -710,6 +737,24 @@ TEST(SimulateBadInput, UnknownPresetWritesNoFolder) {
   EXPECT_TRUE(contains(r.err, "--preset")) << r;
   EXPECT_TRUE(contains(r.err, "no-such-preset")) << r;
   EXPECT_FALSE(fs::exists(sb.path("sim")));
+}
+
+TEST(SimulateBadInput, NewScenarioKeysOutOfRangeNameTheFileAndKey) {
+  Sandbox sb;
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {R"({"measurement": {"false_detection_probability": 1.5}})",
+       "'measurement.false_detection_probability'"},
+      {R"({"preset": "descending", "flight": {"climb_rate_mps": -7}})", "'flight.climb_rate_mps'"},
+      {R"({"flight": {"direction": "up"}})", "'flight.direction'"}};
+  for (const auto& [text, key] : cases) {
+    write_text(sb.path("bad.json"), text);
+    const Outcome r =
+        sb.run({"simulate", "--scenario", sb.path("bad.json"), "--out", sb.path("sim")});
+    EXPECT_EQ(r.code, 2) << r;
+    EXPECT_TRUE(contains(r.err, sb.path("bad.json"))) << r;
+    EXPECT_TRUE(contains(r.err, key)) << key << "\n" << r;
+    EXPECT_FALSE(fs::exists(sb.path("sim")));
+  }
 }
 
 TEST(SimulateBadInput, AFileThatCannotBeWrittenLeavesNoPartialOutput) {

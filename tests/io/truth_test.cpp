@@ -54,5 +54,11 @@ TEST(Truth, Errors) {
   expect_input_error([&] { (void)read_truth(bad); }, bad, 2, "vz_mps");
 }
 
+TEST(FalseDetections, Csv) {
+  const std::vector<std::pair<int, int>> rows{{3, 1}, {3, 2}, {17, 1}};
+  EXPECT_EQ(false_detections_to_csv(rows), "frame,id\n3,1\n3,2\n17,1\n");
+  EXPECT_EQ(false_detections_to_csv({}), "frame,id\n");
+}
+
 }  // namespace
 }  // namespace flyloc::io
