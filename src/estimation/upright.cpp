@@ -520,11 +520,11 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
 }
 
 ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
-                   std::vector<VecP> extra_starts_pv) {
+                   std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}) {
   ModelFit out;
   out.layout = L;
   Context c = make_context(p, L, meas);
-  std::vector<VecP> starts;
+  std::vector<VecP> starts = std::move(full_starts);
   const auto add = [&](const Vec3& pos, const Vec3& vel, std::optional<double> H) {
     starts.push_back(make_theta(c, pos, vel, H));
   };
@@ -626,6 +626,17 @@ double noise_inflation(const Problem& p, const ModelFit& m, FitTest* fit) {
   return inflate;
 }
 
+// A static fit's state in a moving layout with the same cues: v = 0, the nuisances kept. The
+// moving model contains it, so a fit started there can only lower the cost.
+VecP embed_static(const ModelFit& st, const Layout& moving) {
+  VecP th = VecP::Zero(moving.n());
+  th.head<3>() = st.th.head<3>();
+  if (moving.cues.size) th(moving.iH()) = st.th(st.layout.iH());
+  if (moving.slope) th.segment<2>(moving.iS()) = st.th.segment<2>(st.layout.iS());
+  if (moving.scale) th(moving.iE()) = st.th(st.layout.iE());
+  return th;
+}
+
 // A static answer of auto: the test keeps the static model when it cannot see the motion, and a
 // motion it cannot see (along the depth ambiguity above all) still moves the answer. The moving
 // model's information at the static solution, with the prior v ~ N(0, speed_sigma^2 I), gives
@@ -634,11 +645,7 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   const double sv = p.options->speed_sigma_mps;
   if (!(sv > 0)) return false;
   Context c = make_context(p, moving, meas);
-  VecP th = VecP::Zero(moving.n());
-  th.head<3>() = st->th.head<3>();
-  if (moving.cues.size) th(moving.iH()) = st->th(st->layout.iH());
-  if (moving.slope) th.segment<2>(moving.iS()) = st->th.segment<2>(st->layout.iS());
-  if (moving.scale) th(moving.iE()) = st->th(st->layout.iE());
+  const VecP th = embed_static(*st, moving);
   if (st->weights.size() == p.obs.size()) c.weights = st->weights;
   Terms t;
   std::vector<std::array<double, 3>> frozen;
@@ -980,13 +987,9 @@ Estimate solve_upright(Method method, const Problem& p) {
   const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, {});
   // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
-  std::vector<VecP> from_static = extra;
-  if (st.status == Status::kOk) {
-    VecP s6 = VecP::Zero(6);
-    s6.head<3>() = st.th.head<3>();
-    from_static.insert(from_static.begin(), s6);
-  }
-  const ModelFit mv = fit_model(p, layout(moving, avail), meas, from_static);
+  std::vector<VecP> from_static;
+  if (st.status == Status::kOk) from_static.push_back(embed_static(st, layout(moving, avail)));
+  const ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
   ModelFit st_shown = st;
   if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
   bool keep_static = st.status == Status::kOk;
