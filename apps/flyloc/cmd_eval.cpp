@@ -1,4 +1,5 @@
 // flyloc eval paper: the paper's evaluation as a seeded Monte Carlo.
+// flyloc eval families: every method on families of simulated flights, with the CRLB.
 // flyloc eval cases: localize on a folder of labelled cases, compared with their truth.
 #include <CLI/CLI.hpp>
 #include <cstdio>
@@ -11,6 +12,7 @@
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/eval/case_eval.hpp"
+#include "flyloc/eval/family_eval.hpp"
 #include "flyloc/eval/paper_eval.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/report/html.hpp"
@@ -37,6 +39,35 @@ void run(EvalArgs& a) {
   io::OutputTransaction files;  // --out and --report appear together or not at all
   if (!a.out.empty()) files.add(a.out, text);
   if (!a.report.empty()) files.add(a.report, report::eval_report_html(result));
+  files.commit();
+  if (a.out.empty()) std::fputs(text.c_str(), stdout);
+}
+
+struct FamiliesArgs {
+  eval::FamilyEvalOptions opt;
+  std::string families;  // comma-separated; empty: all
+  bool json = false;
+  std::string out;
+};
+
+void run_families(FamiliesArgs& a) {
+  a.opt.families.clear();
+  if (!a.families.empty()) {
+    for (std::size_t start = 0;;) {
+      const auto comma = a.families.find(',', start);
+      a.opt.families.push_back(a.families.substr(start, comma - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+  }
+  check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"families", "--families"}});
+  check_output_files({{"--out", a.out}});
+  Progress progress("eval families");
+  a.opt.progress = [&progress](int done, int total) { progress.update(done, total); };
+  const auto result = eval::run_family_eval(a.opt);
+  const std::string text = a.json ? eval::to_json(result) : eval::to_markdown(result);
+  io::OutputTransaction files;
+  if (!a.out.empty()) files.add(a.out, text);
   files.commit();
   if (a.out.empty()) std::fputs(text.c_str(), stdout);
 }
@@ -91,6 +122,23 @@ void add_eval(CLI::App& app) {
   c->add_option("--out", a->out, "write to this file instead of stdout");
   c->add_option("--report", a->report, "also write an HTML report with plots (docs/report.md)");
   c->callback([a] { run(*a); });
+
+  auto fa = std::make_shared<FamiliesArgs>();
+  auto* fc = e->add_subcommand("families", "Every method on families of simulated flights (constant speed with and "
+                                           "without cues, box noise, false boxes, a turn, forward and descending "
+                                           "flights), with the CRLB of each method's model");
+  fc->add_option("--families", fa->families,
+                 "comma-separated families (default: all): " + [] {
+                   std::string l;
+                   for (const auto& n : eval::family_names()) l += (l.empty() ? "" : ",") + n;
+                   return l;
+                 }());
+  fc->add_option("--trials", fa->opt.trials, "trials per family")->capture_default_str();
+  fc->add_option("--seed", fa->opt.seed, "random seed")->capture_default_str();
+  fc->add_option("--pixel-sigma", fa->opt.pixel_sigma, "detection noise, px")->capture_default_str();
+  fc->add_flag("--json", fa->json, "JSON instead of markdown");
+  fc->add_option("--out", fa->out, "write to this file instead of stdout");
+  fc->callback([fa] { run_families(*fa); });
 
   auto b = std::make_shared<CasesArgs>();
   auto* k = e->add_subcommand("cases", "Localize every labelled case of a folder and compare with the truth "

@@ -148,7 +148,7 @@ TEST(CliHelp, EverySubcommandDocumentsItsKeyFlags) {
       {{"calibrate", "camera"}, {"--images", "--board", "--square-m", "--out"}},
       {{"calibrate", "ratio"}, {"--depth-m", "--offset-m", "--offset-px", "--out"}},
       {{"simulate"}, {"--preset", "--scenario", "--out", "--seed", "--pixel-sigma", "--dropout"}},
-      {{"eval"}, {"paper"}},
+      {{"eval"}, {"paper", "families"}},
       {{"eval", "paper"}, {"--trials", "--seed", "--pixel-sigma", "--json", "--out"}},
       {{"demo"}, {"--out", "--seed", "--pixel-sigma", "--measurement-level"}},
   };

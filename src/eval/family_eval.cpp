@@ -1,0 +1,472 @@
+// flyloc eval families: docs/cli.md, "eval families"; the families: docs/simulator.md,
+// "Evaluation families".
+#include "flyloc/eval/family_eval.hpp"
+
+#include <algorithm>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <set>
+#include <functional>
+
+#include "flyloc/core/check.hpp"
+#include "flyloc/core/hash.hpp"
+#include "flyloc/estimation/crlb.hpp"
+#include "flyloc/estimation/estimators.hpp"
+#include "flyloc/eval/case_eval.hpp"
+#include "flyloc/pipeline/localize.hpp"
+#include "flyloc/sim/scenario.hpp"
+#include "quantile.hpp"
+
+namespace flyloc::eval {
+namespace {
+
+using detail::quantile;
+
+constexpr double kSizePriorMean = 1.7, kSizePriorSigma = 0.1;
+
+// One family: a scenario and the cues the estimators get.
+struct Family {
+  std::string name, description;
+  std::function<sim::Scenario()> scenario;
+  bool agl = false;          // every observation carries the camera's true height above z = 0
+  bool size_prior = false;   // size prior N(1.7, 0.1) given, and each trial's height drawn from it
+  bool robust_rows = false;  // + mle+cauchy, auto+cauchy, and the rejection counts
+};
+
+sim::Scenario preset_or_die(const std::string& name) {
+  auto sc = sim::preset(name);
+  FLYLOC_CHECK(sc.has_value(), "a simulator preset of the families is missing");
+  return *sc;
+}
+
+// The descending preset at another pitch and start altitude: the pedestrian is where the optical
+// axis meets the plane z = height/2 at frame 21, as in the preset.
+sim::Scenario descending(double pitch_deg, double altitude_m) {
+  sim::Scenario sc = preset_or_die("descending");
+  sc.name = fmt::format("descending-p{:.0f}-a{:.0f}", pitch_deg, altitude_m);
+  sc.flight.camera_pitch_deg = -pitch_deg;
+  sc.flight.start_position.z() = altitude_m;
+  sim::TargetOptions& target = sc.targets.front();
+  const double t = sim::frame_time(sc.flight, 21);
+  const double z = target.height_m / 2;
+  const Pose3 T_world_cam = sim::camera_pose_at(sc.flight, t).T_world_cam;
+  const Vec3 axis = T_world_cam.R.col(2);
+  target.position = T_world_cam.t + (z - T_world_cam.t.z()) / axis.z() * axis;
+  target.position.z() = z;
+  target.reference_time_s = t;
+  return sc;
+}
+
+const std::vector<Family>& families() {
+  static const std::vector<Family> all = [] {
+    std::vector<Family> f;
+    f.push_back({"constant-speed", "preset constant-speed (2.65 m/s, paper-45 target at camera height), no cue",
+                 [] { return preset_or_die("constant-speed"); }});
+    f.push_back({"constant-speed-ground",
+                 "constant-speed with the target on the ground (centre 0.85 m) and agl = 1.5 m",
+                 [] {
+                   sim::Scenario sc = preset_or_die("constant-speed");
+                   sc.targets.front().position.z() = sc.targets.front().height_m / 2;
+                   return sc;
+                 },
+                 true});
+    f.push_back({"constant-speed-size-prior",
+                 "constant-speed, size prior N(1.7, 0.1) m and each trial's true height drawn from it",
+                 [] { return preset_or_die("constant-speed"); }, false, true});
+    f.push_back({"box-noise", "preset paper with box_size_sigma 0.05",
+                 [] {
+                   sim::Scenario sc = preset_or_die("paper");
+                   sc.measurement.box_size_sigma = 0.05;
+                   return sc;
+                 }});
+    f.push_back({"false-detections", "preset false-detections (10 % false boxes)",
+                 [] { return preset_or_die("false-detections"); }, false, false, true});
+    f.push_back({"turn", "preset curved (paper-45 target turning at -20 deg/s throughout)",
+                 [] { return preset_or_die("curved"); }});
+    f.push_back({"forward-accelerating", "preset forward-accelerating, no cue",
+                 [] { return preset_or_die("forward-accelerating"); }});
+    f.push_back({"descending", "preset descending (pitch 45, from 50 m), no cue",
+                 [] { return preset_or_die("descending"); }});
+    for (const double pitch : {30.0, 45.0, 60.0}) {
+      for (const double alt : {20.0, 50.0, 100.0}) {
+        f.push_back({fmt::format("descending-p{:.0f}-a{:.0f}", pitch, alt),
+                     fmt::format("descending at pitch {:.0f} from {:.0f} m, agl = camera height", pitch, alt),
+                     [pitch, alt] { return descending(pitch, alt); }, true});
+      }
+    }
+    return f;
+  }();
+  return all;
+}
+
+const Family* find_family(const std::string& name) {
+  for (const auto& f : families()) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+// Seed of a trial from (seed, family name, trial): a family's numbers do not depend on which
+// other families run.
+std::uint64_t trial_seed(std::uint64_t seed, const std::string& family, int trial) {
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (const unsigned char c : family) h = (h ^ c) * 1099511628211ULL;
+  return mix64(mix64(seed) ^ mix64(h) ^ static_cast<std::uint64_t>(trial));
+}
+
+struct MethodSpec {
+  std::string name;
+  Method method;
+  RobustLoss loss = RobustLoss::kNone;
+};
+
+std::vector<MethodSpec> methods_for(const Family& f) {
+  std::vector<MethodSpec> m{{"paper", Method::kPaper},   {"linear", Method::kLinear},
+                            {"mle", Method::kMle},       {"static", Method::kStatic},
+                            {"bearing-angle", Method::kBearingAngle}};
+  if (f.agl) m.push_back({"ground", Method::kGround});
+  m.push_back({"auto", Method::kAuto});
+  if (f.robust_rows) {
+    m.push_back({"mle+cauchy", Method::kMle, RobustLoss::kCauchy});
+    m.push_back({"auto+cauchy", Method::kAuto, RobustLoss::kCauchy});
+  }
+  return m;
+}
+
+bool upright(Method m) {
+  return m == Method::kStatic || m == Method::kBearingAngle || m == Method::kGround || m == Method::kAuto;
+}
+
+// d^T C^-1 d; +inf when C is not positive definite.
+double nees3(const Vec3& d, const Mat3& C) {
+  if (!C.allFinite()) return INFINITY;
+  const Eigen::LLT<Mat3> llt(C);
+  if (llt.info() != Eigen::Success) return INFINITY;
+  const double v = d.dot(llt.solve(d));
+  return std::isfinite(v) && v >= 0 ? v : INFINITY;
+}
+
+// sqrt(trace) of the position block of a CRLB, NaN unless the bound is a covariance: finite,
+// symmetric positive definite over the parameters the model leaves free, with Jacobi-scaled
+// reciprocal condition above 1e-12. crlb() tests the information matrix through an LDLT estimate
+// that an (almost) exactly singular information can pass (constant camera velocity: one
+// eigenvalue at rounding level, of either sign); what it returns then is no bound.
+// `first_fixed`: the parameters from this index on may be fixed by the model (zero rows): 3 for
+// the static model (its velocity), 5 on the ground (v_z), 6 for none. crlb() has been seen to
+// return a zero row for an unobservable constant-velocity problem: not a bound.
+double crlb_position_m(const std::optional<Mat6>& C, int first_fixed) {
+  if (!C || !C->allFinite()) return NAN;
+  std::vector<int> free;
+  for (int i = 0; i < 6; ++i) {
+    if ((*C)(i, i) > 0) {
+      free.push_back(i);
+    } else if (!C->row(i).isZero(0.0) || i < first_fixed) {
+      return NAN;
+    }
+  }
+  const int n = static_cast<int>(free.size());
+  Eigen::MatrixXd scaled(n, n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const double v = 0.5 * ((*C)(free[a], free[b]) + (*C)(free[b], free[a]));
+      scaled(a, b) = v / std::sqrt((*C)(free[a], free[a]) * (*C)(free[b], free[b]));
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return NAN;
+  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+  if (!(lo > 1e-12 * hi)) return NAN;
+  return std::sqrt(C->topLeftCorner<3, 3>().trace());
+}
+
+struct Tally {
+  int trials = 0, ok = 0, unobservable = 0, insufficient = 0, failed = 0;
+  std::vector<double> sq_err, range_err, nees;
+  int covered = 0, nees_infinite = 0;
+  double crlb_sum = 0;
+  int crlb_regular = 0;
+  double rejected_sum = 0;
+  int false_frames = 0, false_rejected = 0;
+};
+
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return NAN;
+  double s = 0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+}  // namespace
+
+std::vector<std::string> family_names() {
+  std::vector<std::string> names;
+  for (const auto& f : families()) names.push_back(f.name);
+  return names;
+}
+
+std::string FamilyEvalOptions::validate() const {
+  if (trials < 1) return "trials must be at least 1";
+  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
+  for (const auto& name : families) {
+    if (!find_family(name)) {
+      std::string list;
+      for (const auto& n : family_names()) list += (list.empty() ? "" : ", ") + n;
+      return fmt::format("families has no family '{}'; the families are: {}", name, list);
+    }
+  }
+  return {};
+}
+
+FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
+  FLYLOC_CHECK(opt.validate().empty(), "run_family_eval needs valid options (FamilyEvalOptions::validate)");
+  FamilyEvalResult result;
+  result.options = opt;
+  result.options.progress = nullptr;
+  if (result.options.families.empty()) result.options.families = family_names();
+  const auto& names = result.options.families;
+  const int total = opt.trials * static_cast<int>(names.size());
+  int done = 0;
+
+  for (const auto& name : names) {
+    const Family& fam = *find_family(name);
+    const std::vector<MethodSpec> methods = methods_for(fam);
+    sim::Scenario sc = fam.scenario();
+    sc.measurement.pixel_sigma = opt.pixel_sigma;
+    const int id = sc.targets.front().id;
+    EstimateOptions base;
+    if (fam.size_prior) base.size_prior_m = Vec2(kSizePriorMean, kSizePriorSigma);
+    std::vector<EstimateOptions> est(methods.size(), base);
+    for (std::size_t m = 0; m < methods.size(); ++m) est[m].loss = methods[m].loss;
+    std::vector<Tally> tally(methods.size());
+
+    for (int t = 0; t < opt.trials; ++t) {
+      sc.seed = trial_seed(opt.seed, name, t);
+      if (fam.size_prior) {
+        std::mt19937_64 rng(mix64(sc.seed ^ 0x5a5a5a5aULL));
+        std::normal_distribution<double> height(kSizePriorMean, kSizePriorSigma);
+        sc.targets.front().height_m = std::max(0.5, height(rng));
+      }
+      const sim::SimulationOutput out = sim::simulate(sc);
+      Telemetry telemetry = out.telemetry;
+      if (fam.agl) {
+        for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
+          telemetry.samples[i].agl_m = out.true_telemetry.samples[i].T_world_cam.t.z();
+        }
+      }
+      std::vector<Observation> obs =
+          observations_for({out.camera, telemetry, out.detections, "simulated"}, id, opt.pixel_sigma);
+      std::sort(obs.begin(), obs.end(), [](const Observation& a, const Observation& b) { return a.frame < b.frame; });
+      std::map<int, const TruthRow*> truth;
+      for (const auto& r : out.truth) {
+        if (r.id == id) truth[r.frame] = &r;
+      }
+      std::set<int> false_frames;
+      for (const auto& [frame, fid] : out.false_detections) {
+        if (fid == id) false_frames.insert(frame);
+      }
+
+      // The CRLBs of this trial's geometry: at the last observation's time, the truth there.
+      std::optional<Mat6> crlb_all, crlb_paper4;
+      std::map<Method, std::optional<Mat6>> crlb_upright;
+      TargetState truth_last;
+      const bool have_truth = !obs.empty() && truth.count(obs.back().frame);
+      if (have_truth) {
+        const TruthRow& r = *truth.at(obs.back().frame);
+        truth_last.frame = r.frame;
+        truth_last.time_s = r.time_s;
+        truth_last.position = r.p_world;
+        truth_last.velocity = r.v_world;
+        crlb_all = crlb(truth_last, obs);
+        if (obs.size() >= 4) {
+          const std::vector<Observation> four{obs[0], obs[1], obs[obs.size() - 2], obs.back()};
+          crlb_paper4 = crlb(truth_last, four);
+        }
+      }
+
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        const MethodSpec& spec = methods[m];
+        Tally& k = tally[m];
+        ++k.trials;
+        if (have_truth) {
+          std::optional<Mat6> c;
+          const int first_fixed = spec.method == Method::kStatic ? 3
+                                  : spec.method == Method::kGround || spec.method == Method::kAuto ? 5
+                                                                                                  : 6;
+          if (upright(spec.method)) {
+            if (!crlb_upright.count(spec.method)) {
+              crlb_upright[spec.method] =
+                  upright_crlb(spec.method, truth_last, sc.targets.front().height_m, obs, base);
+            }
+            c = crlb_upright.at(spec.method);
+          } else {
+            c = spec.method == Method::kPaper ? crlb_paper4 : crlb_all;
+          }
+          if (const double b = crlb_position_m(c, first_fixed); std::isfinite(b)) {
+            k.crlb_sum += b;
+            ++k.crlb_regular;
+          }
+        }
+        const Estimate e = estimate(spec.method, obs, est[m]);
+        switch (e.status) {
+          case Status::kOk: break;
+          case Status::kUnobservable: ++k.unobservable; continue;
+          case Status::kInsufficient: ++k.insufficient; continue;
+          case Status::kFailed: ++k.failed; continue;
+        }
+        const auto tr = truth.find(e.state.frame);
+        const auto cam = std::find_if(obs.begin(), obs.end(),
+                                      [&](const Observation& o) { return o.frame == e.state.frame; });
+        if (tr == truth.end() || cam == obs.end()) {  // not expected: the reference is a frame used
+          ++k.failed;
+          continue;
+        }
+        ++k.ok;
+        const Vec3 d = e.state.position - tr->second->p_world;
+        k.sq_err.push_back(d.squaredNorm());
+        const double true_range = (tr->second->p_world - cam->camera_position()).norm();
+        const double range = (e.state.position - cam->camera_position()).norm();
+        k.range_err.push_back(std::abs(range - true_range) / true_range);
+        const double n = nees3(d, e.state.covariance.topLeftCorner<3, 3>());
+        k.nees.push_back(n);
+        if (std::isinf(n)) ++k.nees_infinite;
+        if (n <= kChi2Dof3P95) ++k.covered;
+        if (fam.robust_rows) {
+          k.rejected_sum += static_cast<double>(e.rejected_frames.size());
+          k.false_frames += static_cast<int>(false_frames.size());
+          for (const int f : e.rejected_frames) k.false_rejected += static_cast<int>(false_frames.count(f));
+        }
+      }
+      if (opt.progress) opt.progress(++done, total);
+    }
+
+    FamilyRow row;
+    row.name = fam.name;
+    row.description = fam.description;
+    row.agl = fam.agl;
+    if (fam.size_prior) {
+      row.size_prior_mean_m = kSizePriorMean;
+      row.size_prior_sigma_m = kSizePriorSigma;
+    }
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const Tally& k = tally[m];
+      MethodStats s;
+      s.method = methods[m].name;
+      s.trials = k.trials;
+      s.ok = k.ok;
+      s.unobservable = k.unobservable;
+      s.insufficient = k.insufficient;
+      s.failed = k.failed;
+      s.rmse_m = k.ok ? std::sqrt(mean(k.sq_err)) : NAN;
+      s.range_err_median = quantile(k.range_err, 0.5);
+      s.coverage95 = k.ok ? static_cast<double>(k.covered) / k.ok : NAN;
+      s.nees_mean = mean(k.nees);
+      s.nees_infinite = k.nees_infinite;
+      s.crlb_m = k.crlb_regular ? k.crlb_sum / k.crlb_regular : NAN;
+      s.crlb_regular = k.crlb_regular;
+      const Method mm = methods[m].method;
+      if (fam.robust_rows && (mm == Method::kMle || mm == Method::kAuto)) {
+        s.rejections = RejectionStats{.rejected_mean = k.ok ? k.rejected_sum / k.ok : NAN,
+                                      .false_frames = k.false_frames,
+                                      .false_rejected = k.false_rejected};
+      }
+      row.methods.push_back(s);
+    }
+    result.families.push_back(row);
+  }
+  return result;
+}
+
+namespace {
+
+std::string pct(double f) { return std::isfinite(f) ? fmt::format("{:.1f}", 100 * f) : "–"; }
+std::string num(double v, int digits = 2) {
+  if (std::isinf(v)) return "inf";
+  return std::isfinite(v) ? fmt::format("{:.{}f}", v, digits) : "–";
+}
+
+}  // namespace
+
+std::string to_markdown(const FamilyEvalResult& r) {
+  const auto& o = r.options;
+  std::string s;
+  s += fmt::format("## Evaluation families ({} trials, {} px noise, seed {})\n\n", o.trials, o.pixel_sigma, o.seed);
+  s += "answered: status ok; unobservable: status unobservable (the rest of the trials failed or had too few "
+       "frames). RMSE: 3D position at the reference frame over the answered trials. CRLB: sqrt(trace) of the "
+       "position block of the Cramer-Rao bound of the model the method fits (bearing-only constant velocity for "
+       "paper (its 4 frames), linear and mle; upright_crlb for static, bearing-angle, ground and auto), mean over "
+       "the trials where it is regular, – where it is singular in every trial. Range error: |range − true| / "
+       "true, median. Coverage: the 95 % ellipsoid (chi-square 3 dof, 7.8147) covers the truth. NEES: 3D "
+       "position, mean (3 when the covariance is honest).\n\n";
+  for (const auto& f : r.families) s += fmt::format("- **{}**: {}\n", f.name, f.description);
+  s += "\n| family | method | answered % | unobservable % | RMSE m | CRLB m | RMSE/CRLB | median range error % "
+       "| coverage % | mean NEES |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& f : r.families) {
+    for (const auto& m : f.methods) {
+      const double ratio = m.rmse_m / m.crlb_m;
+      s += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", f.name, m.method,
+                       pct(double(m.ok) / m.trials), pct(double(m.unobservable) / m.trials), num(m.rmse_m),
+                       num(m.crlb_m), num(ratio), pct(m.range_err_median), pct(m.coverage95), num(m.nees_mean));
+    }
+  }
+  bool any = false;
+  for (const auto& f : r.families) {
+    for (const auto& m : f.methods) {
+      if (!m.rejections) continue;
+      if (!any) {
+        s += "\n### Rejected frames\n\nMean count of each answer's rejected_frames, and the false boxes (among "
+             "the answered trials' observations) that were rejected.\n\n| family | method | rejected frames, mean "
+             "| false boxes | false boxes rejected |\n|---|---|---|---|---|\n";
+        any = true;
+      }
+      s += fmt::format("| {} | {} | {} | {} | {} ({}) |\n", f.name, m.method, num(m.rejections->rejected_mean),
+                       m.rejections->false_frames, m.rejections->false_rejected,
+                       m.rejections->false_frames
+                           ? pct(double(m.rejections->false_rejected) / m.rejections->false_frames) + " %"
+                           : "–");
+    }
+  }
+  return s;
+}
+
+std::string to_json(const FamilyEvalResult& r) {
+  using nlohmann::json;
+  auto fin = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j;
+  j["schema"] = "flyloc.eval.families/1";
+  const auto& o = r.options;
+  j["options"] = {{"trials", o.trials}, {"seed", o.seed}, {"pixel_sigma", o.pixel_sigma}, {"families", o.families}};
+  j["families"] = json::array();
+  for (const auto& f : r.families) {
+    json jf{{"name", f.name}, {"description", f.description}, {"agl", f.agl}, {"methods", json::array()}};
+    if (f.size_prior_mean_m) jf["size_prior_m"] = {*f.size_prior_mean_m, *f.size_prior_sigma_m};
+    for (const auto& m : f.methods) {
+      json jm{{"method", m.method},
+              {"trials", m.trials},
+              {"ok", m.ok},
+              {"unobservable", m.unobservable},
+              {"insufficient", m.insufficient},
+              {"failed", m.failed},
+              {"rmse_m", fin(m.rmse_m)},
+              {"range_err_median", fin(m.range_err_median)},
+              {"coverage95", fin(m.coverage95)},
+              {"nees_mean", fin(m.nees_mean)},
+              {"nees_infinite", m.nees_infinite},
+              {"crlb_m", fin(m.crlb_m)},
+              {"crlb_regular", m.crlb_regular}};
+      if (m.rejections) {
+        jm["rejections"] = {{"rejected_mean", fin(m.rejections->rejected_mean)},
+                            {"false_frames", m.rejections->false_frames},
+                            {"false_rejected", m.rejections->false_rejected}};
+      }
+      jf["methods"].push_back(jm);
+    }
+    j["families"].push_back(jf);
+  }
+  return j.dump(2) + "\n";
+}
+
+}  // namespace flyloc::eval

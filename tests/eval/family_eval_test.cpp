@@ -1,0 +1,185 @@
+// `eval families`: determinism, option checks, and what theory says of the families
+// (docs/cli.md, "eval families"; docs/simulator.md, "Evaluation families").
+#include "flyloc/eval/family_eval.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace flyloc::eval {
+namespace {
+
+FamilyEvalOptions small(std::vector<std::string> families, int trials) {
+  FamilyEvalOptions o;
+  o.families = std::move(families);
+  o.trials = trials;
+  o.seed = 7;
+  return o;
+}
+
+const MethodStats& row(const FamilyEvalResult& r, const std::string& family, const std::string& method) {
+  for (const auto& f : r.families) {
+    if (f.name != family) continue;
+    for (const auto& m : f.methods) {
+      if (m.method == method) return m;
+    }
+  }
+  ADD_FAILURE() << family << " / " << method << " missing";
+  static const MethodStats none;
+  return none;
+}
+
+TEST(eval_families, NamesAreTheIssuesFamiliesAndTheDescendingGrid) {
+  const auto names = family_names();
+  const std::vector<std::string> first{"constant-speed",   "constant-speed-ground", "constant-speed-size-prior",
+                                       "box-noise",        "false-detections",      "turn",
+                                       "forward-accelerating", "descending"};
+  ASSERT_EQ(names.size(), first.size() + 9);
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 8), first);
+  EXPECT_EQ(names[8], "descending-p30-a20");
+  EXPECT_EQ(names.back(), "descending-p60-a100");
+}
+
+TEST(eval_families, InvalidOptionsAreRejectedNamingTheField) {
+  FamilyEvalOptions o;
+  EXPECT_EQ(o.validate(), "");
+  o.trials = 0;
+  EXPECT_EQ(o.validate().rfind("trials ", 0), 0u) << o.validate();
+  o = {};
+  o.pixel_sigma = 0;
+  EXPECT_EQ(o.validate().rfind("pixel_sigma ", 0), 0u) << o.validate();
+  o.pixel_sigma = NAN;
+  EXPECT_EQ(o.validate().rfind("pixel_sigma ", 0), 0u) << o.validate();
+  o = {};
+  o.families = {"turn", "spiral"};
+  const std::string why = o.validate();
+  EXPECT_EQ(why.rfind("families ", 0), 0u) << why;
+  EXPECT_NE(why.find("'spiral'"), std::string::npos) << why;
+  for (const auto& n : family_names()) EXPECT_NE(why.find(n), std::string::npos) << n;
+}
+
+// Same seed, same numbers; a family's numbers do not depend on the other families run with it.
+TEST(eval_families, DeterministicAndIndependentOfTheOtherFamilies) {
+  const auto a = run_family_eval(small({"box-noise", "turn"}, 3));
+  const auto b = run_family_eval(small({"box-noise", "turn"}, 3));
+  EXPECT_EQ(to_json(a), to_json(b));
+  EXPECT_EQ(to_markdown(a), to_markdown(b));
+  const auto alone = run_family_eval(small({"turn"}, 3));
+  ASSERT_EQ(alone.families.size(), 1u);
+  ASSERT_EQ(a.families.size(), 2u);
+  ASSERT_EQ(alone.families[0].methods.size(), a.families[1].methods.size());
+  for (std::size_t m = 0; m < alone.families[0].methods.size(); ++m) {
+    const auto &x = alone.families[0].methods[m], &y = a.families[1].methods[m];
+    EXPECT_EQ(x.ok, y.ok) << x.method;
+    if (x.ok) {
+      EXPECT_EQ(x.rmse_m, y.rmse_m) << x.method;
+    }
+  }
+  auto other = small({"box-noise", "turn"}, 3);
+  other.seed = 8;
+  EXPECT_NE(to_json(run_family_eval(other)), to_json(a));
+}
+
+// Every family, all methods, and the counts add up; ground only where agl is given; the robust rows
+// and their rejection counts only on false-detections.
+TEST(eval_families, EveryFamilyHasItsMethodsAndCountsAddUp) {
+  int progress_calls = 0, last_total = 0;
+  auto o = small({}, 2);
+  o.progress = [&](int done, int total) {
+    ++progress_calls;
+    last_total = total;
+    EXPECT_EQ(done, progress_calls);
+  };
+  const auto r = run_family_eval(o);
+  EXPECT_EQ(r.options.families, family_names());
+  ASSERT_EQ(r.families.size(), family_names().size());
+  EXPECT_EQ(progress_calls, 2 * static_cast<int>(family_names().size()));
+  EXPECT_EQ(last_total, progress_calls);
+  for (const auto& f : r.families) {
+    std::vector<std::string> methods;
+    for (const auto& m : f.methods) {
+      methods.push_back(m.method);
+      EXPECT_EQ(m.trials, 2);
+      EXPECT_EQ(m.ok + m.unobservable + m.insufficient + m.failed, m.trials) << f.name << " " << m.method;
+      EXPECT_EQ(m.rejections.has_value(), f.name == "false-detections" && m.method != "paper" &&
+                                              m.method != "linear" && m.method != "static" &&
+                                              m.method != "bearing-angle")
+          << f.name << " " << m.method;
+      if (m.ok) {
+        EXPECT_TRUE(std::isfinite(m.rmse_m)) << f.name << " " << m.method;
+        EXPECT_GE(m.coverage95, 0.0);
+        EXPECT_LE(m.coverage95, 1.0);
+      }
+    }
+    std::vector<std::string> expected{"paper", "linear", "mle", "static", "bearing-angle"};
+    if (f.agl) expected.push_back("ground");
+    expected.push_back("auto");
+    if (f.name == "false-detections") {
+      expected.push_back("mle+cauchy");
+      expected.push_back("auto+cauchy");
+    }
+    EXPECT_EQ(methods, expected) << f.name;
+    EXPECT_EQ(f.agl, f.name == "constant-speed-ground" || f.name.rfind("descending-", 0) == 0) << f.name;
+  }
+}
+
+// Constant drone velocity and no cue: every trajectory C(t) + k (P(t) - C(t)) gives the same
+// bearings (math.md §8.1), and an unknown-height box only scales with it. So the constant-velocity
+// methods never answer, and their bounds are singular. (static answers: a stationary target is
+// triangulable at constant speed, but this one moves; auto, measured, answers in some trials,
+// keeping the static model; docs/cli.md reports it.)
+TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
+  const auto r = run_family_eval(small({"constant-speed"}, 6));
+  for (const char* m : {"paper", "linear", "mle", "bearing-angle"}) {
+    const auto& s = row(r, "constant-speed", m);
+    EXPECT_EQ(s.ok, 0) << m;
+    EXPECT_EQ(s.unobservable, s.trials) << m;
+  }
+  for (const char* m : {"linear", "mle", "bearing-angle"}) {
+    EXPECT_EQ(row(r, "constant-speed", m).crlb_regular, 0) << m;
+    EXPECT_TRUE(std::isnan(row(r, "constant-speed", m).crlb_m)) << m;
+  }
+}
+
+// The cues restore the range at constant speed: the ground (agl) for the ground method, a size
+// prior for bearing-angle; the bearing-only mle stays unobservable.
+TEST(eval_families, CuesMakeConstantSpeedObservable) {
+  const auto r = run_family_eval(small({"constant-speed-ground", "constant-speed-size-prior"}, 6));
+  const auto& ground = row(r, "constant-speed-ground", "ground");
+  EXPECT_EQ(ground.ok, ground.trials);
+  EXPECT_LT(ground.rmse_m, 0.5);
+  EXPECT_GT(ground.crlb_regular, 0);
+  EXPECT_EQ(row(r, "constant-speed-ground", "mle").ok, 0);
+  const auto& prior = row(r, "constant-speed-size-prior", "bearing-angle");
+  EXPECT_EQ(prior.ok, prior.trials);
+  EXPECT_LT(prior.range_err_median, 0.15);
+  EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
+}
+
+// 10 % false boxes: the Cauchy loss keeps mle near its bound where least squares is pulled away.
+TEST(eval_families, CauchyLossResistsFalseDetections) {
+  const auto r = run_family_eval(small({"false-detections"}, 6));
+  const auto& plain = row(r, "false-detections", "mle");
+  const auto& robust = row(r, "false-detections", "mle+cauchy");
+  ASSERT_GT(robust.ok, 0);
+  EXPECT_LT(robust.rmse_m, 1.0);
+  if (plain.ok) {
+    EXPECT_GT(plain.rmse_m, robust.rmse_m);
+  }
+  ASSERT_TRUE(robust.rejections);
+  EXPECT_GE(robust.rejections->false_frames, robust.rejections->false_rejected);
+}
+
+TEST(eval_families, JsonHasTheSchema) {
+  const auto r = run_family_eval(small({"descending-p45-a50"}, 2));
+  const std::string j = to_json(r);
+  EXPECT_NE(j.find("\"schema\": \"flyloc.eval.families/1\""), std::string::npos);
+  EXPECT_NE(j.find("\"descending-p45-a50\""), std::string::npos);
+  const std::string md = to_markdown(r);
+  EXPECT_NE(md.find("| descending-p45-a50 | ground |"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace flyloc::eval
