@@ -107,6 +107,10 @@ const double kProfileRoot = std::sqrt(7.814727903251178);  // chi-square(3) 95 %
 // yet well conditioned after Jacobi scaling.
 constexpr double kPinSigma = 1e-3;
 
+// A frame whose robust weight falls below this is rejected: listed in rejected_frames and left
+// out of the fit test.
+constexpr double kRejectedWeight = 0.1;
+
 enum Cue { kBearings = 0, kSize = 1, kGround = 2, kPrior = 3, kTelemetry = 4, kCueCount = 5 };
 constexpr std::array<const char*, kCueCount> kCueNames{"bearings", "size", "ground", "size_prior", "telemetry"};
 
@@ -240,10 +244,14 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     double s2 = 0;
     for (int r = 0; r < k; ++r) s2 += rows[r].first * rows[r].first;
     t->sq[i] = s2;
-    t->chi2 += s2;
-    t->rows += k;
-    t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
     const double w = c.weights.empty() ? 1.0 : c.weights[i];
+    // A frame the robust loss rejects is out of the fit test's chi-square and its dof: the test
+    // is of the frames the answer rests on (the consensus), not of the outliers.
+    if (!(w < kRejectedWeight)) {
+      t->chi2 += s2;
+      t->rows += k;
+    }
+    t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
     for (int r = 0; r < k; ++r) {
       const RowP& J = rows[r].second;
       t->H.noalias() += w * J.transpose() * J;
@@ -299,7 +307,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     RowP J = RowP::Zero(n);
     J.head<3>() = d.transpose() / (r * sd);
     const double res = (r - c.pin_range) / sd;
-    pseudo(res, J, kTelemetry);
+    pseudo(res, J, kTelemetry);  // a constraint, not a cue: filed with the nuisance
     t->pin_chi2 = res * res;
   }
   return true;
@@ -729,9 +737,9 @@ struct RangeProfile {
 
 // Where the likelihood along the range is flatter than its curvature at the optimum says (a
 // near-degenerate problem), the interval comes from the profile. On each side the point where
-// chi-square has risen by kProfileRise, the 95 % contour of a 3-dof ellipsoid (found from 2
+// chi-square has risen by kProfileRoot^2, the 95 % contour of a 3-dof ellipsoid (found from 2
 // sigma_q out, doubling, interpolated in the square root of the rise), gives the half-width:
-// that distance / sqrt(kProfileRise), never below sigma_q. So the reported ellipsoid reaches
+// that distance / kProfileRoot, never below sigma_q. So the reported ellipsoid reaches
 // as far along the range as the likelihood's own 95 % region. A side that stays flat down to
 // kProfileFloor of the range reaches zero; one flat beyond kProfileCeiling times it is not
 // determined.
@@ -842,7 +850,7 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   for (auto& cue : e.cues) cue.share = total > 0 ? cue.share / total : 0.0;
   if (!m.weights.empty()) {
     for (std::size_t i = 0; i < p.obs.size(); ++i) {
-      if (m.weights[i] < 0.1) e.rejected_frames.push_back(p.obs[i].frame);
+      if (m.weights[i] < kRejectedWeight) e.rejected_frames.push_back(p.obs[i].frame);
     }
   }
   const double sigma_r = range_sigma(e.state, p.ref.camera_position);

@@ -326,6 +326,45 @@ TEST(Upright, ErrorsMatchTheUprightCrlb) {
   EXPECT_FALSE(upright_crlb(Method::kGround, u.state, u.height, boxes(g, u, 3.0, 3.0, rng)).has_value());
 }
 
+// False detections under a robust loss: the frames whose weight falls below 0.1 are listed and
+// left out of the fit test (a chi-square of the outliers would inflate the covariance by their
+// size), so the answer rests on the others.
+TEST(Upright, RejectedFramesAreListedAndOutOfTheFitTest) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  EstimateOptions opt = exact_model();
+  opt.loss = RobustLoss::kCauchy;
+  std::mt19937_64 rng(23);
+  std::vector<double> nees;
+  for (int i = 0; i < 50; ++i) {
+    auto obs = boxes(g, u, 3.0, 3.0, rng);
+    ASSERT_GE(obs.size(), 30u);
+    // Three boxes moved 200 px: false detections with the track's id.
+    const std::vector<int> bad{5, 17, 29};
+    for (int f : bad) {
+      Observation& o = obs[static_cast<std::size_t>(f - 1)];
+      ASSERT_EQ(o.frame, f);
+      Box b = *o.box;
+      b.left += 200;
+      const Pose3 T = o.T_world_cam;
+      o = *make_observation(kCam, T, o.frame, o.time_s, b, 3.0);
+    }
+    const Estimate a = estimate(Method::kAuto, obs, opt);
+    ASSERT_TRUE(a.ok()) << a.message;
+    EXPECT_EQ(a.rejected_frames, bad) << a.message;
+    ASSERT_TRUE(a.fit.has_value());
+    // The fit test's dof: the 37 other frames' 3 rows each, less the 6 states (position,
+    // ground velocity, H; exact_model has no telemetry scale).
+    EXPECT_EQ(a.fit->dof, 37 * 3 - 6) << a.message;
+    nees.push_back(nees3(a, u.state.position));
+  }
+  // Not overconfident. (The Cauchy weights lower the inliers' information too, so the covariance
+  // is conservative: the lower chi-square bound does not hold and is not asserted.)
+  double sum = 0;
+  for (double v : nees) sum += v;
+  EXPECT_LT(sum, testing::chi2_quantile(3.0 * static_cast<double>(nees.size()), kZ99));
+}
+
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {
   Geometry g;
   const Upright u = paper_target(g, 1.5);
