@@ -145,30 +145,40 @@ TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
 
 // The cues restore the range at constant speed: the ground (agl) for the ground method, a size
 // prior for bearing-angle; the bearing-only mle stays unobservable.
+// The thresholds for constant drone speed with a cue (auto: >= 95 % answered at a median
+// depth error <= 3 % with the ground, <= 7 % with a size prior), and the bound: the simulated
+// world has none of the ground slope, camera noise and aim offset the model's bound allows for,
+// so the errors stay below it.
 TEST(eval_families, CuesMakeConstantSpeedObservable) {
   const auto r = run_family_eval(small({"constant-speed-ground", "constant-speed-size-prior"}, 6));
   const auto& ground = row(r, "constant-speed-ground", "ground");
   EXPECT_EQ(ground.ok, ground.trials);
-  EXPECT_LT(ground.rmse_m, 0.5);
-  EXPECT_GT(ground.crlb_regular, 0);
+  ASSERT_GT(ground.crlb_regular, 0);
+  EXPECT_LT(ground.rmse_m, ground.crlb_m);
+  const auto& ground_auto = row(r, "constant-speed-ground", "auto");
+  EXPECT_EQ(ground_auto.ok, ground_auto.trials);
+  EXPECT_LE(ground_auto.range_err_median, 0.03);
   EXPECT_EQ(row(r, "constant-speed-ground", "mle").ok, 0);
-  const auto& prior = row(r, "constant-speed-size-prior", "bearing-angle");
+  const auto& prior = row(r, "constant-speed-size-prior", "auto");
   EXPECT_EQ(prior.ok, prior.trials);
-  EXPECT_LT(prior.range_err_median, 0.15);
+  EXPECT_LE(prior.range_err_median, 0.07);
   EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
 }
 
-// 10 % false boxes: the Cauchy loss keeps mle near its bound where least squares is pulled away.
+// A robust loss keeps auto at its bound through 10 % false boxes and lists them; plain mle
+// breaks on the same data.
 TEST(eval_families, CauchyLossResistsFalseDetections) {
   const auto r = run_family_eval(small({"false-detections"}, 6));
   const auto& plain = row(r, "false-detections", "mle");
-  const auto& robust = row(r, "false-detections", "mle+cauchy");
-  ASSERT_GT(robust.ok, 0);
-  EXPECT_LT(robust.rmse_m, 1.0);
+  const auto& robust = row(r, "false-detections", "auto+cauchy");
+  EXPECT_EQ(robust.ok, robust.trials);
+  ASSERT_GT(robust.crlb_regular, 0);
+  EXPECT_LT(robust.rmse_m, robust.crlb_m);
   if (plain.ok) {
     EXPECT_GT(plain.rmse_m, robust.rmse_m);
   }
   ASSERT_TRUE(robust.rejections);
+  EXPECT_GT(robust.rejections->false_rejected, 0);
   EXPECT_GE(robust.rejections->false_frames, robust.rejections->false_rejected);
 }
 
