@@ -52,14 +52,7 @@ struct FamiliesArgs {
 
 void run_families(FamiliesArgs& a) {
   a.opt.families.clear();
-  if (!a.families.empty()) {
-    for (std::size_t start = 0;;) {
-      const auto comma = a.families.find(',', start);
-      a.opt.families.push_back(a.families.substr(start, comma - start));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-  }
+  if (!a.families.empty()) a.opt.families = split_commas(a.families);
   check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"families", "--families"}});
   check_output_files({{"--out", a.out}});
   Progress progress("eval families");

@@ -16,9 +16,8 @@
 #include "flyloc/io/scenario_json.hpp"
 
 namespace flyloc::cli {
-namespace {
 
-std::vector<std::string> split(const std::string& s) {
+std::vector<std::string> split_commas(const std::string& s) {
   std::vector<std::string> out;
   std::size_t start = 0;
   while (true) {
@@ -30,11 +29,13 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
+namespace {
+
 }  // namespace
 
 std::vector<int> parse_int_list(const std::string& text, const std::string& flag) {
   std::vector<int> out;
-  for (const auto& item : split(text)) {
+  for (const auto& item : split_commas(text)) {
     int v = 0;
     const auto [p, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
     if (ec != std::errc() || p != item.data() + item.size() || item.empty()) {
@@ -46,7 +47,7 @@ std::vector<int> parse_int_list(const std::string& text, const std::string& flag
 }
 
 Geodetic parse_origin(const std::string& text, const std::string& flag) {
-  const auto items = split(text);
+  const auto items = split_commas(text);
   double v[3];
   bool ok = items.size() == 3;
   for (std::size_t i = 0; ok && i < 3; ++i) {
@@ -141,7 +142,7 @@ namespace {
 
 // "1.7,0.1" -> (mean, sigma), both positive and finite.
 Vec2 parse_size_prior(const std::string& text) {
-  const auto items = split(text);
+  const auto items = split_commas(text);
   double v[2] = {0, 0};
   bool ok = items.size() == 2;
   for (std::size_t i = 0; ok && i < 2; ++i) {
