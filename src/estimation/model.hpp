@@ -62,8 +62,11 @@ struct Prepared {
                                std::span<const Prepared> prepared = {});
 
 /// The kernel of inverse_with_rcond for any Eigen matrix type M (fixed or bounded size): the
-/// inverse of the Jacobi-scaled A by one LDLT, *rcond its reciprocal condition; empty when A is
-/// not positive definite or the inverse is not finite.
+/// inverse of the Jacobi-scaled A by one LDLT, *rcond the scaled matrix's reciprocal condition
+/// (its smallest over its largest eigenvalue); empty when A is not positive definite or the
+/// inverse is not finite. The eigenvalues, not LDLT's estimate: an exactly singular A (a null
+/// direction, as at constant camera velocity) can pivot a zero or a rounding-level value, which
+/// LDLT's isPositive() and rcond() let pass and its solve silently zeroes.
 template <class M>
 std::optional<M> scaled_inverse(const M& A, double* rcond) {
   using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
@@ -72,16 +75,20 @@ std::optional<M> scaled_inverse(const M& A, double* rcond) {
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
   const V s = d.array().rsqrt();
   const M S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<M> eig(S, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+  if (!(lo > 0 && hi > 0)) return std::nullopt;
   const Eigen::LDLT<M> ldlt(S);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  *rcond = ldlt.rcond();
+  *rcond = lo / hi;
   const M inv = s.asDiagonal() * ldlt.solve(M::Identity(A.rows(), A.cols())) * s.asDiagonal();
   if (!inv.allFinite()) return std::nullopt;
   return inv;
 }
 
-/// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with LDLT's estimate of the scaled
-/// matrix's reciprocal condition number (1-norm) in *rcond; empty if it is not positive definite.
+/// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with the scaled matrix's reciprocal
+/// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
 
 }  // namespace flyloc::detail

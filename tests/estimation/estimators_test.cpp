@@ -327,3 +327,25 @@ TEST(Crlb, MatchesPaperMathTable) {
 
 }  // namespace
 }  // namespace flyloc
+
+// An exactly singular information (here a null direction e1 - e2, as at constant camera
+// velocity) has no inverse: LDLT pivots a zero, or a rounding-level value of either sign, and its
+// solve would zero that direction instead of failing. Its reciprocal condition must say so.
+TEST(ScaledInverse, ASingularInformationHasNoInverse) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int returned = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, 6, 5> B;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 5; ++j) B(i, j) = n(rng);
+    }
+    // Rows 0 and 1 equal: B^T (e0 - e1) = 0 exactly, so A (e0 - e1) = 0.
+    B.row(1) = B.row(0);
+    const flyloc::detail::MatS A = B * B.transpose();
+    double rc = 1;
+    const auto inv = flyloc::detail::inverse_with_rcond(A, &rc);
+    returned += inv.has_value() && rc >= 1e-12;
+  }
+  EXPECT_EQ(returned, 0);
+}

@@ -127,12 +127,12 @@ TEST(eval_families, EveryFamilyHasItsMethodsAndCountsAddUp) {
 
 // Constant drone velocity and no cue: every trajectory C(t) + k (P(t) - C(t)) gives the same
 // bearings (math.md §8.1), and an unknown-height box only scales with it. So the constant-velocity
-// methods never answer, and their bounds are singular. (static answers: a stationary target is
-// triangulable at constant speed, but this one moves; auto, measured, answers in some trials,
-// keeping the static model; docs/cli.md reports it.)
+// methods never answer, and their bounds are singular. auto neither: its static answer carries
+// the moving model's information with the speed prior, whose range is then the prior's alone.
+// (static answers: a stationary target is triangulable at constant speed, but this one moves.)
 TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
   const auto r = run_family_eval(small({"constant-speed"}, 6));
-  for (const char* m : {"paper", "linear", "mle", "bearing-angle"}) {
+  for (const char* m : {"paper", "linear", "mle", "bearing-angle", "auto"}) {
     const auto& s = row(r, "constant-speed", m);
     EXPECT_EQ(s.ok, 0) << m;
     EXPECT_EQ(s.unobservable, s.trials) << m;
@@ -143,8 +143,6 @@ TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
   }
 }
 
-// The cues restore the range at constant speed: the ground (agl) for the ground method, a size
-// prior for bearing-angle; the bearing-only mle stays unobservable.
 // The thresholds for constant drone speed with a cue (auto: >= 95 % answered at a median
 // depth error <= 3 % with the ground, <= 7 % with a size prior), and the bound: the simulated
 // world has none of the ground slope, camera noise and aim offset the model's bound allows for,

@@ -18,7 +18,7 @@ namespace flyloc {
                                       std::span<const Observation> observations);
 
 /// CRLB = inverse Fisher information; empty if the information is singular
-/// (Jacobi-scaled reciprocal condition number, LDLT estimate, below min_rcond).
+/// (Jacobi-scaled reciprocal condition number, from the eigenvalues, below min_rcond).
 [[nodiscard]] std::optional<Mat6> crlb(const TargetState& truth,
                                        std::span<const Observation> observations,
                                        double min_rcond = 1e-12);
