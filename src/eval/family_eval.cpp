@@ -3,17 +3,16 @@
 #include "flyloc/eval/family_eval.hpp"
 
 #include <algorithm>
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <set>
 #include <functional>
 
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/hash.hpp"
+#include "flyloc/core/random.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/eval/case_eval.hpp"
@@ -113,9 +112,7 @@ const Family* find_family(const std::string& name) {
 // Seed of a trial from (seed, family name, trial): a family's numbers do not depend on which
 // other families run.
 std::uint64_t trial_seed(std::uint64_t seed, const std::string& family, int trial) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a
-  for (const unsigned char c : family) h = (h ^ c) * 1099511628211ULL;
-  return mix64(mix64(seed) ^ mix64(h) ^ static_cast<std::uint64_t>(trial));
+  return mix64(mix64(seed) ^ mix64(fnv1a(family)) ^ static_cast<std::uint64_t>(trial));
 }
 
 struct MethodSpec {
@@ -150,37 +147,10 @@ double nees3(const Vec3& d, const Mat3& C) {
   return std::isfinite(v) && v >= 0 ? v : INFINITY;
 }
 
-// sqrt(trace) of the position block of a CRLB, NaN unless the bound is a covariance: finite,
-// symmetric positive definite over the parameters the model leaves free, with Jacobi-scaled
-// reciprocal condition above 1e-12. crlb() tests the information matrix through an LDLT estimate
-// that an (almost) exactly singular information can pass (constant camera velocity: one
-// eigenvalue at rounding level, of either sign); what it returns then is no bound.
-// `first_fixed`: the parameters from this index on may be fixed by the model (zero rows): 3 for
-// the static model (its velocity), 5 on the ground (v_z), 6 for none. crlb() has been seen to
-// return a zero row for an unobservable constant-velocity problem: not a bound.
-double crlb_position_m(const std::optional<Mat6>& C, int first_fixed) {
-  if (!C || !C->allFinite()) return NAN;
-  std::vector<int> free;
-  for (int i = 0; i < 6; ++i) {
-    if ((*C)(i, i) > 0) {
-      free.push_back(i);
-    } else if (!C->row(i).isZero(0.0) || i < first_fixed) {
-      return NAN;
-    }
-  }
-  const int n = static_cast<int>(free.size());
-  Eigen::MatrixXd scaled(n, n);
-  for (int a = 0; a < n; ++a) {
-    for (int b = 0; b < n; ++b) {
-      const double v = 0.5 * ((*C)(free[a], free[b]) + (*C)(free[b], free[a]));
-      scaled(a, b) = v / std::sqrt((*C)(free[a], free[a]) * (*C)(free[b], free[b]));
-    }
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(scaled, Eigen::EigenvaluesOnly);
-  if (eig.info() != Eigen::Success) return NAN;
-  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
-  if (!(lo > 1e-12 * hi)) return NAN;
-  return std::sqrt(C->topLeftCorner<3, 3>().trace());
+// sqrt(trace) of the position block of a CRLB; NaN where the information is singular (crlb and
+// upright_crlb return none then).
+double crlb_position_m(const std::optional<Mat6>& C) {
+  return C ? std::sqrt(C->topLeftCorner<3, 3>().trace()) : NAN;
 }
 
 struct Tally {
@@ -246,9 +216,8 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
     for (int t = 0; t < opt.trials; ++t) {
       sc.seed = trial_seed(opt.seed, name, t);
       if (fam.size_prior) {
-        std::mt19937_64 rng(mix64(sc.seed ^ 0x5a5a5a5aULL));
-        std::normal_distribution<double> height(kSizePriorMean, kSizePriorSigma);
-        sc.targets.front().height_m = std::max(0.5, height(rng));
+        SeededRandom rng(mix64(sc.seed ^ 0x5a5a5a5aULL));
+        sc.targets.front().height_m = std::max(0.5, kSizePriorMean + kSizePriorSigma * rng.normal());
       }
       const sim::SimulationOutput out = sim::simulate(sc);
       Telemetry telemetry = out.telemetry;
@@ -293,9 +262,6 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         ++k.trials;
         if (have_truth) {
           std::optional<Mat6> c;
-          const int first_fixed = spec.method == Method::kStatic ? 3
-                                  : spec.method == Method::kGround || spec.method == Method::kAuto ? 5
-                                                                                                  : 6;
           if (upright(spec.method)) {
             if (!crlb_upright.count(spec.method)) {
               crlb_upright[spec.method] =
@@ -305,7 +271,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
           } else {
             c = spec.method == Method::kPaper ? crlb_paper4 : crlb_all;
           }
-          if (const double b = crlb_position_m(c, first_fixed); std::isfinite(b)) {
+          if (const double b = crlb_position_m(c); std::isfinite(b)) {
             k.crlb_sum += b;
             ++k.crlb_regular;
           }

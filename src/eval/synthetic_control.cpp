@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <random>
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/hash.hpp"
+#include "flyloc/core/random.hpp"
 #include "flyloc/core/rotation.hpp"
 
 namespace flyloc::eval {
@@ -13,33 +13,10 @@ namespace {
 
 const Vec3 kUp(0, 0, 1);
 
-// mt19937_64 with our own transforms (as the simulator's), so the draws do not depend on the
-// standard library's distribution classes.
-class Normal {
- public:
-  explicit Normal(std::uint64_t seed) : engine_(seed) {}
-  double operator()() {
-    const double u1 = 1.0 - uniform();  // (0, 1]: log is finite
-    const double u2 = uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
-  }
-  Vec3 vec3() {
-    const double x = (*this)(), y = (*this)(), z = (*this)();
-    return {x, y, z};
-  }
-
- private:
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  std::mt19937_64 engine_;
-};
-
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (const unsigned char c : s) {
-    h ^= c;
-    h *= 0x100000001b3ULL;
-  }
-  return h;
+// Three standard normals, in order.
+Vec3 normal3(SeededRandom& r) {
+  const double x = r.normal(), y = r.normal(), z = r.normal();
+  return {x, y, z};
 }
 
 // The agl of a frame for the ground cue, as localize() takes it: the sample's own, else the option.
@@ -139,13 +116,13 @@ ControlCase make_control_case(const std::string& case_name, const CameraModel& c
 
   // The draws, always in this order and number: eps, the aim offset, 3 per telemetry sample,
   // 3 per detection.
-  Normal normal(control_stream_seed(seed, case_name));
-  out.scale_error = eo.baseline_sigma * normal();
-  const Vec3 aim_unit = normal.vec3();
+  SeededRandom rng(control_stream_seed(seed, case_name));
+  out.scale_error = eo.baseline_sigma * rng.normal();
+  const Vec3 aim_unit = normal3(rng);
   std::vector<Vec3> camera_noise;
-  for (std::size_t i = 0; i < telemetry.samples.size(); ++i) camera_noise.push_back(eo.camera_sigma_m * normal.vec3());
+  for (std::size_t i = 0; i < telemetry.samples.size(); ++i) camera_noise.push_back(eo.camera_sigma_m * normal3(rng));
   std::vector<Vec3> pixel_noise;  // centre column, top row, bottom row
-  for (std::size_t i = 0; i < dets.size(); ++i) pixel_noise.push_back(options.pixel_sigma * normal.vec3());
+  for (std::size_t i = 0; i < dets.size(); ++i) pixel_noise.push_back(options.pixel_sigma * normal3(rng));
 
   // The aim point's sigma as docs/math.md §11.9 defines it, at the true trajectory with exact
   // boxes: aim_sigma_fraction * median_i(Z_i (y_b - y_t) w_i / h_i), w/h the case's box's ratio.
