@@ -186,10 +186,9 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
   opt.pixel_sigma = f.pixel_sigma;
   opt.estimate.loss_scale = f.loss_scale;
   opt.estimate.max_range_sigma_ratio = f.max_range_sigma_ratio;
-  if (f.loss == "none") opt.estimate.loss = RobustLoss::kNone;
-  else if (f.loss == "huber") opt.estimate.loss = RobustLoss::kHuber;
-  else if (f.loss == "cauchy") opt.estimate.loss = RobustLoss::kCauchy;
-  else throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", f.loss));
+  const auto loss = parse_loss(f.loss);
+  if (!loss) throw InputError("--loss", 0, "", fmt::format("unknown loss '{}' (none, huber, cauchy)", f.loss));
+  opt.estimate.loss = *loss;
   opt.agl_m = f.agl_m;
   if (opt.method != Method::kAuto) {
     reject_if_given(c, "--speed-sigma-mps", "is the undetected motion of auto's static answers; give --method auto");

@@ -26,6 +26,16 @@ std::string_view to_string(Status s) {
 namespace {
 constexpr std::array<std::string_view, 9> kMethodNames{
     "paper", "stereo", "parallel", "linear", "mle", "static", "bearing-angle", "ground", "auto"};
+constexpr std::array<std::string_view, 3> kLossNames{"none", "huber", "cauchy"};
+}  // namespace
+
+std::string_view to_string(RobustLoss l) { return kLossNames[static_cast<std::size_t>(l)]; }
+
+std::optional<RobustLoss> parse_loss(std::string_view name) {
+  for (std::size_t i = 0; i < kLossNames.size(); ++i) {
+    if (kLossNames[i] == name) return static_cast<RobustLoss>(i);
+  }
+  return std::nullopt;
 }
 
 std::string_view to_string(Method m) { return kMethodNames[static_cast<std::size_t>(m)]; }

@@ -310,15 +310,6 @@ std::string nees_cell(double m, double lo, double hi) {
   return fmt::format("{} [{}, {}]", mean, fixed(lo, 2), fixed(hi, 2));
 }
 
-std::string loss_name(RobustLoss l) {
-  switch (l) {
-    case RobustLoss::kNone: return "none";
-    case RobustLoss::kHuber: return "huber";
-    case RobustLoss::kCauchy: return "cauchy";
-  }
-  return "none";
-}
-
 using Json = nlohmann::ordered_json;
 
 template <class T>
@@ -333,7 +324,7 @@ Json options_json(const CaseEvalOptions& o) {
   j["pixel_sigma_px"] = l.pixel_sigma;
   j["frames"] = l.estimate.frames;
   j["at_frame"] = opt(l.at_frame);
-  j["loss"] = loss_name(l.estimate.loss);
+  j["loss"] = to_string(l.estimate.loss);
   j["loss_scale"] = l.estimate.loss_scale;
   j["max_range_sigma_ratio"] = l.estimate.max_range_sigma_ratio;
   j["agl_m"] = opt(l.agl_m);

@@ -31,6 +31,9 @@ enum class Method {
 [[nodiscard]] int min_frames(Method m);
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
+/// "none", "huber", "cauchy" (the --loss values).
+[[nodiscard]] std::string_view to_string(RobustLoss l);
+[[nodiscard]] std::optional<RobustLoss> parse_loss(std::string_view name);
 
 /// Where the state is reported. When absent: the last frame used.
 struct ReferenceFrame {
