@@ -136,6 +136,9 @@ void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
   c.add_option("--speed-sigma-mps", f.speed_sigma_mps,
                "auto: 1-sigma speed of a motion its model test cannot see, m/s, kept in a static answer's "
                "covariance (default 3; 0: none)");
+  c.add_option("--velocity-change-sigma-mps", f.velocity_change_sigma_mps,
+               "auto: 1-sigma change of the target's velocity over the frames that its constant-velocity model "
+               "does not have, m/s, kept in a moving answer's covariance (default 0.5; 0: none)");
 }
 
 namespace {
@@ -192,8 +195,11 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
   opt.agl_m = f.agl_m;
   if (opt.method != Method::kAuto) {
     reject_if_given(c, "--speed-sigma-mps", "is the undetected motion of auto's static answers; give --method auto");
+    reject_if_given(c, "--velocity-change-sigma-mps",
+                    "is the undetected velocity change of auto's moving answers; give --method auto");
   }
   if (f.speed_sigma_mps) opt.estimate.speed_sigma_mps = *f.speed_sigma_mps;
+  if (f.velocity_change_sigma_mps) opt.estimate.velocity_change_sigma_mps = *f.velocity_change_sigma_mps;
   if (given(c, "--size-prior-m")) opt.estimate.size_prior_m = parse_size_prior(f.size_prior_m);
   if (f.ground_slope_deg) {
     if (!(*f.ground_slope_deg >= 0 && *f.ground_slope_deg < 45)) {
@@ -207,7 +213,8 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
                                {"max_range_sigma_ratio", "--max-range-sigma"}, {"frames", "--frames"},
                                {"agl_m", "--agl-m"}, {"size_prior_m", "--size-prior-m"},
                                {"ground_slope_sigma_rad", "--ground-slope-deg"},
-                               {"speed_sigma_mps", "--speed-sigma-mps"}});
+                               {"speed_sigma_mps", "--speed-sigma-mps"},
+                               {"velocity_change_sigma_mps", "--velocity-change-sigma-mps"}});
   return opt;
 }
 

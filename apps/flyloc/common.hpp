@@ -78,17 +78,20 @@ struct EstimateFlags {
   std::string size_prior_m;
   std::optional<double> ground_slope_deg;
   std::optional<double> speed_sigma_mps;
+  std::optional<double> velocity_change_sigma_mps;
 };
 /// "a,b,,c" -> {"a", "b", "", "c"} (one item for an empty string).
 std::vector<std::string> split_commas(const std::string& s);
 
 /// --method --frames --at-frame --pixel-sigma --loss --loss-scale --max-range-sigma --agl-m
-/// --size-prior-m --ground-slope-deg --speed-sigma-mps, bound to `f` (which must outlive `c`).
+/// --size-prior-m --ground-slope-deg --speed-sigma-mps --velocity-change-sigma-mps, bound to `f`
+/// (which must outlive `c`).
 void add_estimate_flags(CLI::App& c, EstimateFlags& f);
 /// The LocalizeOptions the flags ask for (target unset), parsed and validated. Throws
 /// InputError naming the flag: a malformed or out-of-range value, or a flag that cannot take
 /// effect with the method given (--loss with a closed form; --agl-m, --size-prior-m,
-/// --ground-slope-deg with a bearing-only method; --speed-sigma-mps without auto).
+/// --ground-slope-deg with a bearing-only method; --speed-sigma-mps, --velocity-change-sigma-mps without
+/// auto).
 LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c);
 /// The checks that need the telemetry (`source` names it in messages): --agl-m when the telemetry
 /// has an agl_m column (nothing is silently preferred), --ground-slope-deg without a ground cue

@@ -85,6 +85,7 @@ std::string EstimateOptions::validate() const {
   if (!(test_alpha > 0 && test_alpha < 1)) return "test_alpha must be in (0, 1)";
   if (!(model_alpha > 0 && model_alpha < 1)) return "model_alpha must be in (0, 1)";
   if (!nonneg(speed_sigma_mps)) return "speed_sigma_mps must be a number >= 0";
+  if (!nonneg(velocity_change_sigma_mps)) return "velocity_change_sigma_mps must be a number >= 0";
   for (std::size_t i = 0; i < frames.size(); ++i) {
     for (std::size_t j = i + 1; j < frames.size(); ++j) {
       if (frames[i] == frames[j]) return fmt::format("frames lists frame {} twice", frames[i]);

@@ -97,15 +97,12 @@ std::optional<Measured> measured(const Observation& o) {
 
 // kTelemetry: the prior on the telemetry's scale, a nuisance (not reported as a cue).
 // The range profile's search: the nearest range it tries (a fraction of the optimum's), the
-// farthest (a multiple), and the most doublings of its step.
+// farthest (a multiple), and the most steps outward.
 constexpr double kProfileFloor = 0.05;
 constexpr double kProfileCeiling = 100.0;
 constexpr int kProfileSteps = 8;
 const double kProfileRoot = std::sqrt(7.814727903251178);  // chi-square(3) 95 %
-
-// The range pin's sigma, relative to how far it moves the range: stiff against the data there,
-// yet well conditioned after Jacobi scaling.
-constexpr double kPinSigma = 1e-3;
+constexpr double kProfileFirstStep = 1.2;  // the first profile point, in kProfileRoot sigma_q
 
 // A frame whose robust weight falls below this is rejected: listed in rejected_frames and left
 // out of the fit test.
@@ -122,7 +119,6 @@ struct Terms {
   int rows = 0;
   std::array<MatP, kCueCount> info;  // per cue J^T W J (when asked for)
   std::vector<double> sq;            // per frame squared residual norm
-  double pin_chi2 = 0;               // the range pin's share of chi2
 };
 
 struct Context {
@@ -137,8 +133,7 @@ struct Context {
   std::vector<double> weights;  // robust, per frame
   double camera_var = 0;        // camera position noise per axis, m^2
   std::vector<std::array<double, 3>> row_sd;  // each row's sigma, frozen per solve
-  double pin_range = 0;  // > 0: a stiff pseudo-row holds the range there (the range profile)
-  double pin_sd = 0;     // its sigma, m
+  double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
 };
 
 // Projection of a world point into camera o: normalized (x, y) and d(x, y)/d point.
@@ -158,15 +153,17 @@ bool project(const Observation& o, const Vec3& q, Vec2* xy, Mat23* J) {
 // freeze: take each row's variance at this th and keep it in c.row_sd (the variances depend on
 // the state through dr/dq; holding them fixed during a solve keeps the cost and its gradient
 // consistent, and the solve is repeated with them taken at the optimum).
+// accel: the information's cross term of theta and a constant target acceleration a (q gains
+// tau^2 / 2 a), n x 3, for undetected_acceleration.
 bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
-              std::vector<std::array<double, 3>>* freeze = nullptr) {
+              std::vector<std::array<double, 3>>* freeze = nullptr, Eigen::MatrixXd* accel = nullptr) {
   const Layout& L = c.layout;
   const int n = L.n();
   const Problem& p = *c.p;
   const EstimateOptions& opt = *p.options;
   t->H.setZero(n, n);
   t->g.setZero(n);
-  t->cost = t->chi2 = t->pin_chi2 = 0;
+  t->cost = t->chi2 = 0;
   t->rows = 0;
   t->sq.assign(p.obs.size(), 0.0);
   if (with_info) {
@@ -177,33 +174,43 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
   // Camera i at c_ref + (1 + eps)(c_i - c_ref): the same as the target shifted by -eps arm.
   const double eps = L.scale ? th(L.iE()) : 0.0;
+  // The frames' whitened rows times sqrt(weight), stacked (at most 3 per frame).
+  thread_local Eigen::MatrixXd Jw;
+  thread_local Eigen::VectorXd rw;
+  thread_local Eigen::Matrix<double, Eigen::Dynamic, 3> Aw;
+  const auto max_rows = static_cast<Eigen::Index>(3 * p.obs.size());
+  if (Jw.rows() < max_rows) {
+    Jw.resize(max_rows, kMaxParams);
+    rw.resize(max_rows);
+  }
+  if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
+  Eigen::Index stacked = 0;
   for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const Observation& o = p.obs[i];
     const Measured& m = c.meas[i];
     const double tau = o.time_s - p.ref.time_s;
     const Vec3 arm = o.camera_position() - p.ref.camera_position;
     const Vec3 q = pos + tau * vel - eps * arm;
-    // d q / d theta for a point alpha * H above the centre.
-    const auto dq = [&](double alpha) {
-      Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxParams> D =
-          Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxParams>::Zero(3, n);
-      D.leftCols<3>().setIdentity();
-      for (int k = 0; k < L.nv(); ++k) D(k, 3 + k) = tau;
-      if (L.cues.size) D.col(L.iH()) = alpha * kUp;
-      if (L.scale) D.col(L.iE()) = -arm;
-      return D;
+    // d row / d theta from d row / d q, for a point alpha * H above the centre (q: position +
+    // tau velocity + alpha H up - eps arm).
+    const auto chain = [&](const Eigen::RowVector3d& j, double alpha) {
+      RowP J = RowP::Zero(n);
+      J.head<3>() = j;
+      for (int k = 0; k < L.nv(); ++k) J(3 + k) = tau * j(k);
+      if (L.cues.size) J(L.iH()) = alpha * j.dot(kUp);
+      if (L.scale) J(L.iE()) = -j.dot(arm);
+      return J;
     };
     Vec2 xy;
     Mat23 Jc;
     if (!project(o, q, &xy, &Jc)) return false;
     // Rows in normalized image units; whitened below, once their camera-noise share is known.
-    const auto Dc = dq(0.0);
     // Rows: (r, J), dr/dq and the cue each row informs.
     std::array<std::pair<double, RowP>, 3> rows;
     std::array<Eigen::RowVector3d, 3> dq_row;
     std::array<Cue, 3> cue{};
     int k = 0;
-    rows[k] = {xy.x() - m.center.x(), RowP(Jc.row(0) * Dc)};
+    rows[k] = {xy.x() - m.center.x(), chain(Jc.row(0), 0.0)};
     dq_row[k] = Jc.row(0);
     cue[k++] = kBearings;
     if (L.cues.size && m.edges) {
@@ -211,7 +218,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       Mat23 Jt, Jb;
       if (!project(o, q + Hh * kUp, &xt, &Jt) || !project(o, q - Hh * kUp, &xb, &Jb)) return false;
       const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
-      const RowP Jrt = Jt.row(1) * dq(0.5), Jrb = Jb.row(1) * dq(-0.5);
+      const RowP Jrt = chain(Jt.row(1), 0.5), Jrb = chain(Jb.row(1), -0.5);
       // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
       const double h = std::sqrt(0.5);
       rows[k] = {h * (rt + rb), RowP(h * (Jrt + Jrb))};
@@ -221,7 +228,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       dq_row[k] = h * (Jb.row(1) - Jt.row(1));
       cue[k++] = kSize;
     } else {
-      rows[k] = {xy.y() - m.center.y(), RowP(Jc.row(1) * Dc)};
+      rows[k] = {xy.y() - m.center.y(), chain(Jc.row(1), 0.0)};
       dq_row[k] = Jc.row(1);
       cue[k++] = kBearings;
     }
@@ -252,12 +259,21 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       t->rows += k;
     }
     t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
+    const double sw = std::sqrt(w);
     for (int r = 0; r < k; ++r) {
       const RowP& J = rows[r].second;
-      t->H.noalias() += w * J.transpose() * J;
-      t->g.noalias() += w * J.transpose() * rows[r].first;
+      Jw.block(stacked, 0, 1, n) = sw * J;
+      if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * dq_row[r];
+      rw(stacked++) = sw * rows[r].first;
       if (with_info) t->info[cue[r]].noalias() += w * J.transpose() * J;
     }
+  }
+  {
+    // One product for all frames' rows: J^T W J and J^T W r.
+    const auto J = Jw.topLeftCorner(stacked, n);
+    if (accel) *accel = J.transpose() * Aw.topRows(stacked);
+    t->H.noalias() += J.transpose() * J;
+    t->g.noalias() += J.transpose() * rw.head(stacked);
   }
   const auto pseudo = [&](double r, const RowP& J, Cue cu) {
     t->chi2 += r * r;
@@ -299,17 +315,6 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     J(L.iE()) = 1 / opt.baseline_sigma;
     pseudo(eps / opt.baseline_sigma, J, kTelemetry);
   }
-  if (c.pin_range > 0) {
-    const Vec3 d = pos - p.ref.camera_position;
-    const double r = d.norm();
-    if (!(r > 0)) return false;
-    const double sd = c.pin_sd;
-    RowP J = RowP::Zero(n);
-    J.head<3>() = d.transpose() / (r * sd);
-    const double res = (r - c.pin_range) / sd;
-    pseudo(res, J, kTelemetry);  // a constraint, not a cue: filed with the nuisance
-    t->pin_chi2 = res * res;
-  }
   return true;
 }
 
@@ -322,7 +327,19 @@ struct Fit {
 };
 
 constexpr double kStallDecrement = 1e-9;
-constexpr double kConvergedDecrement = 1e-14;
+// Two converged starts agree: costs within a twentieth of a unit (a small fraction of chi-square's
+// spread; plus a relative part for badly fitting models), positions within 0.1 % of the range.
+constexpr double kAgreeCost = 0.05;
+constexpr double kAgreeCostRelative = 1e-5;
+constexpr double kAgreePosition = 1e-3;
+// A start's solve is repeated with the row sigmas taken at its optimum when they moved more than this.
+constexpr double kSettledChange = 1e-3;
+// A solve takes the row sigmas again where its position moved more than this fraction of the range.
+constexpr double kRefreezeMove = 1e-2;
+constexpr int kMaxRefreezes = 4;
+constexpr double kConvergedDecrement = 1e-10;
+// A profile point needs its cost to a small fraction of one unit of chi-square only.
+constexpr double kProfileDecrement = 1e-6;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
 Fit run_lm(Context& c, const VecP& start) {
@@ -346,30 +363,77 @@ Fit run_lm(Context& c, const VecP& start) {
   double lambda = 1e-4;
   bool converged = false;
   int it = 0;
+  // With the range pinned (the profile), steps are taken in the tangent space of the sphere
+  // |p - c_ref| = r (basis N: two directions across the line of sight, the other states as they
+  // are) and the position is put back on the sphere.
+  const bool pinned = c.pin_range > 0;
+  const Vec3 c_ref = c.p->ref.camera_position;
+  MatP N;
+  const auto tangent = [&](const VecP& x) {
+    const int n = static_cast<int>(x.size());
+    N.setZero(n, n - 1);
+    const Vec3 u = (x.head<3>() - c_ref).normalized();
+    const Vec3 a = std::abs(u.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 t1 = u.cross(a).normalized(), t2 = u.cross(t1);
+    N.block<3, 1>(0, 0) = t1;
+    N.block<3, 1>(0, 1) = t2;
+    for (int k = 3; k < n; ++k) N(k, k - 1) = 1;
+  };
+  const auto decrement_of = [&](const Terms& tt) {
+    if (!pinned) return tt.g.dot(tt.H.ldlt().solve(tt.g));
+    const VecP gr = N.transpose() * tt.g;
+    return gr.dot((N.transpose() * tt.H * N).ldlt().solve(gr));
+  };
+  if (pinned) tangent(th);
+  Vec3 frozen_at = th.head<3>();
+  int refreezes = 0;
   for (; it < opt.max_iterations && !converged; ++it) {
     bool accepted = false;
     while (!accepted && lambda < 1e12) {
-      MatP Hd = t.H;
-      Hd.diagonal() *= (1.0 + lambda);
-      Hd.diagonal().array() += 1e-30;
-      const VecP delta = Hd.ldlt().solve(-t.g);
-      const VecP th_new = th + delta;
+      VecP th_new;
+      if (pinned) {
+        MatP Hd = N.transpose() * t.H * N;
+        Hd.diagonal() *= (1.0 + lambda);
+        Hd.diagonal().array() += 1e-30;
+        th_new = th + N * Hd.ldlt().solve(-(N.transpose() * t.g));
+        const Vec3 d = th_new.head<3>() - c_ref;
+        if (d.norm() > 0) th_new.head<3>() = c_ref + c.pin_range / d.norm() * d;
+      } else {
+        MatP Hd = t.H;
+        Hd.diagonal() *= (1.0 + lambda);
+        Hd.diagonal().array() += 1e-30;
+        th_new = th + Hd.ldlt().solve(-t.g);
+      }
+      const VecP delta = th_new - th;
       Terms t_new;
       if (delta.allFinite() && evaluate(c, th_new, &t_new, false) && t_new.cost <= t.cost) {
         // Converged when a full Gauss-Newton step from here would lower the cost by rounding only
         // (a tiny damped step is no proof: the likelihood can be long and flat).
-        const double decrement = t_new.g.dot(t_new.H.ldlt().solve(t_new.g));
-        converged = std::isfinite(decrement) && decrement <= kConvergedDecrement * (1.0 + t_new.cost);
+        if (pinned) tangent(th_new);
+        const double decrement = decrement_of(t_new);
+        converged = std::isfinite(decrement) &&
+                    decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t_new.cost);
         th = th_new;
         t = std::move(t_new);
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
+        // Far from where the row sigmas were taken: take them here (the same fixed point, reached
+        // without a second solve).
+        if (!pinned && refreezes < kMaxRefreezes &&
+            (th.head<3>() - frozen_at).norm() > kRefreezeMove * (frozen_at - c_ref).norm()) {
+          ++refreezes;
+          std::vector<std::array<double, 3>> fr;
+          if (!evaluate(c, th, &t, false, &fr)) return f;
+          c.row_sd = std::move(fr);
+          frozen_at = th.head<3>();
+          converged = false;
+        }
       } else {
         lambda *= 10;
       }
     }
     if (!accepted) {
-      const double decrement = t.g.dot(t.H.ldlt().solve(t.g));
+      const double decrement = decrement_of(t);
       converged = std::isfinite(decrement) && decrement <= kStallDecrement * (1.0 + t.cost);
       ++it;
       break;
@@ -379,8 +443,10 @@ Fit run_lm(Context& c, const VecP& start) {
       if (!evaluate(c, th, &t, false)) return f;
     }
   }
-  if (robust) reweight(t);
-  evaluate(c, th, &t, true);
+  if (robust) {
+    reweight(t);
+    evaluate(c, th, &t, false);
+  }
   f.converged = converged;
   f.th = th;
   f.terms = std::move(t);
@@ -390,13 +456,22 @@ Fit run_lm(Context& c, const VecP& start) {
 
 // The terms at a fit's optimum with the row variances taken there: a solve holds them at its
 // start, and a cost compared across starts (or with a profile point) must not depend on where
-// that was.
-void settle(Context& c, Fit* f) {
+// that was. Returns the largest relative change of a row's sigma from the solve's (infinite: no
+// evaluation).
+double settle(Context& c, Fit* f) {
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, f->th, &t, true, &frozen)) return;
+  if (!evaluate(c, f->th, &t, true, &frozen)) return std::numeric_limits<double>::infinity();
+  double change = 0;
+  if (c.row_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
+    for (int r = 0; r < 3; ++r) {
+      if (c.row_sd[i][r] > 0) change = std::max(change, std::abs(frozen[i][r] / c.row_sd[i][r] - 1));
+    }
+  }
   c.row_sd = std::move(frozen);
   f->terms = std::move(t);
+  return change;
 }
 
 // ---- starting points -------------------------------------------------------------------------
@@ -498,6 +573,7 @@ struct ModelFit {
   // (undetected_motion); empty otherwise.
   MatP motion_cov;
   Layout motion_layout;
+  bool accel_cov = false;  // motion_cov is a moving answer's, with an undetected acceleration
   [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
 };
 
@@ -556,20 +632,29 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   for (const VecP& s : starts) {
     Fit f = run_lm(c, s);
     if (!f.valid) continue;
-    {
-      // The row variances depend on the state: refit once with them taken at the optimum.
+    // The row variances depend on the state: refit once with them taken at the optimum, unless
+    // they hardly moved there.
+    if (settle(c, &f) > kSettledChange) {
       Fit g = run_lm(c, f.th);
-      if (g.valid) f = std::move(g);
-      settle(c, &f);
+      if (g.valid) {
+        f = std::move(g);
+        settle(c, &f);
+      }
     }
     const bool better = !best || (f.converged && !best->converged) ||
                         (f.converged == best->converged && f.terms.cost < best->terms.cost);
+    // Two starts that converge to the same optimum: the others are not needed.
+    const bool agree = best && best->converged && f.converged &&
+                       std::abs(f.terms.cost - best->terms.cost) <= kAgreeCost + kAgreeCostRelative * best->terms.cost &&
+                       (f.th.head<3>() - best->th.head<3>()).norm() <=
+                           kAgreePosition * (best->th.head<3>() - p.ref.camera_position).norm();
     if (better) {
       best = std::move(f);
       out.weights = c.weights;
     }
     // Enough: a converged fit that the residuals accept.
     if (best && best->converged && best->terms.chi2 <= 2.0 * std::max(1, best->terms.rows - L.n())) break;
+    if (agree) break;
   }
   if (!best) {
     out.status = Status::kFailed;
@@ -668,6 +753,40 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   return true;
 }
 
+// A moving answer of auto: the target's velocity is constant in the model, not in the world (a car
+// braking behind a braking camera, a walker's steps). A constant acceleration a ~ N(0, sigma_a^2 I)
+// on each axis the model moves along (sigma_a = velocity_change_sigma_mps / T over the frames'
+// time span T), which the fit does not have, moves its answer by
+// C B a (C the inverse information, B the information's cross term of theta and a at the
+// solution): the error covariance is C + sigma_a^2 (C B)(C B)^T (math.md §11.15).
+// False: no prior.
+bool undetected_acceleration(const Problem& p, const std::vector<Measured>& meas, ModelFit* mv) {
+  if (p.obs.empty()) return false;
+  // The velocity's change over the frames' time span T, sigma_dv, as a constant acceleration
+  // sigma_dv / T: a longer window does not let the target drift ever faster.
+  double t0 = p.obs.front().time_s, t1 = t0;
+  for (const auto& o : p.obs) {
+    t0 = std::min(t0, o.time_s);
+    t1 = std::max(t1, o.time_s);
+  }
+  const double sa = t1 > t0 ? p.options->velocity_change_sigma_mps / (t1 - t0) : 0.0;
+  if (!(sa > 0) || mv->layout.motion == Motion::kStatic || mv->cov.size() == 0) return false;
+  Context c = make_context(p, mv->layout, meas);
+  if (mv->weights.size() == p.obs.size()) c.weights = mv->weights;
+  Terms t;
+  std::vector<std::array<double, 3>> frozen;
+  if (!evaluate(c, mv->th, &t, false, &frozen)) return false;
+  c.row_sd = std::move(frozen);
+  Eigen::MatrixXd B;
+  if (!evaluate(c, mv->th, &t, false, nullptr, &B)) return false;
+  const int na = mv->layout.nv();  // on the ground a_z = 0, as v_z
+  const Eigen::MatrixXd CB = mv->cov * B.leftCols(na);
+  mv->motion_cov = mv->cov + MatP(sa * sa * CB * CB.transpose());
+  mv->motion_layout = mv->layout;
+  mv->accel_cov = true;
+  return true;
+}
+
 // The box centre lies on the object's visible side, not at its centre (a car seen obliquely, a
 // pedestrian's limbs): a constant offset of the aim point, 1-sigma aim_sigma_fraction times the
 // object's width (the median over frames of the box width at the estimated depth).
@@ -722,11 +841,10 @@ std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const st
   const Vec3 v = s * L.velocity(m.th) + (1 - s) * camera_velocity(p);
   for (int k = 0; k < L.nv(); ++k) th(3 + k) = v(k);
   c.pin_range = r;
-  c.pin_sd = std::max(kPinSigma * std::abs(r - (m.th.head<3>() - c0).norm()), 1e-9 * r);
   Fit f = run_lm(c, th);
   if (!f.valid) return std::nullopt;
   settle(c, &f);
-  return std::max(0.0, 2 * (f.terms.cost - 0.5 * f.terms.pin_chi2 - m.terms.cost)) / inflate;
+  return std::max(0.0, 2 * (f.terms.cost - m.terms.cost)) / inflate;
 }
 
 struct RangeProfile {
@@ -737,8 +855,9 @@ struct RangeProfile {
 
 // Where the likelihood along the range is flatter than its curvature at the optimum says (a
 // near-degenerate problem), the interval comes from the profile. On each side the point where
-// chi-square has risen by kProfileRoot^2, the 95 % contour of a 3-dof ellipsoid (found from 2
-// sigma_q out, doubling, interpolated in the square root of the rise), gives the half-width:
+// chi-square has risen by kProfileRoot^2, the 95 % contour of a 3-dof ellipsoid (found from just
+// beyond a quadratic's crossing outward, interpolated in the square root of the rise), gives the
+// half-width:
 // that distance / kProfileRoot, never below sigma_q. So the reported ellipsoid reaches
 // as far along the range as the likelihood's own 95 % region. A side that stays flat down to
 // kProfileFloor of the range reaches zero; one flat beyond kProfileCeiling times it is not
@@ -750,7 +869,8 @@ RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vecto
   out.lo = r0 - sigma_q;
   out.hi = r0 + sigma_q;
   for (const int side : {-1, 1}) {
-    double delta = 2 * sigma_q, prev_delta = 0, prev_root = 0;
+    // First just beyond where a quadratic likelihood crosses: there one solve per side suffices.
+    double delta = kProfileFirstStep * kProfileRoot * sigma_q, prev_delta = 0, prev_root = 0;
     double half = sigma_q;
     for (int k = 0;; ++k) {
       const bool floor = side < 0 && delta >= (1 - kProfileFloor) * r0;
@@ -778,7 +898,10 @@ RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vecto
       }
       prev_delta = delta;
       prev_root = root;
-      delta *= 2;
+      // Out to just beyond where a likelihood quadratic through this point would cross, between
+      // 1.2 and 2 times as far: a step far past the crossing costs a long solve.
+      const double aim = root > 0 ? kProfileFirstStep * delta * kProfileRoot / root : 2 * delta;
+      delta = std::clamp(aim, 1.2 * delta, 2 * delta);
     }
     if (!out.determined) return out;
     out.sigma = std::max(out.sigma, half);
@@ -867,7 +990,11 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
                              "{:.3g}-{:.3g} m is the profile's",
                              prof.lo, prof.hi);
   }
-  if (undetected) {
+  if (undetected && m.accel_cov) {
+    e.message += fmt::format("; the covariance allows a change of the velocity by {:.3g} m/s (1 sigma) over the "
+                             "frames that the model does not have",
+                             opt.velocity_change_sigma_mps);
+  } else if (undetected) {
     e.message += fmt::format("; the covariance allows a motion of {:.3g} m/s (1 sigma) the test could not see",
                              opt.speed_sigma_mps);
   }
@@ -997,7 +1124,7 @@ Estimate solve_upright(Method method, const Problem& p) {
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
   std::vector<VecP> from_static;
   if (st.status == Status::kOk) from_static.push_back(embed_static(st, layout(moving, avail)));
-  const ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
+  ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
   ModelFit st_shown = st;
   if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
   bool keep_static = st.status == Status::kOk;
@@ -1015,6 +1142,7 @@ Estimate solve_upright(Method method, const Problem& p) {
   } else if (keep_static) {
     choice = "static model (the moving model has no fit)";
   }
+  if (!keep_static && mv.status == Status::kOk) undetected_acceleration(p, meas, &mv);
   Estimate e = keep_static ? to_estimate(p, st_shown, meas, name, avail, boxes) : to_estimate(p, mv, meas, name, avail, boxes);
   if (!choice.empty()) e.message += "; " + choice;
   return e;

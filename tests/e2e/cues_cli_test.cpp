@@ -70,16 +70,19 @@ TEST_F(CuesCli, ValuesOutOfRangeNameTheFlag) {
   }
   refused({"--method", "nonsense"}, {"--method", "auto", "bearing-angle"});
   for (const std::string bad : {"-1", "nan", "inf"}) refused({"--speed-sigma-mps=" + bad}, {"--speed-sigma-mps"});
+  for (const std::string bad : {"-1", "nan", "inf"}) refused({"--velocity-change-sigma-mps=" + bad}, {"--velocity-change-sigma-mps"});
 }
 
-// --speed-sigma-mps is auto's (the undetected motion of its static answers): with another method
-// it cannot take effect.
-TEST_F(CuesCli, SpeedSigmaNeedsAuto) {
+// --speed-sigma-mps and --velocity-change-sigma-mps are auto's (the undetected motion of its static
+// answers, the undetected velocity change of its moving ones): with another method they cannot take
+// effect.
+TEST_F(CuesCli, SpeedAndAccelerationSigmasNeedAuto) {
   ASSERT_FALSE(HasFailure());
   for (const char* m : {"static", "mle", "ground", "linear"}) {
     refused({"--method", m, "--speed-sigma-mps", "1"}, {"--speed-sigma-mps", "--method auto"});
+    refused({"--method", m, "--velocity-change-sigma-mps", "1"}, {"--velocity-change-sigma-mps", "--method auto"});
   }
-  const Outcome ok = sb_.run(localize({"--speed-sigma-mps", "0.5"}));
+  const Outcome ok = sb_.run(localize({"--speed-sigma-mps", "0.5", "--velocity-change-sigma-mps", "0.1"}));
   EXPECT_EQ(ok.code, 0) << ok;
 }
 

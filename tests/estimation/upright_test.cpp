@@ -22,6 +22,12 @@ constexpr double kZ99 = 2.5758;  // standard normal quantile of 99.5 %
 struct Upright {
   TargetState state;  // centre
   double height = 1.7;
+  Vec3 accel = Vec3::Zero();  // a constant acceleration about state.time_s (the models have none)
+
+  [[nodiscard]] Vec3 at(double t) const {
+    const double d = t - state.time_s;
+    return state.position_at(t) + 0.5 * d * d * accel;
+  }
 };
 
 // Boxes of the upright segment centre +- H/2 (world up): centre column, top and bottom rows, each
@@ -32,7 +38,7 @@ std::vector<Observation> boxes(const Geometry& g, const Upright& u, double sigma
   std::vector<Observation> obs;
   int frame = 1;
   for (const auto& [t, T] : testing::poses(g)) {
-    const Vec3 c = u.state.position_at(t);
+    const Vec3 c = u.at(t);
     const auto pc = kCam.project(T.inverse() * c);
     const auto pt = kCam.project(T.inverse() * (c + 0.5 * u.height * Vec3::UnitZ()));
     const auto pb = kCam.project(T.inverse() * (c - 0.5 * u.height * Vec3::UnitZ()));
@@ -58,7 +64,8 @@ EstimateOptions exact_model() {
   o.camera_sigma_m = 0;
   o.baseline_sigma = 0;
   o.aim_sigma_fraction = 0;
-  o.speed_sigma_mps = 0;  // a static target is static
+  o.speed_sigma_mps = 0;   // a static target is static
+  o.velocity_change_sigma_mps = 0;  // a moving one moves at constant velocity
   return o;
 }
 
@@ -247,6 +254,43 @@ TEST(Upright, AnUndetectedMotionIsInAutosStaticCovariance) {
     nees_own.push_back(nees3(own, u.state.position));
   }
   EXPECT_GE(kept, trials - 6);  // the 1 % test's binomial 99.9 % bound, as above
+  expect_consistent(nees);
+  double sum = 0;
+  for (double v : nees_own) sum += v;
+  EXPECT_GT(sum, testing::chi2_quantile(3.0 * static_cast<double>(nees_own.size()), kZ99));
+}
+
+// A target that accelerates: auto's constant-velocity answer is off by C B a (math.md §11.15).
+// With a drawn from auto's prior (a velocity change of sigma_dv over the frames' span T, per ground
+// axis), the moving answer's covariance (the prior's effect added) is consistent; the model's own
+// covariance is not.
+TEST(Upright, AnUndetectedVelocityChangeIsInAutosMovingCovariance) {
+  Geometry g;
+  const double dv = 0.5;
+  EstimateOptions with = exact_model();
+  with.velocity_change_sigma_mps = dv;
+  const auto poses = testing::poses(g);
+  const double sa = dv / (poses.back().first - poses.front().first);
+  std::mt19937_64 rng(20);
+  std::normal_distribution<double> accel(0.0, sa);
+  std::vector<double> nees, nees_own;
+  const int trials = 100;
+  for (int i = 0; i < trials; ++i) {
+    Upright u = paper_target(g, 1.5);
+    u.accel = Vec3(accel(rng), accel(rng), 0);
+    const auto obs = boxes(g, u, 3.0, 3.0, rng);
+    const Estimate a = estimate(Method::kAuto, obs, with);
+    ASSERT_TRUE(a.ok()) << a.message;
+    ASSERT_EQ(a.model, "ground_constant_velocity") << a.message;
+    EXPECT_NE(a.message.find("velocity by 0.5 m/s (1 sigma) over the frames"), std::string::npos) << a.message;
+    ASSERT_EQ(a.frames_used.size(), poses.size());  // so T is the span of the poses
+    const Vec3 truth = u.at(a.state.time_s);
+    nees.push_back(nees3(a, truth));
+    const Estimate own = estimate(Method::kAuto, obs, exact_model());
+    ASSERT_TRUE(own.ok() && own.model == a.model) << own.message;
+    EXPECT_EQ(own.state.position, a.state.position);
+    nees_own.push_back(nees3(own, truth));
+  }
   expect_consistent(nees);
   double sum = 0;
   for (double v : nees_own) sum += v;

@@ -83,6 +83,11 @@ struct EstimateOptions {
   /// answer: its covariance is the moving model's at the static solution with a prior
   /// N(0, speed_sigma_mps^2) on each velocity component. 0: the static model's own covariance.
   double speed_sigma_mps = 3.0;
+  /// When auto answers with a moving model, a change of the target's velocity that model does not
+  /// have (a braking car, a walker's steps) still moves the answer: its covariance adds what a
+  /// constant acceleration does to it, with the prior N(0, (velocity_change_sigma_mps / T)^2) on
+  /// each axis the model moves along (T: the frames' time span). 0: the moving model's own.
+  double velocity_change_sigma_mps = 0.5;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
