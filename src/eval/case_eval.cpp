@@ -331,6 +331,8 @@ Json options_json(const CaseEvalOptions& o) {
   j["size_prior_m"] =
       l.estimate.size_prior_m ? Json::array({l.estimate.size_prior_m->x(), l.estimate.size_prior_m->y()}) : Json(nullptr);
   j["ground_slope_sigma_rad"] = l.estimate.ground_slope_sigma_rad;
+  j["speed_sigma_mps"] = l.estimate.speed_sigma_mps;
+  j["velocity_change_sigma_mps"] = l.estimate.velocity_change_sigma_mps;
   j["cases_glob"] = o.cases_glob;
   j["limit"] = opt(o.limit);
   j["moved_threshold_m"] = o.moved_threshold_m;
