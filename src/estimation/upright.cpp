@@ -644,10 +644,11 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     const bool better = !best || (f.converged && !best->converged) ||
                         (f.converged == best->converged && f.terms.cost < best->terms.cost);
     // Two starts that converge to the same optimum: the others are not needed.
-    const bool agree = best && best->converged && f.converged &&
-                       std::abs(f.terms.cost - best->terms.cost) <= kAgreeCost + kAgreeCostRelative * best->terms.cost &&
-                       (f.th.head<3>() - best->th.head<3>()).norm() <=
-                           kAgreePosition * (best->th.head<3>() - p.ref.camera_position).norm();
+    const bool agree =
+        best && best->converged && f.converged &&
+        std::abs(f.terms.cost - best->terms.cost) <= kAgreeCost + kAgreeCostRelative * best->terms.cost &&
+        (f.th.head<3>() - best->th.head<3>()).norm() <=
+            kAgreePosition * (best->th.head<3>() - p.ref.camera_position).norm();
     if (better) {
       best = std::move(f);
       out.weights = c.weights;

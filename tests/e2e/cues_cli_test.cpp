@@ -70,13 +70,15 @@ TEST_F(CuesCli, ValuesOutOfRangeNameTheFlag) {
   }
   refused({"--method", "nonsense"}, {"--method", "auto", "bearing-angle"});
   for (const std::string bad : {"-1", "nan", "inf"}) refused({"--speed-sigma-mps=" + bad}, {"--speed-sigma-mps"});
-  for (const std::string bad : {"-1", "nan", "inf"}) refused({"--velocity-change-sigma-mps=" + bad}, {"--velocity-change-sigma-mps"});
+  for (const std::string bad : {"-1", "nan", "inf"}) {
+    refused({"--velocity-change-sigma-mps=" + bad}, {"--velocity-change-sigma-mps"});
+  }
 }
 
 // --speed-sigma-mps and --velocity-change-sigma-mps are auto's (the undetected motion of its static
 // answers, the undetected velocity change of its moving ones): with another method they cannot take
 // effect.
-TEST_F(CuesCli, SpeedAndAccelerationSigmasNeedAuto) {
+TEST_F(CuesCli, SpeedAndVelocityChangeSigmasNeedAuto) {
   ASSERT_FALSE(HasFailure());
   for (const char* m : {"static", "mle", "ground", "linear"}) {
     refused({"--method", m, "--speed-sigma-mps", "1"}, {"--speed-sigma-mps", "--method auto"});
