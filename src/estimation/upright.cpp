@@ -456,12 +456,12 @@ Fit run_lm(Context& c, const VecP& start) {
 
 // The terms at a fit's optimum with the row variances taken there: a solve holds them at its
 // start, and a cost compared across starts (or with a profile point) must not depend on where
-// that was. Returns the largest relative change of a row's sigma from the solve's (infinite: no
-// evaluation).
-double settle(Context& c, Fit* f) {
+// that was; with_info: also the per-cue information (a profile point needs its cost only).
+// Returns the largest relative change of a row's sigma from the solve's (infinite: no evaluation).
+double settle(Context& c, Fit* f, bool with_info = true) {
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, f->th, &t, true, &frozen)) return std::numeric_limits<double>::infinity();
+  if (!evaluate(c, f->th, &t, with_info, &frozen)) return std::numeric_limits<double>::infinity();
   double change = 0;
   if (c.row_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
@@ -763,23 +763,19 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
 // False: no prior.
 bool undetected_acceleration(const Problem& p, const std::vector<Measured>& meas, ModelFit* mv) {
   if (p.obs.empty()) return false;
-  // The velocity's change over the frames' time span T, sigma_dv, as a constant acceleration
-  // sigma_dv / T: a longer window does not let the target drift ever faster.
-  double t0 = p.obs.front().time_s, t1 = t0;
-  for (const auto& o : p.obs) {
-    t0 = std::min(t0, o.time_s);
-    t1 = std::max(t1, o.time_s);
-  }
-  const double sa = t1 > t0 ? p.options->velocity_change_sigma_mps / (t1 - t0) : 0.0;
+  // The velocity's change over the frames' time span T (the frames are in time order), sigma_dv,
+  // as a constant acceleration sigma_dv / T: a longer window does not let the target drift ever
+  // faster.
+  const double span = p.obs.back().time_s - p.obs.front().time_s;
+  const double sa = span > 0 ? p.options->velocity_change_sigma_mps / span : 0.0;
   if (!(sa > 0) || mv->layout.motion == Motion::kStatic || mv->cov.size() == 0) return false;
   Context c = make_context(p, mv->layout, meas);
   if (mv->weights.size() == p.obs.size()) c.weights = mv->weights;
+  // The row sigmas taken at the solution (freeze), as the covariance's.
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, mv->th, &t, false, &frozen)) return false;
-  c.row_sd = std::move(frozen);
   Eigen::MatrixXd B;
-  if (!evaluate(c, mv->th, &t, false, nullptr, &B)) return false;
+  if (!evaluate(c, mv->th, &t, false, &frozen, &B)) return false;
   const int na = mv->layout.nv();  // on the ground a_z = 0, as v_z
   const Eigen::MatrixXd CB = mv->cov * B.leftCols(na);
   mv->motion_cov = mv->cov + MatP(sa * sa * CB * CB.transpose());
@@ -844,7 +840,7 @@ std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const st
   c.pin_range = r;
   Fit f = run_lm(c, th);
   if (!f.valid) return std::nullopt;
-  settle(c, &f);
+  settle(c, &f, false);
   return std::max(0.0, 2 * (f.terms.cost - m.terms.cost)) / inflate;
 }
 
