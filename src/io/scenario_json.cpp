@@ -243,7 +243,7 @@ void parse_measurement(const Reader& r, const Json& j, sim::MeasurementOptions& 
   const std::string p = "measurement";
   r.object(j, p, {"pixel_sigma", "box_size_sigma", "dropout_probability",
                   "false_detection_probability", "field_of_view", "position_noise_m",
-                  "attitude_noise_deg"});
+                  "attitude_noise_deg", "edge_noise"});
   using V = const Json&;
   using F = const std::string&;
   with(j, p, "pixel_sigma", [&](V v, F f) { o.pixel_sigma = r.number(v, f); });
@@ -254,6 +254,7 @@ void parse_measurement(const Reader& r, const Json& j, sim::MeasurementOptions& 
   with(j, p, "field_of_view", [&](V v, F f) { o.field_of_view = r.boolean(v, f); });
   with(j, p, "position_noise_m", [&](V v, F f) { o.position_noise_m = r.number(v, f); });
   with(j, p, "attitude_noise_deg", [&](V v, F f) { o.attitude_noise_deg = r.number(v, f); });
+  with(j, p, "edge_noise", [&](V v, F f) { o.edge_noise = r.boolean(v, f); });
 }
 
 std::optional<Geodetic> parse_origin(const Reader& r, const Json& j,
@@ -402,6 +403,7 @@ std::string scenario_to_json(const sim::Scenario& sc) {
   mj["field_of_view"] = m.field_of_view;
   mj["position_noise_m"] = m.position_noise_m;
   mj["attitude_noise_deg"] = m.attitude_noise_deg;
+  mj["edge_noise"] = m.edge_noise;
   j["measurement"] = std::move(mj);
 
   if (sc.origin) {

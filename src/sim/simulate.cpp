@@ -100,6 +100,7 @@ SimulationOutput simulate(const Scenario& sc) {
       const double kh = 1 + m.box_size_sigma * rng.normal();
       const Vec2 noise(rng.normal(), rng.normal());
       const bool dropped = rng.uniform() < m.dropout_probability;
+      const double bottom_noise = m.edge_noise ? rng.normal() : 0.0;  // a sixth draw, only then
       // Three more per target and frame, visible or not, from the false-detection stream: whether
       // the box is replaced, then its left and top (uniform over the placements inside the image).
       auto& false_rng = false_rngs[k];
@@ -109,12 +110,25 @@ SimulationOutput simulate(const Scenario& sc) {
 
       const Vec3 p_cam = T_cam_world * truth->p_world;
       if (!(p_cam.z() > 0)) continue;
+      // The box's height is the image distance of the upright object's top and bottom (centre
+      // -+ H/2 world up) through the full attitude: a pitched camera foreshortens it. Its centre
+      // stays the centre's image, the point the bearings are of.
+      const Vec3 half_up(0, 0, targets[k].height_m / 2);
+      const Vec3 top_cam = T_cam_world * (truth->p_world + half_up);
+      const Vec3 bottom_cam = T_cam_world * (truth->p_world - half_up);
+      if (!(top_cam.z() > 0) || !(bottom_cam.z() > 0)) continue;
       const auto px = cam.project(p_cam);
-      if (!px || kw <= 0 || kh <= 0) continue;  // a size draw at or below zero: no box to report
+      const auto pt = cam.project(top_cam), pb = cam.project(bottom_cam);
+      if (!px || !pt || !pb || kw <= 0 || kh <= 0) continue;  // a size draw at or below zero: no box
       const double w = cam.fx() * targets[k].width_m / p_cam.z() * kw;
-      const double h = cam.fy() * targets[k].height_m / p_cam.z() * kh;
+      const double h = (pb->y() - pt->y()) * kh;
+      if (!(h > 0)) continue;  // seen from above or below its ends: no upright box
       const Vec2 c = *px + m.pixel_sigma * noise;
       Box box{c.x() - w / 2, c.y() - h / 2, w, h};
+      if (m.edge_noise) {
+        box.height += m.pixel_sigma * (bottom_noise - noise.y());  // the top keeps noise.y
+        if (!(box.height > 0)) continue;  // the edges crossed: no box to report
+      }
       if (m.field_of_view && !inside(cam, box)) continue;
       if (dropped) continue;
       if (replaced) {

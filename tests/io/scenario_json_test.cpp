@@ -54,7 +54,8 @@ TEST(scenario_json, RoundTripsEveryField) {
   sc.targets[0].turn_rate_deg_s = -3.25;
   sc.targets[0].height_m = 0.1 + 0.2;  // not exactly representable: needs full precision
   sc.measurement = {.pixel_sigma = 1.5, .box_size_sigma = 0.05, .dropout_probability = 0.125,
-                    .field_of_view = false, .position_noise_m = 0.3, .attitude_noise_deg = 0.7};
+                    .field_of_view = false, .position_noise_m = 0.3, .attitude_noise_deg = 0.7,
+                    .edge_noise = true};
   sc.origin = Geodetic{36.3721, 127.3604, 71.5};
   const std::string text = scenario_to_json(sc);
   const sim::Scenario back = parse_scenario_json(text, "x");
@@ -69,6 +70,7 @@ TEST(scenario_json, RoundTripsEveryField) {
   EXPECT_EQ(back.targets[0].height_m, 0.1 + 0.2);
   EXPECT_EQ(back.targets[1].motion, sim::TargetMotion::kErratic);
   EXPECT_FALSE(back.measurement.field_of_view);
+  EXPECT_TRUE(back.measurement.edge_noise);
   ASSERT_TRUE(back.origin);
   EXPECT_EQ(back.origin->lon_deg, 127.3604);
   // The same scenario simulates to the same output.

@@ -61,8 +61,10 @@ TEST(sim_measurements, NoiselessCentreReprojectsToTheTarget) {
   }
 }
 
+// A level camera (stabilised: the airframe's tilt does not reach it).
 TEST(sim_measurements, BoxSizeIsFocalLengthTimesSizeOverDepth) {
   Scenario sc = *preset("paper-45");
+  sc.flight.stabilised = true;
   sc.camera = CameraModel(1280, 720, 600, 500, 639.5, 359.5);
   sc.targets[0].width_m = 0.5;
   sc.targets[0].height_m = 1.8;
@@ -76,6 +78,56 @@ TEST(sim_measurements, BoxSizeIsFocalLengthTimesSizeOverDepth) {
     EXPECT_EQ(d.id, 1);
     EXPECT_EQ(d.confidence, 1.0);
   }
+}
+
+// A pitched camera foreshortens the upright object: the box's height is the image distance of
+// its top and bottom, not f H / z, and its centre is still the centre's image.
+TEST(sim_measurements, APitchedCameraSeesTheHeightOfTheObjectsEnds) {
+  Scenario sc = *preset("descending");
+  sc.measurement.pixel_sigma = 0;
+  const auto out = simulate(sc);
+  ASSERT_FALSE(out.detections.empty());
+  const double H = sc.targets[0].height_m;
+  for (const auto& d : out.detections) {
+    const auto& truth = out.truth[static_cast<std::size_t>(d.frame - 1)];
+    const Pose3 T = out.true_telemetry.find(d.frame)->T_world_cam.inverse();
+    const auto top = sc.camera.project(T * (truth.p_world + Vec3(0, 0, H / 2)));
+    const auto bottom = sc.camera.project(T * (truth.p_world - Vec3(0, 0, H / 2)));
+    const auto centre = sc.camera.project(T * truth.p_world);
+    ASSERT_TRUE(top && bottom && centre);
+    EXPECT_NEAR(d.box.height, bottom->y() - top->y(), 1e-9);
+    EXPECT_LT(d.box.height, 0.9 * sc.camera.fy() * H / (T * truth.p_world).z());  // 45 deg down
+    EXPECT_NEAR(d.box.center().x(), centre->x(), 1e-9);
+    EXPECT_NEAR(d.box.center().y(), centre->y(), 1e-9);
+  }
+}
+
+// edge_noise: the top and bottom rows get independent noise of pixel_sigma each.
+TEST(sim_measurements, EdgeNoiseIsIndependentOnTopAndBottom) {
+  Scenario sc = hover(3000);
+  sc.flight.stabilised = true;
+  sc.measurement.pixel_sigma = 2.0;
+  sc.measurement.edge_noise = true;
+  const auto out = simulate(sc);
+  Scenario exact = sc;
+  exact.measurement.pixel_sigma = 0;
+  const auto exact_out = simulate(exact);
+  ASSERT_FALSE(exact_out.detections.empty());
+  const Detection& e = exact_out.detections.front();
+  std::vector<double> rt, rb, ru;
+  for (const auto& d : out.detections) {
+    rt.push_back(d.box.top - e.box.top);
+    rb.push_back(d.box.top + d.box.height - (e.box.top + e.box.height));
+    ru.push_back(d.box.center().x() - e.box.center().x());
+  }
+  ASSERT_EQ(rt.size(), 3000u);
+  expect_sd(rt, 2.0, "top");
+  expect_sd(rb, 2.0, "bottom");
+  expect_sd(ru, 2.0, "column");
+  double cross = 0;
+  for (std::size_t i = 0; i < rt.size(); ++i) cross += rt[i] * rb[i];
+  // The correlation of independent draws: |r| < 3.29 / sqrt(n) at 99.9 %.
+  EXPECT_LT(std::abs(cross / (4.0 * static_cast<double>(rt.size()))), 3.29 / std::sqrt(3000.0));
 }
 
 TEST(sim_measurements, BoxSizeNoiseIsRelative) {

@@ -157,6 +157,9 @@ struct MeasurementOptions {
   bool field_of_view = true;         ///< drop detections whose box is not entirely in the image
   double position_noise_m = 0.0;     ///< std dev added to the reported camera positions
   double attitude_noise_deg = 0.0;   ///< std dev of a random rotation added to reported attitude
+  /// The box's top and bottom rows get independent noise pixel_sigma each (the upright model's
+  /// noise, docs/math.md sec. 11.3) instead of sharing the centre's: its row is then their mean.
+  bool edge_noise = false;
 
   [[nodiscard]] std::string validate() const;  ///< like FlightOptions::validate
 };
