@@ -56,16 +56,29 @@ struct Layout {
   [[nodiscard]] int iH() const { return 3 + nv(); }
   [[nodiscard]] int iS() const { return 3 + nv() + (cues.size ? 1 : 0); }
   [[nodiscard]] int iE() const { return n() - 1; }
+  // On the ground with its slope a state, the object moves on the tilted plane: v_z = s . v_xy.
+  [[nodiscard]] bool tilted() const { return motion == Motion::kGroundVelocity && slope; }
+  [[nodiscard]] Vec2 slope_of(const VecP& th) const {
+    return slope ? Vec2(th(iS()), th(iS() + 1)) : Vec2::Zero();
+  }
   [[nodiscard]] Vec3 velocity(const VecP& th) const {
     Vec3 v = Vec3::Zero();
     for (int k = 0; k < nv(); ++k) v(k) = th(3 + k);
+    if (tilted()) v.z() = slope_of(th).dot(v.head<2>());
     return v;
   }
-  // d(position, velocity)/d theta (6 x n).
-  [[nodiscard]] Mat6P G() const {
+  // d(position, velocity)/d theta (6 x n), at the slope s and velocity v (they matter only when
+  // tilted).
+  [[nodiscard]] Mat6P G(const Vec2& s = Vec2::Zero(), const Vec3& v = Vec3::Zero()) const {
     Mat6P g = Mat6P::Zero(6, n());
     g.topLeftCorner<3, 3>().setIdentity();
     for (int k = 0; k < nv(); ++k) g(3 + k, 3 + k) = 1;
+    if (tilted()) {
+      for (int k = 0; k < 2; ++k) {
+        g(5, 3 + k) = s(k);
+        g(5, iS() + k) = v(k);
+      }
+    }
     return g;
   }
 };
@@ -171,6 +184,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   }
   const Vec3 pos = th.head<3>();
   const Vec3 vel = L.velocity(th);
+  const Vec2 slope = L.slope_of(th);
   const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
   // Camera i at c_ref + (1 + eps)(c_i - c_ref): the same as the target shifted by -eps arm.
   const double eps = L.scale ? th(L.iE()) : 0.0;
@@ -197,6 +211,12 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       RowP J = RowP::Zero(n);
       J.head<3>() = j;
       for (int k = 0; k < L.nv(); ++k) J(3 + k) = tau * j(k);
+      if (L.tilted()) {
+        for (int k = 0; k < 2; ++k) {
+          J(3 + k) += tau * slope(k) * j(2);
+          J(L.iS() + k) = tau * vel(k) * j(2);
+        }
+      }
       if (L.cues.size) J(L.iH()) = alpha * j.dot(kUp);
       if (L.scale) J(L.iE()) = -j.dot(arm);
       return J;
@@ -603,6 +623,8 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
   return c;
 }
 
+double chi2_upper_tail(double x, double dof);
+
 ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
                    std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}) {
   ModelFit out;
@@ -653,8 +675,11 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
       best = std::move(f);
       out.weights = c.weights;
     }
-    // Enough: a converged fit that the residuals accept.
-    if (best && best->converged && best->terms.chi2 <= 2.0 * std::max(1, best->terms.rows - L.n())) break;
+    // Enough: a converged fit that the residuals accept (the fit test's own level).
+    if (best && best->converged &&
+        chi2_upper_tail(best->terms.chi2, std::max(1, best->terms.rows - L.n())) >= p.options->test_alpha) {
+      break;
+    }
     if (agree) break;
   }
   if (!best) {
@@ -776,7 +801,11 @@ bool undetected_acceleration(const Problem& p, const std::vector<Measured>& meas
   std::vector<std::array<double, 3>> frozen;
   Eigen::MatrixXd B;
   if (!evaluate(c, mv->th, &t, false, &frozen, &B)) return false;
-  const int na = mv->layout.nv();  // on the ground a_z = 0, as v_z
+  const int na = mv->layout.nv();  // on the ground a_z follows the plane, as v_z
+  if (mv->layout.tilted()) {
+    const Vec2 s = mv->layout.slope_of(mv->th);
+    for (int k = 0; k < 2; ++k) B.col(k) += s(k) * B.col(2);
+  }
   const Eigen::MatrixXd CB = mv->cov * B.leftCols(na);
   mv->motion_cov = mv->cov + MatP(sa * sa * CB * CB.transpose());
   mv->motion_layout = mv->layout;
@@ -934,17 +963,17 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   const double inflate = noise_inflation(p, m, &fit);
   const MatP C = inflate * (undetected ? m.motion_cov : m.cov);
   e.fit = fit;
-  const Mat6P G = shown.G();
-  const Mat6 cov6 = G * C * G.transpose();
   e.state.position = m.th.head<3>();
   e.state.velocity = m.layout.velocity(m.th);
+  const Mat6P G = shown.G(m.layout.slope_of(m.th), e.state.velocity);
+  const Mat6 cov6 = G * C * G.transpose();
   e.state.covariance = 0.5 * (cov6 + cov6.transpose());
   const double aim = aim_sigma(p, e.state.position, e.state.velocity);
   e.state.covariance.topLeftCorner<3, 3>() += aim * aim * Mat3::Identity();
   e.range_m = (e.state.position - p.ref.camera_position).norm();
   // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14).
   const Vec3 los = (e.state.position - p.ref.camera_position) / e.range_m;
-  const Mat3 own = (m.layout.G() * m.cov * m.layout.G().transpose()).topLeftCorner<3, 3>();
+  const Mat3 own = (m.cov.topLeftCorner<3, 3>());
   const double sigma_q = std::sqrt(std::max(0.0, inflate * los.dot(own * los)));
   const RangeProfile prof = range_profile(p, m, meas, e.range_m, sigma_q, inflate);
   if (!prof.determined) {
@@ -1064,7 +1093,7 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
   double rc = 0;
   const auto inv = scaled_inverse(t.H, &rc);
   if (!inv || rc < p.options->min_rcond) return std::nullopt;
-  const Mat6P G = L.G();
+  const Mat6P G = L.G(L.slope_of(th), L.velocity(th));
   const Mat6 C = G * (*inv) * G.transpose();
   return Mat6(0.5 * (C + C.transpose()));
 }

@@ -174,6 +174,55 @@ TEST(Upright, ConstantDroneSpeedWithTheGroundIsConsistent) {
   expect_consistent(nees);
 }
 
+// On a sloped ground the target moves on the plane: v_z = s . v_xy. With the slope drawn from the
+// ground cue's prior, a looking-down camera and the agl taken over that plane, the 6-D NEES of
+// ground's (position, velocity) is chi-square: a model that kept v_z = 0 would claim v_z exactly.
+TEST(Upright, OnASlopedGroundTheTargetMovesOnThePlane) {
+  Geometry g;
+  g.height = 12;
+  g.pitch_deg = -30;
+  EstimateOptions opt = exact_model();
+  opt.ground_slope_sigma_rad = 0.05;
+  opt.agl_sigma_m = 0.01;
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> n(0.0, 1.0);
+  std::vector<double> nees6;
+  double vz_seen = 0;
+  for (int i = 0; i < 60; ++i) {
+    const Vec2 s(std::tan(opt.ground_slope_sigma_rad) * n(rng), std::tan(opt.ground_slope_sigma_rad) * n(rng));
+    Upright u;
+    u.state = testing::paper_target(g, 45, 25, 1.5, false, 21, 40);
+    u.state.position.z() = 0.5 * u.height;  // its base on the plane z = s . (xy - base_xy)
+    u.state.velocity.z() = s.dot(u.state.velocity.head<2>());
+    const Vec2 base_xy = u.state.position.head<2>();
+    std::vector<Observation> obs = boxes(g, u, 3.0, 3.0, rng, 0.0);
+    ASSERT_GE(obs.size(), 20u);
+    for (auto& o : obs) {
+      const Vec3 c = o.camera_position();
+      o.agl_m = c.z() - s.dot(c.head<2>() - base_xy);
+    }
+    const Estimate e = estimate(Method::kGround, obs, opt);
+    ASSERT_TRUE(e.ok()) << e.message;
+    const TargetState truth_at = [&] {
+      TargetState t = u.state;
+      t.position = u.state.position_at(e.state.time_s);
+      return t;
+    }();
+    Vec6 d;
+    d << e.state.position - truth_at.position, e.state.velocity - truth_at.velocity;
+    const Eigen::LDLT<Mat6> ldlt(e.state.covariance);
+    ASSERT_EQ(ldlt.info(), Eigen::Success);
+    nees6.push_back(d.dot(ldlt.solve(d)));
+    vz_seen += std::abs(e.state.velocity.z());
+  }
+  EXPECT_GT(vz_seen, 0.0);
+  const double k = 6.0 * static_cast<double>(nees6.size());
+  double sum = 0;
+  for (const double v : nees6) sum += v;
+  EXPECT_GT(sum, testing::chi2_quantile(k, -kZ99)) << "mean NEES " << sum / static_cast<double>(nees6.size());
+  EXPECT_LT(sum, testing::chi2_quantile(k, kZ99)) << "mean NEES " << sum / static_cast<double>(nees6.size());
+}
+
 TEST(Upright, ConstantDroneSpeedWithASizePriorIsConsistent) {
   Geometry g;
   g.profile = Profile::kConstant;
