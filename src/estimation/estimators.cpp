@@ -146,6 +146,28 @@ bool constant_camera_velocity(std::span<const Observation> obs, double tol = 1e-
   return worst <= tol * extent + 1e-9;
 }
 
+// Whether the bearings could fix the range anywhere along the last ray: the information of the
+// method's model at points 3 to 300 m along it (at rest) is regular there with a range 1-sigma
+// within max_range_sigma_ratio of the range. A camera flying along the line of sight sees every
+// point of that line on one bearing, so no range passes (math.md sec. 8.2).
+bool bearings_can_fix_range(const Problem& p, const detail::MotionModel& model) {
+  const Observation& last = p.obs.back();
+  for (const double r : {3.0, 10.0, 30.0, 100.0, 300.0}) {
+    Vec6 s;
+    s << last.camera_position() + r * last.b_world(), Vec3::Zero();
+    double rc = 0;
+    const auto inv = detail::inverse_with_rcond(detail::information(p.obs, s, p.ref.time_s, model), &rc);
+    if (!inv || rc < p.options->min_rcond) continue;
+    TargetState st;
+    st.position = s.head<3>();
+    const Mat6 cov = model.G * *inv * model.G.transpose();
+    st.covariance = 0.5 * (cov + cov.transpose());
+    const double range = (st.position - p.ref.camera_position).norm();
+    if (range_sigma(st, p.ref.camera_position) <= p.options->max_range_sigma_ratio * range) return true;
+  }
+  return false;
+}
+
 Estimate finalize(Method method, const Problem& p, Solution sol) {
   Estimate e;
   e.method = std::string(to_string(method));
@@ -158,6 +180,21 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   e.covariance_first_order = method != Method::kMle;
   e.status = sol.status;
   e.message = sol.message;
+  // A solve that failed on data that cannot fix the range: the geometry is the answer.
+  const auto unfixable = [&](const std::string& why) {
+    if (bearings_can_fix_range(p, method == Method::kStereo ? detail::MotionModel::stationary()
+                                                            : detail::MotionModel::full())) {
+      return false;
+    }
+    e.status = Status::kUnobservable;
+    e.message = fmt::format("the bearings do not determine the range anywhere from 3 to 300 m along the last "
+                            "ray (the camera moves along the line of sight); the size of the boxes under an "
+                            "accelerating camera (--method bearing-angle or auto), the camera's height above "
+                            "the ground (--agl-m) or a size prior (--size-prior-m) would ({})",
+                            why);
+    return true;
+  };
+  if (sol.status == Status::kFailed && unfixable(sol.message)) return e;
   if (sol.status != Status::kOk) {
     if (sol.status == Status::kUnobservable && constant_camera_velocity(p.obs)) {
       e.message += "; the camera moved at constant velocity over these frames, which leaves the "
@@ -204,8 +241,10 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     if (!sol.require_in_front_everywhere && o.frame != p.obs.back().frame) continue;
     const Vec3 d = e.state.position_at(o.time_s) - o.camera_position();
     if (!(o.b_world().dot(d) > 0)) {
+      const std::string why = fmt::format("the solution lies behind the camera at frame {}", o.frame);
+      if (unfixable(why)) return e;
       e.status = Status::kFailed;
-      e.message = fmt::format("the solution lies behind the camera at frame {}", o.frame);
+      e.message = why;
       return e;
     }
   }

@@ -6,6 +6,7 @@
 #include "../../src/estimation/model.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
+#include "flyloc/estimation/metrics.hpp"
 #include "support/paper_geometry.hpp"
 
 namespace flyloc {
@@ -216,6 +217,42 @@ TEST(Estimators, ConstantDroneVelocityIsUnobservable) {
   const Estimate e = estimate(Method::kStereo, testing::observe(g, still, kCam, 3.0, nullptr));
   EXPECT_TRUE(e.ok()) << e.message;
   EXPECT_LT(max_error(e, still), 1e-6);
+}
+
+// A camera accelerating straight at a target that walks away along the same line: every bearing
+// is the optical axis, so no range fits better than another. The bearing-only methods say
+// unobservable (with the cues that would resolve it), whatever the noise does to their solves.
+TEST(Estimators, FlyingAlongTheLineOfSightIsUnobservable) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<Observation> obs;
+    for (int n = 1; n <= 40; ++n) {
+      const double t = (n - 1) * 0.2;
+      Pose3 T;
+      T.R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
+      T.t = Vec3(0, testing::flown(Profile::kPaper, t), 1.5);
+      const Vec3 target(0, 27 + 0.5 * t, 1.5);
+      const auto px = kCam.project(T.inverse() * target);
+      ASSERT_TRUE(px);
+      const auto o = make_observation(kCam, T, n, t, *px + 3.0 * Vec2(noise(rng), noise(rng)), 3.0);
+      ASSERT_TRUE(o);
+      obs.push_back(*o);
+    }
+    ASSERT_GT(obs.back().camera_position().y(), 10.0);
+    for (Method m : {Method::kPaper, Method::kLinear, Method::kMle, Method::kStereo, Method::kParallel}) {
+      const Estimate e = estimate(m, obs);
+      if (e.status == Status::kOk) {
+        // An answer is allowed only with a range interval that says so.
+        EXPECT_GT(range_sigma(e.state, obs.back().camera_position()), 0.3 * e.range_m) << to_string(m);
+        continue;
+      }
+      EXPECT_EQ(e.status, Status::kUnobservable) << to_string(m) << ": " << e.message;
+      if (e.status == Status::kUnobservable && e.message.find("line of sight") != std::string::npos) {
+        EXPECT_NE(e.message.find("--agl-m"), std::string::npos) << e.message;
+      }
+    }
+  }
 }
 
 TEST(Estimators, TooFewFramesIsInsufficient) {
