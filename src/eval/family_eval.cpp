@@ -31,9 +31,14 @@ constexpr double kSizePriorMean = 1.7, kSizePriorSigma = 0.1;
 struct Family {
   std::string name, description;
   std::function<sim::Scenario()> scenario;
-  bool agl = false;          // every observation carries the camera's true height above z = 0
-  bool size_prior = false;   // size prior N(1.7, 0.1) given, and each trial's height drawn from it
-  bool robust_rows = false;  // + mle+cauchy, auto+cauchy, and the rejection counts
+  bool agl = false;           // every observation carries the camera's height above the ground
+  bool size_prior = false;    // size prior N(1.7, 0.1) given, and each trial's height drawn from it
+  bool robust_rows = false;   // + mle+cauchy, auto+cauchy, and the rejection counts
+  // With agl, the truth is a draw from the ground cue's own model: the ground is a plane through
+  // the target's base whose slope is drawn per trial from the estimator's prior, the agl has a
+  // common error drawn from its prior, and the box edges have independent noise. Without it the
+  // ground is flat and the agl exact.
+  bool ground_draw = false;
 };
 
 sim::Scenario preset_or_die(const std::string& name) {
@@ -57,6 +62,23 @@ sim::Scenario descending(double pitch_deg, double altitude_m) {
   target.position = T_world_cam.t + (z - T_world_cam.t.z()) / axis.z() * axis;
   target.position.z() = z;
   target.reference_time_s = t;
+  return sc;
+}
+
+// The paper's accelerating profile flown straight at the target: a level camera at the
+// pedestrian's centre height, the pedestrian walking away along the flight line (0.5 m/s), 27 m
+// ahead at the first image. Every bearing is the optical axis: only the
+// box's growth under the camera's acceleration fixes the range (math.md sec. 11.12).
+sim::Scenario forward_line_of_sight() {
+  sim::Scenario sc = preset_or_die("forward-accelerating");
+  sc.name = "forward-line-of-sight";
+  sim::TargetOptions& target = sc.targets.front();
+  sc.flight.start_position = Vec3(0, 0, target.height_m / 2);
+  sc.flight.camera_pitch_deg = 0;
+  target.position = Vec3(0, 27, target.height_m / 2);
+  target.velocity = Vec3(0, 0.5, 0);
+  target.reference_time_s = sim::frame_time(sc.flight, sc.flight.first_frame);
+  sc.measurement.box_size_sigma = 0.05;
   return sc;
 }
 
@@ -88,13 +110,18 @@ const std::vector<Family>& families() {
                  [] { return preset_or_die("curved"); }});
     f.push_back({"forward-accelerating", "preset forward-accelerating, no cue",
                  [] { return preset_or_die("forward-accelerating"); }});
+    f.push_back({"forward-line-of-sight",
+                 "forward-accelerating with a level camera at 0.85 m and a pedestrian walking away on the flight "
+                 "line, 27 m ahead at the first image, box-height noise 5 %, no cue",
+                 [] { return forward_line_of_sight(); }});
     f.push_back({"descending", "preset descending (pitch 45, from 50 m), no cue",
                  [] { return preset_or_die("descending"); }});
     for (const double pitch : {30.0, 45.0, 60.0}) {
       for (const double alt : {20.0, 50.0, 100.0}) {
         f.push_back({fmt::format("descending-p{:.0f}-a{:.0f}", pitch, alt),
-                     fmt::format("descending at pitch {:.0f} from {:.0f} m, agl = camera height", pitch, alt),
-                     [pitch, alt] { return descending(pitch, alt); }, true});
+                     fmt::format("descending at pitch {:.0f} from {:.0f} m; agl over a ground of drawn slope, with a drawn error",
+                                 pitch, alt),
+                     [pitch, alt] { return descending(pitch, alt); }, true, false, false, true});
       }
     }
     return f;
@@ -181,6 +208,7 @@ std::vector<std::string> family_names() {
 std::string FamilyEvalOptions::validate() const {
   if (trials < 1) return "trials must be at least 1";
   if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
+  if (const std::string why = estimate.validate(); !why.empty()) return "estimate." + why;
   for (const auto& name : families) {
     if (!find_family(name)) {
       std::string list;
@@ -206,8 +234,9 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
     const std::vector<MethodSpec> methods = methods_for(fam);
     sim::Scenario sc = fam.scenario();
     sc.measurement.pixel_sigma = opt.pixel_sigma;
+    sc.measurement.edge_noise = fam.ground_draw;
     const int id = sc.targets.front().id;
-    EstimateOptions base;
+    EstimateOptions base = opt.estimate;
     if (fam.size_prior) base.size_prior_m = Vec2(kSizePriorMean, kSizePriorSigma);
     std::vector<EstimateOptions> est(methods.size(), base);
     for (std::size_t m = 0; m < methods.size(); ++m) est[m].loss = methods[m].loss;
@@ -219,11 +248,26 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         SeededRandom rng(mix64(sc.seed ^ 0x5a5a5a5aULL));
         sc.targets.front().height_m = std::max(0.5, kSizePriorMean + kSizePriorSigma * rng.normal());
       }
-      const sim::SimulationOutput out = sim::simulate(sc);
+      // The ground: z = g . (xy - base_xy) through the target's base at its reference time, and
+      // the agl's common error b (both zero without ground_draw).
+      Vec2 g = Vec2::Zero(), base_xy = Vec2::Zero();
+      double b = 0;
+      sim::Scenario trial = sc;
+      if (fam.ground_draw) {
+        SeededRandom rng(mix64(sc.seed ^ 0x6a09e667f3bcc909ULL));
+        const double ts = std::tan(base.ground_slope_sigma_rad);
+        g = Vec2(ts * rng.normal(), ts * rng.normal());
+        b = base.agl_sigma_m * rng.normal();
+        sim::TargetOptions& target = trial.targets.front();
+        base_xy = target.position.head<2>();
+        target.velocity.z() = g.dot(target.velocity.head<2>());
+      }
+      const sim::SimulationOutput out = sim::simulate(trial);
       Telemetry telemetry = out.telemetry;
       if (fam.agl) {
         for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
-          telemetry.samples[i].agl_m = out.true_telemetry.samples[i].T_world_cam.t.z();
+          const Vec3 c = out.true_telemetry.samples[i].T_world_cam.t;
+          telemetry.samples[i].agl_m = c.z() - g.dot(c.head<2>() - base_xy) + b;
         }
       }
       std::vector<Observation> obs =
@@ -265,7 +309,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
           if (upright(spec.method)) {
             if (!crlb_upright.count(spec.method)) {
               crlb_upright[spec.method] =
-                  upright_crlb(spec.method, truth_last, sc.targets.front().height_m, obs, base);
+                  upright_crlb(spec.method, truth_last, trial.targets.front().height_m, obs, base);
             }
             c = crlb_upright.at(spec.method);
           } else {

@@ -6,10 +6,15 @@
 
 #include <cmath>
 #include <string>
+#include <fmt/format.h>
 #include <vector>
+
+#include "support/stats.hpp"
 
 namespace flyloc::eval {
 namespace {
+
+constexpr double kZ99 = 2.5758;  // standard normal quantile of 99.5 %
 
 FamilyEvalOptions small(std::vector<std::string> families, int trials) {
   FamilyEvalOptions o;
@@ -35,10 +40,10 @@ TEST(eval_families, NamesAreTheIssuesFamiliesAndTheDescendingGrid) {
   const auto names = family_names();
   const std::vector<std::string> first{"constant-speed",   "constant-speed-ground", "constant-speed-size-prior",
                                        "box-noise",        "false-detections",      "turn",
-                                       "forward-accelerating", "descending"};
+                                       "forward-accelerating", "forward-line-of-sight", "descending"};
   ASSERT_EQ(names.size(), first.size() + 9);
-  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 8), first);
-  EXPECT_EQ(names[8], "descending-p30-a20");
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 9), first);
+  EXPECT_EQ(names[9], "descending-p30-a20");
   EXPECT_EQ(names.back(), "descending-p60-a100");
 }
 
@@ -147,6 +152,24 @@ TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
 // depth error <= 3 % with the ground, <= 7 % with a size prior), and the bound: the simulated
 // world has none of the ground slope, camera noise and aim offset the model's bound allows for,
 // so the errors stay below it.
+// Flying straight at the target: every bearing is the optical axis, so the bearing-only methods
+// are unobservable (not failed), while the boxes' growth under the camera's acceleration fixes
+// the range for bearing-angle, at or below its bound.
+TEST(eval_families, AlongTheLineOfSightOnlyTheBoxesFixTheRange) {
+  const auto r = run_family_eval(small({"forward-line-of-sight"}, 30));
+  for (const char* m : {"paper", "linear", "mle"}) {
+    const auto& s = row(r, "forward-line-of-sight", m);
+    EXPECT_EQ(s.unobservable, s.trials) << m;
+  }
+  const auto& ba = row(r, "forward-line-of-sight", "bearing-angle");
+  EXPECT_EQ(ba.failed, 0);
+  // Its range bound is about half the range: some trials' likelihood stays flat to infinity.
+  EXPECT_GE(2 * ba.ok, ba.trials);
+  ASSERT_EQ(ba.crlb_regular, ba.trials);
+  EXPECT_LE(ba.rmse_m, 1.25 * ba.crlb_m);
+  EXPECT_GE(ba.coverage95, 0.9);
+}
+
 TEST(eval_families, CuesMakeConstantSpeedObservable) {
   const auto r = run_family_eval(small({"constant-speed-ground", "constant-speed-size-prior"}, 6));
   const auto& ground = row(r, "constant-speed-ground", "ground");
@@ -178,6 +201,30 @@ TEST(eval_families, CauchyLossResistsFalseDetections) {
   ASSERT_TRUE(robust.rejections);
   EXPECT_GT(robust.rejections->false_rejected, 0);
   EXPECT_GE(robust.rejections->false_frames, robust.rejections->false_rejected);
+}
+
+// The agl families draw each trial's ground slope and agl error from the ground cue's priors; with
+// the estimator's other nuisances off (the simulator has no camera noise, scale error or aim
+// offset), ground's errors are a draw of its covariance: the mean NEES of each cell of the
+// descending grid (pitch 30-60 deg, 20-100 m) lies in chi2(3n)/n.
+TEST(eval_families, GroundsErrorsMatchItsCovarianceOnTheDescendingGrid) {
+  FamilyEvalOptions o = small({}, 60);
+  for (const double pitch : {30, 45, 60}) {
+    for (const double alt : {20, 50, 100}) o.families.push_back(fmt::format("descending-p{:.0f}-a{:.0f}", pitch, alt));
+  }
+  o.estimate.camera_sigma_m = 0;
+  o.estimate.baseline_sigma = 0;
+  o.estimate.aim_sigma_fraction = 0;
+  o.estimate.velocity_change_sigma_mps = 0;
+  const auto r = run_family_eval(o);
+  for (const auto& name : o.families) {
+    const auto& g = row(r, name, "ground");
+    ASSERT_EQ(g.ok, g.trials) << name;
+    EXPECT_EQ(g.nees_infinite, 0) << name;
+    const double k = 3.0 * g.ok;
+    EXPECT_GT(g.nees_mean * g.ok, testing::chi2_quantile(k, -kZ99)) << name << " mean NEES " << g.nees_mean;
+    EXPECT_LT(g.nees_mean * g.ok, testing::chi2_quantile(k, kZ99)) << name << " mean NEES " << g.nees_mean;
+  }
 }
 
 TEST(eval_families, JsonHasTheSchema) {

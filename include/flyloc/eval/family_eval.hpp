@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "flyloc/estimation/estimators.hpp"
+
 namespace flyloc::eval {
 
 /// Names of the families, in the order they are run and reported.
@@ -21,6 +23,10 @@ struct FamilyEvalOptions {
   int trials = 100;
   std::uint64_t seed = 1;
   double pixel_sigma = 3.0;  ///< detection noise of the simulation and of the estimators' model, px
+  /// The options every method starts from (a family adds its size prior). The agl families draw
+  /// each trial's ground slope and agl error from this one's ground_slope_sigma_rad and
+  /// agl_sigma_m.
+  EstimateOptions estimate;
   /// Called after each trial of each family with (done, total); for a progress bar.
   std::function<void(int, int)> progress;
 
