@@ -120,7 +120,8 @@ void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
   c.add_option("--at-frame", f.at_frame, "report the state at this frame (default: last frame used)");
   c.add_option("--pixel-sigma", f.pixel_sigma, "pixel noise the covariance assumes, px")->capture_default_str();
   c.add_option("--loss", f.loss, "robust loss of the likelihood methods (mle, static, bearing-angle, ground, "
-                                 "auto): none|huber|cauchy")
+                                 "auto): none|huber|cauchy; with none, auto refits a fit its residuals reject "
+                                 "with cauchy")
       ->capture_default_str();
   c.add_option("--loss-scale", f.loss_scale, "robust loss scale, sigmas")->capture_default_str();
   c.add_option("--max-range-sigma", f.max_range_sigma_ratio,

@@ -734,6 +734,7 @@ double noise_inflation(const Problem& p, const ModelFit& m, FitTest* fit) {
   fit->chi2 = m.terms.chi2;
   fit->dof = m.dof();
   fit->p_value = chi2_upper_tail(fit->chi2, fit->dof);
+  fit->loss = std::string(to_string(opt.loss));
   double inflate = 1.0;
   if (fit->dof > 0 && fit->p_value < opt.test_alpha) {
     const double s2 = fit->chi2 / fit->dof;
@@ -1098,6 +1099,11 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
   return Mat6(0.5 * (C + C.transpose()));
 }
 
+namespace {
+Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
+                    const std::vector<VecP>& extra);
+}  // namespace
+
 Estimate solve_upright(Method method, const Problem& p) {
   const EstimateOptions& opt = *p.options;
   const std::string_view name = to_string(method);
@@ -1144,7 +1150,43 @@ Estimate solve_upright(Method method, const Problem& p) {
       return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), meas, name, avail, boxes);
     default: break;
   }
-  // auto: the static model unless the data reject it in favour of the moving one.
+  Estimate e = solve_auto(p, meas, avail, boxes, extra);
+  // A plain fit its residuals reject may be one with outliers (a false box, a mis-association):
+  // refit with a Cauchy loss and keep that where it rejects frames and the rest pass the test.
+  if (opt.loss != RobustLoss::kNone || !opt.robust_retry || !e.fit || !(e.fit->dof > 0) ||
+      !(e.fit->p_value < opt.test_alpha)) {
+    return e;
+  }
+  EstimateOptions robust_options = opt;
+  robust_options.loss = RobustLoss::kCauchy;
+  Problem rp = p;
+  rp.options = &robust_options;
+  Estimate r = solve_auto(rp, meas, avail, boxes, extra);
+  const std::string plain = fmt::format("the plain fit's residuals reject the assumed noise (chi2 {:.1f} on {} dof, "
+                                        "p = {:.1e})",
+                                        e.fit->chi2, e.fit->dof, e.fit->p_value);
+  if (r.status != Status::kOk || r.rejected_frames.empty() || !r.fit || !(r.fit->p_value >= opt.test_alpha)) {
+    e.message += fmt::format("; a Cauchy loss (scale {:.3g}) does not explain them: {}", opt.loss_scale,
+                             r.status != Status::kOk ? "its fit is " + std::string(to_string(r.status))
+                             : r.rejected_frames.empty() ? std::string("it rejects no frame")
+                                                         : fmt::format("the rest still fail the test (p = {:.1e})",
+                                                                       r.fit ? r.fit->p_value : 0.0));
+    return e;
+  }
+  r.message += fmt::format("; {}: with a Cauchy loss (scale {:.3g}) {} frame{} rejected as outliers and the rest "
+                           "pass the test",
+                           plain, opt.loss_scale, r.rejected_frames.size(), r.rejected_frames.size() == 1 ? " is" : "s are");
+  return r;
+}
+
+namespace {
+
+// auto: the static model unless the data reject it in favour of the moving one.
+Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
+                    const std::vector<VecP>& extra) {
+  const EstimateOptions& opt = *p.options;
+  const std::string_view name = to_string(Method::kAuto);
+  const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
   const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, {});
   // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
@@ -1173,5 +1215,7 @@ Estimate solve_upright(Method method, const Problem& p) {
   if (!choice.empty()) e.message += "; " + choice;
   return e;
 }
+
+}  // namespace
 
 }  // namespace flyloc::detail

@@ -249,15 +249,15 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         sc.targets.front().height_m = std::max(0.5, kSizePriorMean + kSizePriorSigma * rng.normal());
       }
       // The ground: z = g . (xy - base_xy) through the target's base at its reference time, and
-      // the agl's common error b (both zero without ground_draw).
+      // the agl's common error (both zero without ground_draw).
       Vec2 g = Vec2::Zero(), base_xy = Vec2::Zero();
-      double b = 0;
+      double agl_error = 0;
       sim::Scenario trial = sc;
       if (fam.ground_draw) {
         SeededRandom rng(mix64(sc.seed ^ 0x6a09e667f3bcc909ULL));
         const double ts = std::tan(base.ground_slope_sigma_rad);
         g = Vec2(ts * rng.normal(), ts * rng.normal());
-        b = base.agl_sigma_m * rng.normal();
+        agl_error = base.agl_sigma_m * rng.normal();
         sim::TargetOptions& target = trial.targets.front();
         base_xy = target.position.head<2>();
         target.velocity.z() = g.dot(target.velocity.head<2>());
@@ -267,7 +267,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
       if (fam.agl) {
         for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
           const Vec3 c = out.true_telemetry.samples[i].T_world_cam.t;
-          telemetry.samples[i].agl_m = c.z() - g.dot(c.head<2>() - base_xy) + b;
+          telemetry.samples[i].agl_m = c.z() - g.dot(c.head<2>() - base_xy) + agl_error;
         }
       }
       std::vector<Observation> obs =

@@ -64,7 +64,8 @@ Json target_json(const TargetResult& t) {
     j["fit"] = {{"chi2", e.fit->chi2},
                 {"dof", e.fit->dof},
                 {"p_value", e.fit->p_value},
-                {"noise_scale", e.fit->noise_scale ? Json(*e.fit->noise_scale) : Json(nullptr)}};
+                {"noise_scale", e.fit->noise_scale ? Json(*e.fit->noise_scale) : Json(nullptr)},
+                {"loss", e.fit->loss}};
   } else {
     j["fit"] = nullptr;
   }
@@ -219,6 +220,10 @@ class Reader {
     if (present(v, "noise_scale")) {
       t.noise_scale = number(v["noise_scale"], w + "noise_scale");
       if (!(*t.noise_scale > 0)) throw InputError(path_, 0, w + "noise_scale", "must be positive");
+    }
+    if (present(v, "loss")) {
+      t.loss = string(v["loss"], w + "loss");
+      if (!parse_loss(t.loss)) throw InputError(path_, 0, w + "loss", "must be \"none\", \"huber\" or \"cauchy\"");
     }
     return t;
   }

@@ -458,6 +458,54 @@ TEST(Upright, RejectedFramesAreListedAndOutOfTheFitTest) {
   EXPECT_LT(sum, testing::chi2_quantile(3.0 * static_cast<double>(nees.size()), kZ99));
 }
 
+// auto's default (no loss): a fit whose residuals reject the noise because of false boxes is refit
+// with a Cauchy loss, which lists them; its errors stay within 1.2x those of the same data without
+// them (paired: the same noise draws). Clean fits keep the plain loss, and without the retry the
+// false boxes break the answer.
+TEST(Upright, AutoRefitsARejectedFitWithARobustLoss) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  const EstimateOptions opt = exact_model();
+  EstimateOptions no_retry = opt;
+  no_retry.robust_retry = false;
+  std::mt19937_64 rng(29);
+  double se_clean = 0, se_false = 0;
+  int n = 0, clean_switched = 0, plain_bad = 0;
+  const std::vector<int> bad{5, 17, 29};
+  for (int i = 0; i < 50; ++i) {
+    const auto clean = boxes(g, u, 3.0, 3.0, rng);
+    ASSERT_GE(clean.size(), 30u);
+    auto obs = clean;
+    for (int f : bad) {
+      Observation& o = obs[static_cast<std::size_t>(f - 1)];
+      Box b = *o.box;
+      b.left += 200;
+      o = *make_observation(kCam, o.T_world_cam, o.frame, o.time_s, b, 3.0);
+    }
+    const Estimate c = estimate(Method::kAuto, clean, opt);
+    const Estimate a = estimate(Method::kAuto, obs, opt);
+    ASSERT_TRUE(c.ok()) << c.message;
+    ASSERT_TRUE(a.ok()) << a.message;
+    ASSERT_TRUE(a.fit && c.fit);
+    EXPECT_EQ(a.fit->loss, "cauchy") << a.message;
+    EXPECT_EQ(a.rejected_frames, bad) << a.message;
+    EXPECT_NE(a.message.find("rejected as outliers"), std::string::npos) << a.message;
+    if (c.fit->loss != "none") ++clean_switched;
+    se_clean += (c.state.position - u.state.position).squaredNorm();
+    se_false += (a.state.position - u.state.position).squaredNorm();
+    ++n;
+    const Estimate plain = estimate(Method::kAuto, obs, no_retry);
+    if (!plain.ok() || (plain.state.position - u.state.position).norm() > 3 * (a.state.position - u.state.position).norm() + 0.5) {
+      ++plain_bad;
+    }
+  }
+  // A clean fit is rejected by its test with probability test_alpha = 0.01: 4 or more of 50 has
+  // probability 0.002.
+  EXPECT_LE(clean_switched, 3);
+  EXPECT_LE(std::sqrt(se_false / n), 1.2 * std::sqrt(se_clean / n));
+  EXPECT_GE(plain_bad, 45) << "without the retry the false boxes should break most answers";
+}
+
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {
   Geometry g;
   const Upright u = paper_target(g, 1.5);

@@ -186,11 +186,16 @@ TEST(eval_families, CuesMakeConstantSpeedObservable) {
   EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
 }
 
-// A robust loss keeps auto at its bound through 10 % false boxes and lists them; plain mle
-// breaks on the same data.
+// A robust loss keeps auto at its bound through 10 % false boxes and lists them, by default too
+// (auto refits a fit its residuals reject); plain mle breaks on the same data.
 TEST(eval_families, CauchyLossResistsFalseDetections) {
   const auto r = run_family_eval(small({"false-detections"}, 6));
   const auto& plain = row(r, "false-detections", "mle");
+  const auto& by_default = row(r, "false-detections", "auto");
+  EXPECT_EQ(by_default.ok, by_default.trials);
+  EXPECT_LT(by_default.rmse_m, by_default.crlb_m);
+  ASSERT_TRUE(by_default.rejections);
+  EXPECT_GT(by_default.rejections->false_rejected, 0);
   const auto& robust = row(r, "false-detections", "auto+cauchy");
   EXPECT_EQ(robust.ok, robust.trials);
   ASSERT_GT(robust.crlb_regular, 0);

@@ -127,7 +127,7 @@ TEST(ResultJson, ModelCuesFitRoundTrip) {
   e.cues = {{"bearings", 0.625}, {"size", 0.125}, {"ground", 0.25}};
   e.size_m = SizeEstimate{1.7125, 0.0625};
   e.rejected_frames = {7, 12};
-  e.fit = FitTest{81.5, 74, 0.25859, 1.0 / 3};
+  e.fit = FitTest{81.5, 74, 0.25859, 1.0 / 3, "cauchy"};
   TargetResult plain = unobservable_target();  // the defaults: written, read back unchanged
   LocalizeResult r;
   r.targets = {t, plain};
@@ -156,6 +156,7 @@ TEST(ResultJson, ModelCuesFitRoundTrip) {
   EXPECT_EQ(a.fit->dof, 74);
   EXPECT_EQ(a.fit->p_value, 0.25859);
   EXPECT_EQ(a.fit->noise_scale, 1.0 / 3);
+  EXPECT_EQ(a.fit->loss, "cauchy");
   EXPECT_FALSE(a.covariance_first_order);
   const Estimate& b = back.targets[1].estimate;
   EXPECT_EQ(b.model, "constant_velocity");
@@ -269,10 +270,15 @@ TEST(ResultJson, Errors) {
   fails("fit_p.json", extra(R"("fit": {"chi2": 1, "dof": 3, "p_value": 2})"), 0, "targets[0].fit.p_value");
   fails("fit_scale.json", extra(R"("fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "noise_scale": 0})"), 0,
         "targets[0].fit.noise_scale");
+  fails("fit_loss.json", extra(R"("fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "loss": "l2"})"), 0,
+        "targets[0].fit.loss");
   fails("first_order.json", extra(R"("covariance_first_order": 1)"), 0, "targets[0].covariance_first_order");
-  EXPECT_NO_THROW((void)read_result_file(dir.write(
+  // A fit of an earlier flyloc has no loss: it was a plain one.
+  const LocalizeResult older = read_result_file(dir.write(
       "extra_ok.json", extra(R"("model": "static", "cues": {}, "size_m": null, "rejected_frames": [],
-      "fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "noise_scale": null}, "covariance_first_order": true)"))));
+      "fit": {"chi2": 1, "dof": 3, "p_value": 0.5, "noise_scale": null}, "covariance_first_order": true)")));
+  ASSERT_TRUE(older.targets.at(0).estimate.fit);
+  EXPECT_EQ(older.targets.at(0).estimate.fit->loss, "none");
 }
 
 }  // namespace

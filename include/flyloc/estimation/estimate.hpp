@@ -42,6 +42,8 @@ struct FitTest {
   /// sqrt(chi2 / dof) when the residuals rejected the assumed noise and the covariance was
   /// inflated by its square; absent otherwise.
   std::optional<double> noise_scale;
+  /// The loss of the fit: "none", "huber" or "cauchy" (auto may have switched to "cauchy").
+  std::string loss = "none";
 };
 
 /// One cue of the likelihood and its share of the information: tr(C I_cue), normalized over the

@@ -88,6 +88,9 @@ struct EstimateOptions {
   /// constant acceleration does to it, with the prior N(0, (velocity_change_sigma_mps / T)^2) on
   /// each axis the model moves along (T: the frames' time span). 0: the moving model's own.
   double velocity_change_sigma_mps = 0.5;
+  /// auto with loss kNone: where the residuals reject the plain fit, refit with a Cauchy loss
+  /// (loss_scale) and report that one if it rejects frames and the rest pass the fit test.
+  bool robust_retry = true;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
