@@ -130,7 +130,7 @@ struct Terms {
   double cost = 0;  // 0.5 sum rho
   double chi2 = 0;  // sum r^2 (unweighted)
   int rows = 0;
-  std::array<MatP, kCueCount> info;  // per cue J^T W J (when asked for)
+  std::vector<MatP> info;  // per cue J^T W J (when asked for; on the heap, so that Terms move cheaply)
   std::vector<double> sq;            // per frame squared residual norm
 };
 
@@ -149,19 +149,22 @@ struct Context {
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
 };
 
-// Projection of a world point into camera o: normalized (x, y) and d(x, y)/d point.
-bool project(const Observation& o, const Vec3& q, Vec2* xy, Mat23* J) {
-  const Mat3& R = o.T_world_cam.R;
-  const Vec3 qc = R.transpose() * (q - o.camera_position());
-  if (!(qc.z() > 1e-9 * qc.norm()) || !(qc.z() > 0)) return false;
-  const double iz = 1 / qc.z();
-  const double x = qc.x() * iz, y = qc.y() * iz;
-  *xy = {x, y};
-  Mat23 P;
-  P << iz, 0, -x * iz, 0, iz, -y * iz;
-  *J = P * R.transpose();
-  return true;
-}
+// Projection into camera o of points given in its frame (qc = R^T (q - c)): normalized (x, y)
+// and d(x, y)/d q, whose rows are (R^T row - x or y times R^T's last row) / z.
+struct FrameProjection {
+  Mat3 Rt;  // R^T
+
+  bool operator()(const Vec3& qc, Vec2* xy, Mat23* J) const {
+    // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
+    if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
+    const double iz = 1 / qc.z();
+    const double x = qc.x() * iz, y = qc.y() * iz;
+    *xy = {x, y};
+    J->row(0) = iz * (Rt.row(0) - x * Rt.row(2));
+    J->row(1) = iz * (Rt.row(1) - y * Rt.row(2));
+    return true;
+  }
+};
 
 // freeze: take each row's variance at this th and keep it in c.row_sd (the variances depend on
 // the state through dr/dq; holding them fixed during a solve keeps the cost and its gradient
@@ -180,7 +183,9 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   t->rows = 0;
   t->sq.assign(p.obs.size(), 0.0);
   if (with_info) {
-    for (auto& m : t->info) m.setZero(n, n);
+    t->info.assign(kCueCount, MatP::Zero(n, n));
+  } else {
+    t->info.clear();
   }
   const Vec3 pos = th.head<3>();
   const Vec3 vel = L.velocity(th);
@@ -205,58 +210,42 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     const double tau = o.time_s - p.ref.time_s;
     const Vec3 arm = o.camera_position() - p.ref.camera_position;
     const Vec3 q = pos + tau * vel - eps * arm;
-    // d row / d theta from d row / d q, for a point alpha * H above the centre (q: position +
-    // tau velocity + alpha H up - eps arm).
-    const auto chain = [&](const Eigen::RowVector3d& j, double alpha) {
-      RowP J = RowP::Zero(n);
-      J.head<3>() = j;
-      for (int k = 0; k < L.nv(); ++k) J(3 + k) = tau * j(k);
-      if (L.tilted()) {
-        for (int k = 0; k < 2; ++k) {
-          J(3 + k) += tau * slope(k) * j(2);
-          J(L.iS() + k) = tau * vel(k) * j(2);
-        }
-      }
-      if (L.cues.size) J(L.iH()) = alpha * j.dot(kUp);
-      if (L.scale) J(L.iE()) = -j.dot(arm);
-      return J;
-    };
+    const FrameProjection project{o.T_world_cam.R.transpose()};
+    const Vec3 qc = project.Rt * (q - o.camera_position());
     Vec2 xy;
     Mat23 Jc;
-    if (!project(o, q, &xy, &Jc)) return false;
-    // Rows in normalized image units; whitened below, once their camera-noise share is known.
-    // Rows: (r, J), dr/dq and the cue each row informs.
-    std::array<std::pair<double, RowP>, 3> rows;
-    std::array<Eigen::RowVector3d, 3> dq_row;
-    std::array<Cue, 3> cue{};
+    if (!project(qc, &xy, &Jc)) return false;
+    // Rows in normalized image units, each as (residual, dr/dq, dr/dH) and the cue it informs;
+    // whitened below, once their camera-noise share is known. dr/dtheta follows from dr/dq.
+    struct Row {
+      double r;
+      Eigen::RowVector3d dq;
+      double dH;
+      Cue cue;
+    };
+    std::array<Row, 3> rows;
     int k = 0;
-    rows[k] = {xy.x() - m.center.x(), chain(Jc.row(0), 0.0)};
-    dq_row[k] = Jc.row(0);
-    cue[k++] = kBearings;
+    rows[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
     if (L.cues.size && m.edges) {
       Vec2 xt, xb;
       Mat23 Jt, Jb;
-      if (!project(o, q + Hh * kUp, &xt, &Jt) || !project(o, q - Hh * kUp, &xb, &Jb)) return false;
+      const Vec3 up_c = Hh * project.Rt.col(2);  // R^T (H/2 up)
+      if (!project(qc + up_c, &xt, &Jt) || !project(qc - up_c, &xb, &Jb)) return false;
       const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
-      const RowP Jrt = chain(Jt.row(1), 0.5), Jrb = chain(Jb.row(1), -0.5);
+      // The top is 1/2 H above the centre, the bottom 1/2 H below.
+      const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
       // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
       const double h = std::sqrt(0.5);
-      rows[k] = {h * (rt + rb), RowP(h * (Jrt + Jrb))};
-      dq_row[k] = h * (Jt.row(1) + Jb.row(1));
-      cue[k++] = kBearings;
-      rows[k] = {h * (rb - rt), RowP(h * (Jrb - Jrt))};
-      dq_row[k] = h * (Jb.row(1) - Jt.row(1));
-      cue[k++] = kSize;
+      rows[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
+      rows[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
     } else {
-      rows[k] = {xy.y() - m.center.y(), chain(Jc.row(1), 0.0)};
-      dq_row[k] = Jc.row(1);
-      cue[k++] = kBearings;
+      rows[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
     }
     // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
     for (int r = 0; r < k; ++r) {
       double sd = 0;
       if (freeze || c.row_sd.size() != p.obs.size()) {
-        sd = std::sqrt(m.sigma * m.sigma + c.camera_var * dq_row[r].squaredNorm());
+        sd = std::sqrt(m.sigma * m.sigma + c.camera_var * rows[r].dq.squaredNorm());
         if (freeze) {
           freeze->resize(p.obs.size());
           (*freeze)[i][r] = sd;
@@ -264,12 +253,12 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       } else {
         sd = c.row_sd[i][r];
       }
-      rows[r].first /= sd;
-      rows[r].second /= sd;
-      dq_row[r] /= sd;
+      rows[r].r /= sd;
+      rows[r].dq /= sd;
+      rows[r].dH /= sd;
     }
     double s2 = 0;
-    for (int r = 0; r < k; ++r) s2 += rows[r].first * rows[r].first;
+    for (int r = 0; r < k; ++r) s2 += rows[r].r * rows[r].r;
     t->sq[i] = s2;
     const double w = c.weights.empty() ? 1.0 : c.weights[i];
     // A frame the robust loss rejects is out of the fit test's chi-square and its dof: the test
@@ -281,19 +270,40 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
     const double sw = std::sqrt(w);
     for (int r = 0; r < k; ++r) {
-      const RowP& J = rows[r].second;
-      Jw.block(stacked, 0, 1, n) = sw * J;
-      if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * dq_row[r];
-      rw(stacked++) = sw * rows[r].first;
-      if (with_info) t->info[cue[r]].noalias() += w * J.transpose() * J;
+      // d row / d theta (q: position + tau velocity + alpha H up - eps arm), times sqrt(weight),
+      // written into the stack directly.
+      const Eigen::RowVector3d j = sw * rows[r].dq;
+      auto J = Jw.row(stacked);
+      J.head(n).setZero();
+      J.head<3>() = j;
+      for (int v = 0; v < L.nv(); ++v) J(3 + v) = tau * j(v);
+      if (L.tilted()) {
+        for (int v = 0; v < 2; ++v) {
+          J(3 + v) += tau * slope(v) * j(2);
+          J(L.iS() + v) = tau * vel(v) * j(2);
+        }
+      }
+      if (L.cues.size) J(L.iH()) = sw * rows[r].dH;
+      if (L.scale) J(L.iE()) = -j.dot(arm);
+      if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * rows[r].dq;
+      rw(stacked) = sw * rows[r].r;
+      if (with_info) {
+        const auto Jn = Jw.row(stacked).head(n);
+        t->info[rows[r].cue].noalias() += Jn.transpose() * Jn;
+      }
+      ++stacked;
     }
   }
   {
     // One product for all frames' rows: J^T W J and J^T W r.
     const auto J = Jw.topLeftCorner(stacked, n);
     if (accel) *accel = J.transpose() * Aw.topRows(stacked);
-    t->H.noalias() += J.transpose() * J;
-    t->g.noalias() += J.transpose() * rw.head(stacked);
+    // Column dot products, the lower triangle mirrored: at n <= 10 columns this beats a general
+    // matrix product, whose packing costs more than the arithmetic.
+    for (int a = 0; a < n; ++a) {
+      for (int b = 0; b <= a; ++b) t->H(a, b) = t->H(b, a) = J.col(a).dot(J.col(b));
+      t->g(a) = J.col(a).dot(rw.head(stacked));
+    }
   }
   const auto pseudo = [&](double r, const RowP& J, Cue cu) {
     t->chi2 += r * r;
@@ -362,7 +372,9 @@ constexpr double kConvergedDecrement = 1e-10;
 constexpr double kProfileDecrement = 1e-6;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
-Fit run_lm(Context& c, const VecP& start) {
+// at_start: the terms at start with the row sigmas already taken there (c.row_sd) and unit
+// weights, which spares the first evaluation.
+Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Fit f;
   const EstimateOptions& opt = *c.p->options;
   const bool robust = opt.loss != RobustLoss::kNone;
@@ -372,9 +384,13 @@ Fit run_lm(Context& c, const VecP& start) {
   };
   VecP th = start;
   Terms t;
-  std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, th, &t, false, &frozen)) return f;
-  c.row_sd = std::move(frozen);
+  if (at_start) {
+    t = *at_start;
+  } else {
+    std::vector<std::array<double, 3>> frozen;
+    if (!evaluate(c, th, &t, false, &frozen)) return f;
+    c.row_sd = std::move(frozen);
+  }
   if (robust) {
     reweight(t);
     if (!evaluate(c, th, &t, false)) return f;
@@ -656,11 +672,13 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     if (!f.valid) continue;
     // The row variances depend on the state: refit once with them taken at the optimum, unless
     // they hardly moved there.
-    if (settle(c, &f) > kSettledChange) {
-      Fit g = run_lm(c, f.th);
+    // (The per-cue information only for the best, below.)
+    if (settle(c, &f, false) > kSettledChange) {
+      const bool robust = p.options->loss != RobustLoss::kNone;
+      Fit g = run_lm(c, f.th, robust ? nullptr : &f.terms);
       if (g.valid) {
         f = std::move(g);
-        settle(c, &f);
+        settle(c, &f, false);
       }
     }
     const bool better = !best || (f.converged && !best->converged) ||
@@ -690,6 +708,14 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   out.th = best->th;
   out.terms = best->terms;
   out.iterations = best->iterations;
+  {
+    // The same terms with the per-cue information: the row sigmas taken at the optimum and the
+    // weights it was settled with, as settle did.
+    c.weights = out.weights;
+    Terms t;
+    std::vector<std::array<double, 3>> frozen;
+    if (evaluate(c, out.th, &t, true, &frozen)) out.terms = std::move(t);
+  }
   double rc = 0;
   if (const auto inv = scaled_inverse(out.terms.H, &rc)) out.cov = *inv;
   if (out.cov.size() == 0 || rc < p.options->min_rcond) {
@@ -994,7 +1020,8 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
     const bool used = k == kBearings || (k == kSize && m.layout.cues.size) ||
                       (k == kGround && m.layout.cues.ground) || (k == kPrior && m.layout.cues.prior);
     if (!used) continue;
-    e.cues.push_back({kCueNames[k], (m.cov * m.terms.info[k]).trace()});
+    const auto share = m.terms.info.size() == kCueCount ? (m.cov * m.terms.info[k]).trace() : 0.0;
+    e.cues.push_back({kCueNames[k], share});
     total += e.cues.back().share;
   }
   for (auto& cue : e.cues) cue.share = total > 0 ? cue.share / total : 0.0;
