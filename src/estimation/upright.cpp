@@ -145,7 +145,7 @@ struct Context {
   double prior_mean = 0, prior_sigma = 1;
   std::vector<double> weights;  // robust, per frame
   double camera_var = 0;        // camera position noise per axis, m^2
-  std::vector<std::array<double, 3>> row_sd;  // each row's sigma, frozen per solve
+  std::vector<std::array<double, 3>> row_inv_sd;  // each row's 1 / sigma, frozen per solve
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
 };
 
@@ -166,7 +166,7 @@ struct FrameProjection {
   }
 };
 
-// freeze: take each row's variance at this th and keep it in c.row_sd (the variances depend on
+// freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the variances depend on
 // the state through dr/dq; holding them fixed during a solve keeps the cost and its gradient
 // consistent, and the solve is repeated with them taken at the optimum).
 // accel: the information's cross term of theta and a constant target acceleration a (q gains
@@ -242,20 +242,18 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       rows[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
     }
     // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
+    if (freeze && freeze->size() != p.obs.size()) freeze->resize(p.obs.size());
     for (int r = 0; r < k; ++r) {
-      double sd = 0;
-      if (freeze || c.row_sd.size() != p.obs.size()) {
-        sd = std::sqrt(m.sigma * m.sigma + c.camera_var * rows[r].dq.squaredNorm());
-        if (freeze) {
-          freeze->resize(p.obs.size());
-          (*freeze)[i][r] = sd;
-        }
+      double inv = 0;  // 1 / sigma: kept inverted, so that a solve's evaluations divide nothing
+      if (freeze || c.row_inv_sd.size() != p.obs.size()) {
+        inv = 1 / std::sqrt(m.sigma * m.sigma + c.camera_var * rows[r].dq.squaredNorm());
+        if (freeze) (*freeze)[i][r] = inv;
       } else {
-        sd = c.row_sd[i][r];
+        inv = c.row_inv_sd[i][r];
       }
-      rows[r].r /= sd;
-      rows[r].dq /= sd;
-      rows[r].dH /= sd;
+      rows[r].r *= inv;
+      rows[r].dq *= inv;
+      rows[r].dH *= inv;
     }
     double s2 = 0;
     for (int r = 0; r < k; ++r) s2 += rows[r].r * rows[r].r;
@@ -372,7 +370,7 @@ constexpr double kConvergedDecrement = 1e-10;
 constexpr double kProfileDecrement = 1e-6;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
-// at_start: the terms at start with the row sigmas already taken there (c.row_sd) and unit
+// at_start: the terms at start with the row sigmas already taken there (c.row_inv_sd) and unit
 // weights, which spares the first evaluation.
 Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Fit f;
@@ -389,7 +387,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   } else {
     std::vector<std::array<double, 3>> frozen;
     if (!evaluate(c, th, &t, false, &frozen)) return f;
-    c.row_sd = std::move(frozen);
+    c.row_inv_sd = std::move(frozen);
   }
   if (robust) {
     reweight(t);
@@ -460,7 +458,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
           ++refreezes;
           std::vector<std::array<double, 3>> fr;
           if (!evaluate(c, th, &t, false, &fr)) return f;
-          c.row_sd = std::move(fr);
+          c.row_inv_sd = std::move(fr);
           frozen_at = th.head<3>();
           converged = false;
         }
@@ -499,13 +497,13 @@ double settle(Context& c, Fit* f, bool with_info = true) {
   std::vector<std::array<double, 3>> frozen;
   if (!evaluate(c, f->th, &t, with_info, &frozen)) return std::numeric_limits<double>::infinity();
   double change = 0;
-  if (c.row_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
+  if (c.row_inv_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
     for (int r = 0; r < 3; ++r) {
-      if (c.row_sd[i][r] > 0) change = std::max(change, std::abs(frozen[i][r] / c.row_sd[i][r] - 1));
+      if (frozen[i][r] > 0) change = std::max(change, std::abs(c.row_inv_sd[i][r] / frozen[i][r] - 1));
     }
   }
-  c.row_sd = std::move(frozen);
+  c.row_inv_sd = std::move(frozen);
   f->terms = std::move(t);
   return change;
 }
@@ -1116,7 +1114,7 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
   std::vector<std::array<double, 3>> frozen;
   if (!evaluate(c, th, &t, false, &frozen)) return std::nullopt;
   Context at = c;
-  at.row_sd = std::move(frozen);
+  at.row_inv_sd = std::move(frozen);
   if (!evaluate(at, th, &t, false)) return std::nullopt;
   double rc = 0;
   const auto inv = scaled_inverse(t.H, &rc);
