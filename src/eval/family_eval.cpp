@@ -108,6 +108,18 @@ const std::vector<Family>& families() {
                  [] { return preset_or_die("false-detections"); }, false, false, true});
     f.push_back({"turn", "preset curved (paper-45 target turning at -20 deg/s throughout)",
                  [] { return preset_or_die("curved"); }});
+    f.push_back({"turn-once",
+                 "the paper-45 target walks straight, turns 90 deg clockwise from 3 to 5 s (-45 deg/s), then walks "
+                 "straight again",
+                 [] {
+                   sim::Scenario sc = preset_or_die("curved");
+                   sc.name = "turn-once";
+                   sim::TargetOptions& target = sc.targets.front();
+                   target.turn_rate_deg_s = -45.0;
+                   target.turn_start_s = 3.0;
+                   target.turn_end_s = 5.0;
+                   return sc;
+                 }});
     f.push_back({"forward-accelerating", "preset forward-accelerating, no cue",
                  [] { return preset_or_die("forward-accelerating"); }});
     f.push_back({"forward-line-of-sight",

@@ -219,7 +219,8 @@ std::vector<sim::TargetOptions> parse_targets(const Reader& r, const Json& j,
     const std::string p = "targets[" + std::to_string(i) + "]";
     const Json& t = j[i];
     r.object(t, p, {"id", "motion", "position_m", "velocity_mps", "reference_time_s",
-                    "turn_rate_deg_s", "erratic_accel_mps2", "height_m", "width_m"});
+                    "turn_rate_deg_s", "turn_start_s", "turn_end_s", "erratic_accel_mps2", "height_m",
+                    "width_m"});
     int id = static_cast<int>(i) + 1;
     with(t, p, "id", [&](V v, F f) { id = r.integer(v, f); });
     const auto same = std::find_if(base.begin(), base.end(),
@@ -231,6 +232,10 @@ std::vector<sim::TargetOptions> parse_targets(const Reader& r, const Json& j,
     with(t, p, "velocity_mps", [&](V v, F f) { o.velocity = r.vec3(v, f); });
     with(t, p, "reference_time_s", [&](V v, F f) { o.reference_time_s = r.number(v, f); });
     with(t, p, "turn_rate_deg_s", [&](V v, F f) { o.turn_rate_deg_s = r.number(v, f); });
+    // null: from or to any time (the turn throughout).
+    const auto time_or_null = [&](V v, F f) { return v.is_null() ? std::nullopt : std::optional(r.number(v, f)); };
+    with(t, p, "turn_start_s", [&](V v, F f) { o.turn_start_s = time_or_null(v, f); });
+    with(t, p, "turn_end_s", [&](V v, F f) { o.turn_end_s = time_or_null(v, f); });
     with(t, p, "erratic_accel_mps2", [&](V v, F f) { o.erratic_accel_mps2 = r.number(v, f); });
     with(t, p, "height_m", [&](V v, F f) { o.height_m = r.number(v, f); });
     with(t, p, "width_m", [&](V v, F f) { o.width_m = r.number(v, f); });
@@ -387,6 +392,8 @@ std::string scenario_to_json(const sim::Scenario& sc) {
     tj["velocity_mps"] = vec_json(t.velocity);
     tj["reference_time_s"] = t.reference_time_s;
     tj["turn_rate_deg_s"] = t.turn_rate_deg_s;
+    tj["turn_start_s"] = t.turn_start_s ? Json(*t.turn_start_s) : Json(nullptr);
+    tj["turn_end_s"] = t.turn_end_s ? Json(*t.turn_end_s) : Json(nullptr);
     tj["erratic_accel_mps2"] = t.erratic_accel_mps2;
     tj["height_m"] = t.height_m;
     tj["width_m"] = t.width_m;

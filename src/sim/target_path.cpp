@@ -1,6 +1,7 @@
 #include "target_path.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 #include "flyloc/core/rotation.hpp"
@@ -54,21 +55,51 @@ TargetState TargetPath::at(double t) const {
   switch (target_.motion) {
     case TargetMotion::kStationary: return {target_.position, Vec3::Zero()};
     case TargetMotion::kLinear: return {target_.position + dt * target_.velocity, target_.velocity};
-    case TargetMotion::kCurved: {
-      // v(t) = Rz(w dt) v0 horizontally; p(t) = p0 + (integral of Rz over [0, dt]) v0, where
-      // that integral is dt [[A, -B], [B, A]], A = sin(th)/th, B = (1 - cos th)/th, th = w dt.
-      const double th = deg2rad(target_.turn_rate_deg_s) * dt;
-      const double A = th == 0.0 ? 1.0 : std::sin(th) / th;
-      const double B = th == 0.0 ? 0.0 : 2 * std::pow(std::sin(th / 2), 2) / th;
-      const Vec3& v0 = target_.velocity;
-      const double c = std::cos(th), s = std::sin(th);
-      const Vec3 v(c * v0.x() - s * v0.y(), s * v0.x() + c * v0.y(), v0.z());
-      const Vec3 dp(A * v0.x() - B * v0.y(), B * v0.x() + A * v0.y(), v0.z());
-      return {target_.position + dt * dp, v};
-    }
+    case TargetMotion::kCurved: return curved_at(t);
     case TargetMotion::kErratic: return erratic_at(t);
   }
   return {};
+}
+
+// The heading turns at w while turn_start <= t <= turn_end and is held outside: v(t) = Rz(phi(t))
+// v0 with phi(t) = w (clip(t) - clip(t_ref)). On a turning stretch [a, b] the displacement is
+// Rz(phi(a)) (b - a) [[A, -B], [B, A]] v0, with A = sin(th)/th, B = (1 - cos th)/th, th = w (b - a);
+// on a straight one Rz(phi(a)) (b - a) v0.
+TargetState TargetPath::curved_at(double t) const {
+  const double w = deg2rad(target_.turn_rate_deg_s);
+  const double t0 = target_.turn_start_s.value_or(-std::numeric_limits<double>::infinity());
+  const double t1 = target_.turn_end_s.value_or(std::numeric_limits<double>::infinity());
+  const double tr = target_.reference_time_s;
+  const auto clip = [&](double x) { return std::clamp(x, t0, t1); };
+  const Vec3& v0 = target_.velocity;
+  const auto rotate = [&](double phi, const Vec2& xy) {
+    const double c = std::cos(phi), s = std::sin(phi);
+    return Vec2(c * xy.x() - s * xy.y(), s * xy.x() + c * xy.y());
+  };
+  const auto heading = [&](double x) { return w * (clip(x) - clip(tr)); };
+  // Displacement over [a, b], a <= b, split where the turn starts and ends.
+  const auto displacement = [&](double a, double b) {
+    Vec2 d = Vec2::Zero();
+    double cuts[4] = {a, std::clamp(t0, a, b), std::clamp(t1, a, b), b};
+    for (int k = 0; k < 3; ++k) {
+      const double lo = cuts[k], hi = cuts[k + 1];
+      if (!(hi > lo)) continue;
+      const double mid = 0.5 * (lo + hi);
+      const bool turning = mid >= t0 && mid <= t1;
+      Vec2 local = v0.head<2>();
+      if (turning) {
+        const double th = w * (hi - lo);
+        const double A = th == 0.0 ? 1.0 : std::sin(th) / th;
+        const double B = th == 0.0 ? 0.0 : 2 * std::pow(std::sin(th / 2), 2) / th;
+        local = Vec2(A * v0.x() - B * v0.y(), B * v0.x() + A * v0.y());
+      }
+      d += (hi - lo) * rotate(heading(lo), local);
+    }
+    return d;
+  };
+  const Vec2 dxy = t >= tr ? displacement(tr, t) : Vec2(-displacement(t, tr));
+  const Vec2 vxy = rotate(heading(t), v0.head<2>());
+  return {target_.position + Vec3(dxy.x(), dxy.y(), (t - tr) * v0.z()), Vec3(vxy.x(), vxy.y(), v0.z())};
 }
 
 // Velocity linear between grid points, so position (its integral) is piecewise quadratic and

@@ -20,6 +20,7 @@ class TargetPath {
   [[nodiscard]] TargetState at(double t) const;
 
  private:
+  [[nodiscard]] TargetState curved_at(double t) const;
   [[nodiscard]] TargetState erratic_at(double t) const;
 
   TargetOptions target_;

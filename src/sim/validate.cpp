@@ -61,6 +61,11 @@ std::string TargetOptions::validate() const {
   if (!finite(velocity)) return "velocity_mps must be finite";
   if (!std::isfinite(reference_time_s)) return "reference_time_s must be finite";
   if (!std::isfinite(turn_rate_deg_s)) return "turn_rate_deg_s must be finite";
+  if (turn_start_s && !std::isfinite(*turn_start_s)) return "turn_start_s must be finite";
+  if (turn_end_s && !std::isfinite(*turn_end_s)) return "turn_end_s must be finite";
+  if (turn_start_s && turn_end_s && !(*turn_end_s >= *turn_start_s)) {
+    return "turn_end_s must not be before turn_start_s";
+  }
   if (!non_negative(erratic_accel_mps2)) return "erratic_accel_mps2 must be a number >= 0";
   if (!positive(height_m)) return "height_m must be a positive number";
   if (!positive(width_m)) return "width_m must be a positive number";

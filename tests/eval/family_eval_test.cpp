@@ -40,10 +40,11 @@ TEST(eval_families, NamesAreTheIssuesFamiliesAndTheDescendingGrid) {
   const auto names = family_names();
   const std::vector<std::string> first{"constant-speed",   "constant-speed-ground", "constant-speed-size-prior",
                                        "box-noise",        "false-detections",      "turn",
-                                       "forward-accelerating", "forward-line-of-sight", "descending"};
+                                       "turn-once",        "forward-accelerating",  "forward-line-of-sight",
+                                       "descending"};
   ASSERT_EQ(names.size(), first.size() + 9);
-  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 9), first);
-  EXPECT_EQ(names[9], "descending-p30-a20");
+  EXPECT_EQ(std::vector<std::string>(names.begin(), names.begin() + 10), first);
+  EXPECT_EQ(names[10], "descending-p30-a20");
   EXPECT_EQ(names.back(), "descending-p60-a100");
 }
 

@@ -52,6 +52,7 @@ TEST(scenario_json, RoundTripsEveryField) {
   sc.targets[1].erratic_accel_mps2 = 0.7;
   sc.targets[0].motion = sim::TargetMotion::kCurved;
   sc.targets[0].turn_rate_deg_s = -3.25;
+  sc.targets[0].turn_start_s = 1.5;  // and no end: written as null
   sc.targets[0].height_m = 0.1 + 0.2;  // not exactly representable: needs full precision
   sc.measurement = {.pixel_sigma = 1.5, .box_size_sigma = 0.05, .dropout_probability = 0.125,
                     .field_of_view = false, .position_noise_m = 0.3, .attitude_noise_deg = 0.7,
@@ -69,6 +70,9 @@ TEST(scenario_json, RoundTripsEveryField) {
   EXPECT_EQ(back.flight.wind.seed, 77u);
   EXPECT_EQ(back.targets[0].height_m, 0.1 + 0.2);
   EXPECT_EQ(back.targets[1].motion, sim::TargetMotion::kErratic);
+  EXPECT_EQ(back.targets[0].turn_start_s, 1.5);
+  EXPECT_FALSE(back.targets[0].turn_end_s);
+  EXPECT_NE(text.find("\"turn_end_s\": null"), std::string::npos) << text;
   EXPECT_FALSE(back.measurement.field_of_view);
   EXPECT_TRUE(back.measurement.edge_noise);
   ASSERT_TRUE(back.origin);

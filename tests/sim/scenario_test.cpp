@@ -242,6 +242,11 @@ TEST(sim_validate, CatchesEachBadField) {
       {"targets[0].velocity_mps", [](Scenario& s) { s.targets[0].velocity.z() = kNaN; }},
       {"targets[0].reference_time_s", [](Scenario& s) { s.targets[0].reference_time_s = kNaN; }},
       {"targets[0].turn_rate_deg_s", [](Scenario& s) { s.targets[0].turn_rate_deg_s = kInf; }},
+      {"targets[0].turn_start_s", [](Scenario& s) { s.targets[0].turn_start_s = kInf; }},
+      {"targets[0].turn_end_s", [](Scenario& s) {
+         s.targets[0].turn_start_s = 2.0;
+         s.targets[0].turn_end_s = 1.0;
+       }},
       {"targets[0].erratic_accel_mps2",
        [](Scenario& s) { s.targets[0].erratic_accel_mps2 = -0.1; }},
       {"targets[0].height_m", [](Scenario& s) { s.targets[0].height_m = 0; }},

@@ -138,6 +138,9 @@ struct TargetOptions {
   Vec3 velocity = Vec3::Zero();   ///< at reference_time_s
   double reference_time_s = 0.0;
   double turn_rate_deg_s = 0.0;   ///< kCurved; positive turns counter-clockwise seen from above
+  /// kCurved: the target turns only while turn_start_s <= t <= turn_end_s and moves straight
+  /// (constant velocity) before and after; absent: from and to any time (a turn throughout).
+  std::optional<double> turn_start_s{}, turn_end_s{};
   /// kErratic: std dev of the random (mean-reverting) acceleration; the horizontal velocity
   /// deviation then has std dev erratic_accel_mps2 * kErraticCorrelationTime per axis.
   double erratic_accel_mps2 = 0.5;
