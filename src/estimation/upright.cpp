@@ -998,7 +998,7 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   e.range_m = (e.state.position - p.ref.camera_position).norm();
   // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14).
   const Vec3 los = (e.state.position - p.ref.camera_position) / e.range_m;
-  const Mat3 own = (m.cov.topLeftCorner<3, 3>());
+  const Mat3 own = m.cov.topLeftCorner<3, 3>();
   const double sigma_q = std::sqrt(std::max(0.0, inflate * los.dot(own * los)));
   const RangeProfile prof = range_profile(p, m, meas, e.range_m, sigma_q, inflate);
   if (!prof.determined) {
