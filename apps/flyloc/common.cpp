@@ -140,6 +140,10 @@ void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
   c.add_option("--velocity-change-sigma-mps", f.velocity_change_sigma_mps,
                "auto: 1-sigma change of the target's velocity over the frames that its constant-velocity model "
                "does not have, m/s, kept in a moving answer's covariance (default 0.5; 0: none)");
+  c.add_flag("--no-manoeuvre-windows", f.no_manoeuvre_windows,
+             "auto: answer from all the frames even where their residuals reject one motion over them (by "
+             "default auto then answers from the longest recent half, quarter, ... that passes, at least 8 "
+             "frames)");
 }
 
 namespace {
@@ -198,7 +202,9 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
     reject_if_given(c, "--speed-sigma-mps", "is the undetected motion of auto's static answers; give --method auto");
     reject_if_given(c, "--velocity-change-sigma-mps",
                     "is the undetected velocity change of auto's moving answers; give --method auto");
+    reject_if_given(c, "--no-manoeuvre-windows", "is auto's manoeuvre test; give --method auto");
   }
+  opt.estimate.manoeuvre_windows = !f.no_manoeuvre_windows;
   if (f.speed_sigma_mps) opt.estimate.speed_sigma_mps = *f.speed_sigma_mps;
   if (f.velocity_change_sigma_mps) opt.estimate.velocity_change_sigma_mps = *f.velocity_change_sigma_mps;
   if (given(c, "--size-prior-m")) opt.estimate.size_prior_m = parse_size_prior(f.size_prior_m);

@@ -79,12 +79,14 @@ struct EstimateFlags {
   std::optional<double> ground_slope_deg;
   std::optional<double> speed_sigma_mps;
   std::optional<double> velocity_change_sigma_mps;
+  bool no_manoeuvre_windows = false;
 };
 /// "a,b,,c" -> {"a", "b", "", "c"} (one item for an empty string).
 std::vector<std::string> split_commas(const std::string& s);
 
 /// --method --frames --at-frame --pixel-sigma --loss --loss-scale --max-range-sigma --agl-m
-/// --size-prior-m --ground-slope-deg --speed-sigma-mps --velocity-change-sigma-mps, bound to `f`
+/// --size-prior-m --ground-slope-deg --speed-sigma-mps --velocity-change-sigma-mps
+/// --no-manoeuvre-windows, bound to `f`
 /// (which must outlive `c`).
 void add_estimate_flags(CLI::App& c, EstimateFlags& f);
 /// The LocalizeOptions the flags ask for (target unset), parsed and validated. Throws

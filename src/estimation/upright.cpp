@@ -1127,6 +1127,11 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
 namespace {
 Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
                     const std::vector<VecP>& extra);
+Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
+                         const std::vector<VecP>& extra);
+bool rejected(const Estimate& e, const EstimateOptions& opt);
+// The shortest recent window the manoeuvre test tries, frames.
+constexpr std::size_t kMinWindowFrames = 8;
 }  // namespace
 
 Estimate solve_upright(Method method, const Problem& p) {
@@ -1175,13 +1180,49 @@ Estimate solve_upright(Method method, const Problem& p) {
       return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), meas, name, avail, boxes);
     default: break;
   }
+  Estimate e = auto_with_retry(p, meas, avail, boxes, extra);
+  if (!opt.manoeuvre_windows || !rejected(e, opt) || p.obs.size() < 2 * kMinWindowFrames) return e;
+  // The manoeuvre test: the residuals reject one motion over all the frames, and neither the
+  // noise nor outliers explain it. The most recent half, quarter, ... of them (at least
+  // kMinWindowFrames) is tried, and the longest whose fit passes is the answer.
+  const std::string all = fmt::format("the residuals reject one motion over all {} frames (chi2 {:.1f} on {} dof, "
+                                      "p = {:.1e})",
+                                      p.obs.size(), e.fit->chi2, e.fit->dof, e.fit->p_value);
+  for (std::size_t m = p.obs.size() / 2; m >= kMinWindowFrames; m /= 2) {
+    Problem w = p;
+    w.obs.assign(p.obs.end() - static_cast<std::ptrdiff_t>(m), p.obs.end());
+    w.prep = prepare(w.obs);
+    const std::vector<Measured> wmeas(meas.end() - static_cast<std::ptrdiff_t>(m), meas.end());
+    bool wboxes = false, wagl = false;
+    const Cues wavail = available_cues(w, wmeas, &wboxes, &wagl);
+    std::vector<VecP> wextra;
+    if (const Solution wl = solve_linear(w); wl.status == Status::kOk) wextra.push_back(wl.s);
+    Estimate ew = auto_with_retry(w, wmeas, wavail, wboxes, wextra);
+    if (ew.ok() && !rejected(ew, opt)) {
+      ew.message += fmt::format("; {}: a manoeuvre, and the last {} pass (p = {:.2g})", all, m, ew.fit->p_value);
+      return ew;
+    }
+  }
+  e.message += fmt::format("; {}, and no recent window of at least {} frames answers with a fit that passes", all,
+                           kMinWindowFrames);
+  return e;
+}
+
+namespace {
+
+// Whether the answer's residuals reject its model and the assumed noise (the fit test).
+bool rejected(const Estimate& e, const EstimateOptions& opt) {
+  return e.fit && e.fit->dof > 0 && e.fit->p_value < opt.test_alpha;
+}
+
+// auto, then the robust refit of a fit its residuals reject.
+Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
+                         const std::vector<VecP>& extra) {
+  const EstimateOptions& opt = *p.options;
   Estimate e = solve_auto(p, meas, avail, boxes, extra);
   // A plain fit its residuals reject may be one with outliers (a false box, a mis-association):
   // refit with a Cauchy loss and keep that where it rejects frames and the rest pass the test.
-  if (opt.loss != RobustLoss::kNone || !opt.robust_retry || !e.fit || !(e.fit->dof > 0) ||
-      !(e.fit->p_value < opt.test_alpha)) {
-    return e;
-  }
+  if (opt.loss != RobustLoss::kNone || !opt.robust_retry || !rejected(e, opt)) return e;
   EstimateOptions robust_options = opt;
   robust_options.loss = RobustLoss::kCauchy;
   Problem rp = p;
@@ -1190,12 +1231,18 @@ Estimate solve_upright(Method method, const Problem& p) {
   const std::string plain = fmt::format("the plain fit's residuals reject the assumed noise (chi2 {:.1f} on {} dof, "
                                         "p = {:.1e})",
                                         e.fit->chi2, e.fit->dof, e.fit->p_value);
-  if (r.status != Status::kOk || r.rejected_frames.empty() || !r.fit || !(r.fit->p_value >= opt.test_alpha)) {
+  // Outliers are a minority: a fit that leaves out more than a third of the frames is one of
+  // another model, not of this one with a few false boxes.
+  const bool few = 3 * r.rejected_frames.size() <= p.obs.size();
+  if (r.status != Status::kOk || r.rejected_frames.empty() || !few || !r.fit ||
+      !(r.fit->p_value >= opt.test_alpha)) {
     e.message += fmt::format("; a Cauchy loss (scale {:.3g}) does not explain them: {}", opt.loss_scale,
-                             r.status != Status::kOk ? "its fit is " + std::string(to_string(r.status))
+                             r.status != Status::kOk      ? "its fit is " + std::string(to_string(r.status))
                              : r.rejected_frames.empty() ? std::string("it rejects no frame")
-                                                         : fmt::format("the rest still fail the test (p = {:.1e})",
-                                                                       r.fit ? r.fit->p_value : 0.0));
+                             : !few ? fmt::format("it rejects {} of the {} frames", r.rejected_frames.size(),
+                                                  p.obs.size())
+                                    : fmt::format("the rest still fail the test (p = {:.1e})",
+                                                  r.fit ? r.fit->p_value : 0.0));
     return e;
   }
   r.message += fmt::format("; {}: with a Cauchy loss (scale {:.3g}) {} frame{} rejected as outliers and the rest "
@@ -1203,6 +1250,8 @@ Estimate solve_upright(Method method, const Problem& p) {
                            plain, opt.loss_scale, r.rejected_frames.size(), r.rejected_frames.size() == 1 ? " is" : "s are");
   return r;
 }
+
+}  // namespace
 
 namespace {
 

@@ -333,6 +333,7 @@ Json options_json(const CaseEvalOptions& o) {
   j["ground_slope_sigma_rad"] = l.estimate.ground_slope_sigma_rad;
   j["speed_sigma_mps"] = l.estimate.speed_sigma_mps;
   j["velocity_change_sigma_mps"] = l.estimate.velocity_change_sigma_mps;
+  j["manoeuvre_windows"] = l.estimate.manoeuvre_windows;
   j["cases_glob"] = o.cases_glob;
   j["limit"] = opt(o.limit);
   j["moved_threshold_m"] = o.moved_threshold_m;

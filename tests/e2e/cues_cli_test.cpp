@@ -88,6 +88,16 @@ TEST_F(CuesCli, SpeedAndVelocityChangeSigmasNeedAuto) {
   EXPECT_EQ(ok.code, 0) << ok;
 }
 
+// --no-manoeuvre-windows turns off auto's manoeuvre test: with another method it cannot take effect.
+TEST_F(CuesCli, NoManoeuvreWindowsNeedsAuto) {
+  ASSERT_FALSE(HasFailure());
+  for (const char* m : {"static", "mle", "ground"}) {
+    refused({"--method", m, "--no-manoeuvre-windows"}, {"--no-manoeuvre-windows", "--method auto"});
+  }
+  const Outcome ok = sb_.run(localize({"--no-manoeuvre-windows"}));
+  EXPECT_EQ(ok.code, 0) << ok;
+}
+
 TEST_F(CuesCli, CuesOfTheUprightObjectModelNeedAMethodThatUsesThem) {
   ASSERT_FALSE(HasFailure());
   for (const std::string method : {"paper", "stereo", "parallel", "linear", "mle"}) {

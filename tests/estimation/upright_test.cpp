@@ -24,7 +24,12 @@ struct Upright {
   double height = 1.7;
   Vec3 accel = Vec3::Zero();  // a constant acceleration about state.time_s (the models have none)
 
+  // A manoeuvre: before this time the target moved at this velocity instead (and reached the
+  // state's line there).
+  std::optional<std::pair<double, Vec3>> before;
+
   [[nodiscard]] Vec3 at(double t) const {
+    if (before && t < before->first) return state.position_at(before->first) + (t - before->first) * before->second;
     const double d = t - state.time_s;
     return state.position_at(t) + 0.5 * d * d * accel;
   }
@@ -318,6 +323,7 @@ TEST(Upright, AnUndetectedVelocityChangeIsInAutosMovingCovariance) {
   const double dv = 0.5;
   EstimateOptions with = exact_model();
   with.velocity_change_sigma_mps = dv;
+  with.manoeuvre_windows = false;  // the allowance over all the frames, even where the fit rejects them
   const auto poses = testing::poses(g);
   const double sa = dv / (poses.back().first - poses.front().first);
   std::mt19937_64 rng(20);
@@ -335,7 +341,9 @@ TEST(Upright, AnUndetectedVelocityChangeIsInAutosMovingCovariance) {
     ASSERT_EQ(a.frames_used.size(), poses.size());  // so T is the span of the poses
     const Vec3 truth = u.at(a.state.time_s);
     nees.push_back(nees3(a, truth));
-    const Estimate own = estimate(Method::kAuto, obs, exact_model());
+    EstimateOptions without = exact_model();
+    without.manoeuvre_windows = false;
+    const Estimate own = estimate(Method::kAuto, obs, without);
     ASSERT_TRUE(own.ok() && own.model == a.model) << own.message;
     EXPECT_EQ(own.state.position, a.state.position);
     nees_own.push_back(nees3(own, truth));
@@ -427,6 +435,7 @@ TEST(Upright, RejectedFramesAreListedAndOutOfTheFitTest) {
   const Upright u = paper_target(g, 1.5);
   EstimateOptions opt = exact_model();
   opt.loss = RobustLoss::kCauchy;
+  opt.manoeuvre_windows = false;  // every frame's fit, even one its test rejects by chance
   std::mt19937_64 rng(23);
   std::vector<double> nees;
   for (int i = 0; i < 50; ++i) {
@@ -504,6 +513,49 @@ TEST(Upright, AutoRefitsARejectedFitWithARobustLoss) {
   EXPECT_LE(clean_switched, 3);
   EXPECT_LE(std::sqrt(se_false / n), 1.2 * std::sqrt(se_clean / n));
   EXPECT_GE(plain_bad, 45) << "without the retry the false boxes should break most answers";
+}
+
+// A manoeuvre: the target walks at one velocity until 3.9 s (between frames 20 and 21) and, turned
+// by 90 deg, at another after. One constant velocity over all 40 frames is rejected by the fit
+// test; with manoeuvre_windows auto answers from the last 20 frames, which pass, and its errors
+// match its covariance there; without, the rejected full fit is far worse.
+TEST(Upright, AManoeuvreIsAnsweredFromTheRecentWindowThatFits) {
+  Geometry g;
+  Upright u = paper_target(g, 1.5);
+  const Vec3 v = u.state.velocity;
+  u.before = std::pair<double, Vec3>(3.9, Vec3(-v.y(), v.x(), 0));
+  EstimateOptions on = exact_model();
+  on.ground_slope_sigma_rad = 0;  // the simulated ground is flat
+  on.agl_sigma_m = 0.01;
+  EXPECT_TRUE(on.manoeuvre_windows);  // the default
+  EstimateOptions off = on;
+  off.manoeuvre_windows = false;
+  std::mt19937_64 rng(31);
+  std::vector<double> nees;
+  double se_on = 0, se_off = 0;
+  int last_half = 0;
+  for (int i = 0; i < 40; ++i) {
+    const auto obs = boxes(g, u, 3.0, 3.0, rng, g.height);
+    ASSERT_EQ(obs.size(), 40u);
+    const Estimate full = estimate(Method::kAuto, obs, off);
+    ASSERT_TRUE(full.fit);
+    EXPECT_LT(full.fit->p_value, on.test_alpha) << full.message;
+    const Estimate a = estimate(Method::kAuto, obs, on);
+    ASSERT_TRUE(a.ok()) << a.message;
+    // The last 20 frames, unless their fit fails its test by chance (probability test_alpha):
+    // then a later window.
+    EXPECT_LE(a.frames_used.size(), 20u) << a.message;
+    EXPECT_EQ(a.frames_used.back(), 40);
+    if (a.frames_used.size() == 20) ++last_half;
+    EXPECT_NE(a.message.find("a manoeuvre"), std::string::npos) << a.message;
+    nees.push_back(nees3(a, u.state.position));
+    se_on += (a.state.position - u.state.position).squaredNorm();
+    if (full.ok()) se_off += (full.state.position - u.state.position).squaredNorm();
+  }
+  // 4 or more of 40 chance rejections at test_alpha = 0.01 has probability 0.0008.
+  EXPECT_GE(last_half, 37);
+  expect_consistent(nees);
+  EXPECT_GT(se_off, 4 * se_on) << "the full fit should be far worse";
 }
 
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {

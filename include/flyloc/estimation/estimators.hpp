@@ -91,6 +91,9 @@ struct EstimateOptions {
   /// auto with loss kNone: where the residuals reject the plain fit, refit with a Cauchy loss
   /// (loss_scale) and report that one if it rejects frames and the rest pass the fit test.
   bool robust_retry = true;
+  /// auto: where the residuals still reject one motion over all the frames (a manoeuvre), answer
+  /// from the longest recent half, quarter, ... of them (at least 8 frames) whose fit passes.
+  bool manoeuvre_windows = true;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
 };
