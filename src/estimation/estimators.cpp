@@ -189,8 +189,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     e.status = Status::kUnobservable;
     e.message = fmt::format("the bearings do not determine the range anywhere from 3 to 300 m along the last "
                             "ray (the camera moves along the line of sight); the size of the boxes under an "
-                            "accelerating camera (--method bearing-angle or auto), the camera's height above "
-                            "the ground (--agl-m) or a size prior (--size-prior-m) would ({})",
+                            "accelerating camera (methods bearing-angle and auto), the camera's height above "
+                            "the ground or a prior on the object's size would ({})",
                             why);
     return true;
   };

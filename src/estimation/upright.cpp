@@ -149,26 +149,22 @@ struct Context {
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
 };
 
-// Projection into camera o of points given in its frame (qc = R^T (q - c)): normalized (x, y)
-// and d(x, y)/d q, whose rows are (R^T row - x or y times R^T's last row) / z.
-struct FrameProjection {
-  Mat3 Rt;  // R^T
+// Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
+// whose rows are (R^T's row - x or y times R^T's last row) / z. Rt: R^T.
+bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
+  // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
+  if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
+  const double iz = 1 / qc.z();
+  const double x = qc.x() * iz, y = qc.y() * iz;
+  *xy = {x, y};
+  J->row(0) = iz * (Rt.row(0) - x * Rt.row(2));
+  J->row(1) = iz * (Rt.row(1) - y * Rt.row(2));
+  return true;
+}
 
-  bool operator()(const Vec3& qc, Vec2* xy, Mat23* J) const {
-    // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
-    if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
-    const double iz = 1 / qc.z();
-    const double x = qc.x() * iz, y = qc.y() * iz;
-    *xy = {x, y};
-    J->row(0) = iz * (Rt.row(0) - x * Rt.row(2));
-    J->row(1) = iz * (Rt.row(1) - y * Rt.row(2));
-    return true;
-  }
-};
-
-// freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the variances depend on
-// the state through dr/dq; holding them fixed during a solve keeps the cost and its gradient
-// consistent, and the solve is repeated with them taken at the optimum).
+// freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the
+// variances depend on the state through dr/dq; holding them fixed during a solve keeps the cost
+// and its gradient consistent, and the solve is repeated with them taken at the optimum).
 // accel: the information's cross term of theta and a constant target acceleration a (q gains
 // tau^2 / 2 a), n x 3, for undetected_acceleration.
 bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
@@ -210,11 +206,11 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     const double tau = o.time_s - p.ref.time_s;
     const Vec3 arm = o.camera_position() - p.ref.camera_position;
     const Vec3 q = pos + tau * vel - eps * arm;
-    const FrameProjection project{o.T_world_cam.R.transpose()};
-    const Vec3 qc = project.Rt * (q - o.camera_position());
+    const Mat3 Rt = o.T_world_cam.R.transpose();
+    const Vec3 qc = Rt * (q - o.camera_position());
     Vec2 xy;
     Mat23 Jc;
-    if (!project(qc, &xy, &Jc)) return false;
+    if (!project(Rt, qc, &xy, &Jc)) return false;
     // Rows in normalized image units, each as (residual, dr/dq, dr/dH) and the cue it informs;
     // whitened below, once their camera-noise share is known. dr/dtheta follows from dr/dq.
     struct Row {
@@ -229,8 +225,8 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     if (L.cues.size && m.edges) {
       Vec2 xt, xb;
       Mat23 Jt, Jb;
-      const Vec3 up_c = Hh * project.Rt.col(2);  // R^T (H/2 up)
-      if (!project(qc + up_c, &xt, &Jt) || !project(qc - up_c, &xb, &Jb)) return false;
+      const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
+      if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
       const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
       // The top is 1/2 H above the centre, the bottom 1/2 H below.
       const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
@@ -490,12 +486,12 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
 
 // The terms at a fit's optimum with the row variances taken there: a solve holds them at its
 // start, and a cost compared across starts (or with a profile point) must not depend on where
-// that was; with_info: also the per-cue information (a profile point needs its cost only).
+// that was (without the per-cue information: only the best start's is needed, fit_model).
 // Returns the largest relative change of a row's sigma from the solve's (infinite: no evaluation).
-double settle(Context& c, Fit* f, bool with_info = true) {
+double settle(Context& c, Fit* f) {
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, f->th, &t, with_info, &frozen)) return std::numeric_limits<double>::infinity();
+  if (!evaluate(c, f->th, &t, false, &frozen)) return std::numeric_limits<double>::infinity();
   double change = 0;
   if (c.row_inv_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
@@ -637,7 +633,11 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
   return c;
 }
 
-double chi2_upper_tail(double x, double dof);
+double chi2_upper_tail(double x, double dof) {
+  if (!(dof > 0)) return 1.0;
+  if (!(x > 0)) return 1.0;
+  return boost::math::gamma_q(0.5 * dof, 0.5 * x);
+}
 
 ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
                    std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}) {
@@ -670,13 +670,12 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     if (!f.valid) continue;
     // The row variances depend on the state: refit once with them taken at the optimum, unless
     // they hardly moved there.
-    // (The per-cue information only for the best, below.)
-    if (settle(c, &f, false) > kSettledChange) {
+    if (settle(c, &f) > kSettledChange) {
       const bool robust = p.options->loss != RobustLoss::kNone;
       Fit g = run_lm(c, f.th, robust ? nullptr : &f.terms);
       if (g.valid) {
         f = std::move(g);
-        settle(c, &f, false);
+        settle(c, &f);
       }
     }
     const bool better = !best || (f.converged && !best->converged) ||
@@ -728,12 +727,6 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
                     ? fmt::format("converged in {} iterations", best->iterations)
                     : fmt::format("maximum likelihood did not converge in {} iterations", best->iterations);
   return out;
-}
-
-double chi2_upper_tail(double x, double dof) {
-  if (!(dof > 0)) return 1.0;
-  if (!(x > 0)) return 1.0;
-  return boost::math::gamma_q(0.5 * dof, 0.5 * x);
 }
 
 // Which cues would resolve a depth the bearings and sizes leave open, for messages.
@@ -894,7 +887,7 @@ std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const st
   c.pin_range = r;
   Fit f = run_lm(c, th);
   if (!f.valid) return std::nullopt;
-  settle(c, &f, false);
+  settle(c, &f);
   return std::max(0.0, 2 * (f.terms.cost - m.terms.cost)) / inflate;
 }
 
@@ -1198,7 +1191,7 @@ Estimate solve_upright(Method method, const Problem& p) {
     std::vector<VecP> wextra;
     if (const Solution wl = solve_linear(w); wl.status == Status::kOk) wextra.push_back(wl.s);
     Estimate ew = auto_with_retry(w, wmeas, wavail, wboxes, wextra);
-    if (ew.ok() && !rejected(ew, opt)) {
+    if (ew.ok() && ew.fit && !rejected(ew, opt)) {
       ew.message += fmt::format("; {}: a manoeuvre, and the last {} pass (p = {:.2g})", all, m, ew.fit->p_value);
       return ew;
     }

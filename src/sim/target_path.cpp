@@ -1,8 +1,8 @@
 #include "target_path.hpp"
 
 #include <algorithm>
-#include <limits>
 #include <cmath>
+#include <limits>
 
 #include "flyloc/core/rotation.hpp"
 #include "random.hpp"
@@ -72,15 +72,11 @@ TargetState TargetPath::curved_at(double t) const {
   const double tr = target_.reference_time_s;
   const auto clip = [&](double x) { return std::clamp(x, t0, t1); };
   const Vec3& v0 = target_.velocity;
-  const auto rotate = [&](double phi, const Vec2& xy) {
-    const double c = std::cos(phi), s = std::sin(phi);
-    return Vec2(c * xy.x() - s * xy.y(), s * xy.x() + c * xy.y());
-  };
   const auto heading = [&](double x) { return w * (clip(x) - clip(tr)); };
   // Displacement over [a, b], a <= b, split where the turn starts and ends.
   const auto displacement = [&](double a, double b) {
     Vec2 d = Vec2::Zero();
-    double cuts[4] = {a, std::clamp(t0, a, b), std::clamp(t1, a, b), b};
+    const double cuts[4] = {a, std::clamp(t0, a, b), std::clamp(t1, a, b), b};
     for (int k = 0; k < 3; ++k) {
       const double lo = cuts[k], hi = cuts[k + 1];
       if (!(hi > lo)) continue;
@@ -93,12 +89,12 @@ TargetState TargetPath::curved_at(double t) const {
         const double B = th == 0.0 ? 0.0 : 2 * std::pow(std::sin(th / 2), 2) / th;
         local = Vec2(A * v0.x() - B * v0.y(), B * v0.x() + A * v0.y());
       }
-      d += (hi - lo) * rotate(heading(lo), local);
+      d += (hi - lo) * (Eigen::Rotation2Dd(heading(lo)) * local);
     }
     return d;
   };
   const Vec2 dxy = t >= tr ? displacement(tr, t) : Vec2(-displacement(t, tr));
-  const Vec2 vxy = rotate(heading(t), v0.head<2>());
+  const Vec2 vxy = Eigen::Rotation2Dd(heading(t)) * v0.head<2>();
   return {target_.position + Vec3(dxy.x(), dxy.y(), (t - tr) * v0.z()), Vec3(vxy.x(), vxy.y(), v0.z())};
 }
 

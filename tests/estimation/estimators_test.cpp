@@ -225,6 +225,7 @@ TEST(Estimators, ConstantDroneVelocityIsUnobservable) {
 TEST(Estimators, FlyingAlongTheLineOfSightIsUnobservable) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> noise(0.0, 1.0);
+  int line_of_sight = 0;  // answers that say why
   for (int trial = 0; trial < 20; ++trial) {
     std::vector<Observation> obs;
     for (int n = 1; n <= 40; ++n) {
@@ -249,10 +250,12 @@ TEST(Estimators, FlyingAlongTheLineOfSightIsUnobservable) {
       }
       EXPECT_EQ(e.status, Status::kUnobservable) << to_string(m) << ": " << e.message;
       if (e.status == Status::kUnobservable && e.message.find("line of sight") != std::string::npos) {
-        EXPECT_NE(e.message.find("--agl-m"), std::string::npos) << e.message;
+        EXPECT_NE(e.message.find("the camera's height above the ground"), std::string::npos) << e.message;
+        ++line_of_sight;
       }
     }
   }
+  EXPECT_GT(line_of_sight, 0) << "no solve failed here: the geometry diagnosis is not exercised";
 }
 
 TEST(Estimators, TooFewFramesIsInsufficient) {

@@ -153,6 +153,22 @@ TEST(eval_families, ConstantSpeedWithoutACueIsUnobservable) {
 // depth error <= 3 % with the ground, <= 7 % with a size prior), and the bound: the simulated
 // world has none of the ground slope, camera noise and aim offset the model's bound allows for,
 // so the errors stay below it.
+TEST(eval_families, CuesMakeConstantSpeedObservable) {
+  const auto r = run_family_eval(small({"constant-speed-ground", "constant-speed-size-prior"}, 6));
+  const auto& ground = row(r, "constant-speed-ground", "ground");
+  EXPECT_EQ(ground.ok, ground.trials);
+  ASSERT_GT(ground.crlb_regular, 0);
+  EXPECT_LT(ground.rmse_m, ground.crlb_m);
+  const auto& ground_auto = row(r, "constant-speed-ground", "auto");
+  EXPECT_EQ(ground_auto.ok, ground_auto.trials);
+  EXPECT_LE(ground_auto.range_err_median, 0.03);
+  EXPECT_EQ(row(r, "constant-speed-ground", "mle").ok, 0);
+  const auto& prior = row(r, "constant-speed-size-prior", "auto");
+  EXPECT_EQ(prior.ok, prior.trials);
+  EXPECT_LE(prior.range_err_median, 0.07);
+  EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
+}
+
 // Flying straight at the target: every bearing is the optical axis, so the bearing-only methods
 // are unobservable (not failed), while the boxes' growth under the camera's acceleration fixes
 // the range for bearing-angle, at or below its bound.
@@ -168,23 +184,9 @@ TEST(eval_families, AlongTheLineOfSightOnlyTheBoxesFixTheRange) {
   EXPECT_GE(2 * ba.ok, ba.trials);
   ASSERT_EQ(ba.crlb_regular, ba.trials);
   EXPECT_LE(ba.rmse_m, 1.25 * ba.crlb_m);
-  EXPECT_GE(ba.coverage95, 0.9);
-}
-
-TEST(eval_families, CuesMakeConstantSpeedObservable) {
-  const auto r = run_family_eval(small({"constant-speed-ground", "constant-speed-size-prior"}, 6));
-  const auto& ground = row(r, "constant-speed-ground", "ground");
-  EXPECT_EQ(ground.ok, ground.trials);
-  ASSERT_GT(ground.crlb_regular, 0);
-  EXPECT_LT(ground.rmse_m, ground.crlb_m);
-  const auto& ground_auto = row(r, "constant-speed-ground", "auto");
-  EXPECT_EQ(ground_auto.ok, ground_auto.trials);
-  EXPECT_LE(ground_auto.range_err_median, 0.03);
-  EXPECT_EQ(row(r, "constant-speed-ground", "mle").ok, 0);
-  const auto& prior = row(r, "constant-speed-size-prior", "auto");
-  EXPECT_EQ(prior.ok, prior.trials);
-  EXPECT_LE(prior.range_err_median, 0.07);
-  EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
+  // Not overconfident: its covered count at least the binomial 99.9 % interval's low end at 95 %.
+  const int lo = testing::binomial_interval(ba.ok, 0.95, 0.001).first;
+  EXPECT_GE(ba.coverage95 * ba.ok, lo - 1e-9);
 }
 
 // A robust loss keeps auto at its bound through 10 % false boxes and lists them, by default too

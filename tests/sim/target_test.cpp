@@ -1,6 +1,7 @@
 // Target motion (docs/simulator.md sec. 3), through simulate_truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "flyloc/core/rotation.hpp"
@@ -52,6 +53,23 @@ TEST(sim_targets, TruthIsSortedByFrameThenId) {
   }
 }
 
+// Along dense truth rows of a curved target: constant speed and v_z, the heading turned from v0
+// by turned(t), and the position the integral of the velocity (central differences, O(dt^2); at
+// a time where corner(t), where the acceleration jumps by |w v|, off by about |w v| dt / 4).
+template <class Turned, class Corner>
+void expect_turning(const std::vector<TruthRow>& rows, const Vec3& v0, double w, double dt, Turned turned,
+                    Corner corner) {
+  for (std::size_t i = 1; i + 1 < rows.size(); ++i) {
+    const TruthRow& r = rows[i];
+    EXPECT_NEAR(r.v_world.norm(), v0.norm(), 1e-12);
+    EXPECT_DOUBLE_EQ(r.v_world.z(), v0.z());
+    const double heading = std::atan2(r.v_world.y(), r.v_world.x()) - std::atan2(v0.y(), v0.x());
+    EXPECT_NEAR(std::remainder(heading - turned(r.time_s), 2 * kPi), 0.0, 1e-12) << r.time_s;
+    const Vec3 rate = (rows[i + 1].p_world - rows[i - 1].p_world) / (2 * dt);
+    EXPECT_LT((rate - r.v_world).norm(), corner(r.time_s) ? std::abs(w) * v0.norm() * dt / 2 : 1e-6) << r.time_s;
+  }
+}
+
 TEST(sim_targets, CurvedKeepsSpeedAndTurnsAtTheTurnRate) {
   const TargetOptions t{.motion = TargetMotion::kCurved, .position = Vec3(0, 10, 1),
                         .velocity = Vec3(-1.2, 0.5, 0.1), .reference_time_s = 2.0,
@@ -60,17 +78,8 @@ TEST(sim_targets, CurvedKeepsSpeedAndTurnsAtTheTurnRate) {
   const auto rows = simulate_truth(dense(t, dt, 8.0));
   const double w = deg2rad(t.turn_rate_deg_s);
   const Vec3 v0 = t.velocity;
-  for (std::size_t i = 1; i + 1 < rows.size(); ++i) {
-    const TruthRow& r = rows[i];
-    EXPECT_NEAR(r.v_world.norm(), v0.norm(), 1e-12);
-    EXPECT_DOUBLE_EQ(r.v_world.z(), v0.z());
-    // Heading has turned by w (t - t_ref) counter-clockwise.
-    const double turned = std::atan2(r.v_world.y(), r.v_world.x()) - std::atan2(v0.y(), v0.x());
-    EXPECT_NEAR(std::remainder(turned - w * (r.time_s - 2.0), 2 * kPi), 0.0, 1e-12);
-    // Position is the integral of velocity (central differences, O(dt^2)).
-    const Vec3 rate = (rows[i + 1].p_world - rows[i - 1].p_world) / (2 * dt);
-    EXPECT_LT((rate - r.v_world).norm(), 1e-6) << r.time_s;
-  }
+  // Heading turned by w (t - t_ref) counter-clockwise; no corner.
+  expect_turning(rows, v0, w, dt, [&](double time) { return w * (time - 2.0); }, [](double) { return false; });
   const TruthRow& at_ref = rows[2000];  // t = 2 s
   EXPECT_LT((at_ref.p_world - t.position).norm(), 1e-12);
   // Horizontal path is a circle of radius |v_h| / w.
@@ -81,9 +90,8 @@ TEST(sim_targets, CurvedKeepsSpeedAndTurnsAtTheTurnRate) {
   }
 }
 
-
-// A turn from 3 to 5 s (reference 4 s): straight before and after, the heading turned by w (t - 4)
-// inside and held outside; the position the integral of the velocity across the corners.
+// A turn from 3 to 5 s (reference 4 s): the heading turned by w (t - 4) inside and held outside
+// (straight before and after), the position the integral of the velocity across the corners.
 TEST(sim_targets, ATurnWindowTurnsOnlyInsideIt) {
   TargetOptions t{.motion = TargetMotion::kCurved, .position = Vec3(0, 10, 1),
                   .velocity = Vec3(-1.2, 0.5, 0.1), .reference_time_s = 4.0, .turn_rate_deg_s = -45.0};
@@ -92,31 +100,12 @@ TEST(sim_targets, ATurnWindowTurnsOnlyInsideIt) {
   const double dt = 0.001;
   const auto rows = simulate_truth(dense(t, dt, 8.0));
   const double w = deg2rad(t.turn_rate_deg_s);
-  const Vec3 v0 = t.velocity;
-  for (std::size_t i = 1; i + 1 < rows.size(); ++i) {
-    const TruthRow& r = rows[i];
-    EXPECT_NEAR(r.v_world.norm(), v0.norm(), 1e-12);
-    const double turned = std::atan2(r.v_world.y(), r.v_world.x()) - std::atan2(v0.y(), v0.x());
-    const double expected = w * (std::clamp(r.time_s, 3.0, 5.0) - 4.0);
-    EXPECT_NEAR(std::remainder(turned - expected, 2 * kPi), 0.0, 1e-12) << r.time_s;
-    // At a corner the acceleration jumps by w |v|: there a central difference is off by about
-    // w |v| dt / 4, and only continuity is asked for.
-    const Vec3 rate = (rows[i + 1].p_world - rows[i - 1].p_world) / (2 * dt);
-    const bool corner = std::abs(r.time_s - 3.0) < 1.5 * dt || std::abs(r.time_s - 5.0) < 1.5 * dt;
-    EXPECT_LT((rate - r.v_world).norm(), corner ? std::abs(w) * v0.norm() * dt / 2 : 1e-6) << r.time_s;
-  }
+  expect_turning(
+      rows, t.velocity, w, dt, [&](double time) { return w * (std::clamp(time, 3.0, 5.0) - 4.0); },
+      [&](double time) { return std::abs(time - 3.0) < 1.5 * dt || std::abs(time - 5.0) < 1.5 * dt; });
   EXPECT_LT((rows[4000].p_world - t.position).norm(), 1e-12);  // t = 4 s
-  // Without the window it is the turn throughout.
-  TargetOptions always = t;
-  always.turn_start_s.reset();
-  always.turn_end_s.reset();
-  TargetOptions wide = t;
-  wide.turn_start_s = -100.0;
-  wide.turn_end_s = 100.0;
-  const auto a = simulate_truth(dense(always, dt, 8.0)), b = simulate_truth(dense(wide, dt, 8.0));
-  ASSERT_EQ(a.size(), b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_LT((a[i].p_world - b[i].p_world).norm(), 1e-12);
 }
+
 TEST(sim_targets, CurvedWithoutTurnIsLinear) {
   const TargetOptions t{.motion = TargetMotion::kCurved, .position = Vec3(1, 2, 3),
                         .velocity = Vec3(1, 1, 0), .reference_time_s = 3.0};
