@@ -136,7 +136,7 @@ void add_estimate_flags(CLI::App& c, EstimateFlags& f) {
                "1-sigma slope of the ground between camera and target, deg (default 1.15 = 0.02 rad)");
   c.add_option("--speed-sigma-mps", f.speed_sigma_mps,
                "auto: 1-sigma speed of a motion its model test cannot see, m/s, kept in a static answer's "
-               "covariance (default 3; 0: none)");
+               "covariance (default 2.5; 0: none)");
   c.add_option("--velocity-change-sigma-mps", f.velocity_change_sigma_mps,
                "auto: 1-sigma change of the target's velocity over the frames that its constant-velocity model "
                "does not have, m/s, kept in a moving answer's covariance (default 0.5; 0: none)");

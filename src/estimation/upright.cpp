@@ -147,6 +147,7 @@ struct Context {
   double camera_var = 0;        // camera position noise per axis, m^2
   std::vector<std::array<double, 3>> row_inv_sd;  // each row's 1 / sigma, frozen per solve
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
+  double speed_prior = 0;  // > 0: each velocity state ~ N(0, speed_prior^2) (a static answer's profile)
 };
 
 // Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
@@ -338,6 +339,12 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     RowP J = RowP::Zero(n);
     J(L.iE()) = 1 / opt.baseline_sigma;
     pseudo(eps / opt.baseline_sigma, J, kTelemetry);
+  }
+  for (int k = 0; c.speed_prior > 0 && k < L.nv(); ++k) {
+    // A nuisance prior like the telemetry's scale's, not a cue.
+    RowP J = RowP::Zero(n);
+    J(3 + k) = 1 / c.speed_prior;
+    pseudo(th(3 + k) / c.speed_prior, J, kTelemetry);
   }
   return true;
 }
@@ -604,6 +611,7 @@ struct ModelFit {
   MatP motion_cov;
   Layout motion_layout;
   bool accel_cov = false;  // motion_cov is a moving answer's, with an undetected acceleration
+  double speed_prior = 0;  // > 0: a static answer's range profile is of motion_layout with this prior
   [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
 };
 
@@ -794,6 +802,7 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   if (!inv || rc < p.options->min_rcond) return false;
   st->motion_cov = *inv;
   st->motion_layout = moving;
+  st->speed_prior = sv;
   return true;
 }
 
@@ -877,6 +886,7 @@ std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const st
                                    double r, double inflate) {
   const Layout& L = m.layout;
   Context c = make_context(p, L, meas);
+  c.speed_prior = m.speed_prior;
   const Vec3 c0 = p.ref.camera_position;
   const double s = r / (m.th.head<3>() - c0).norm();
   VecP th = m.th;
@@ -989,16 +999,30 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   const double aim = aim_sigma(p, e.state.position, e.state.velocity);
   e.state.covariance.topLeftCorner<3, 3>() += aim * aim * Mat3::Identity();
   e.range_m = (e.state.position - p.ref.camera_position).norm();
-  // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14).
+  // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14). A
+  // static answer's is that of the moving model with the speed prior, the motion its test could
+  // not see: along the depth ambiguity that likelihood is far from the quadratic of motion_cov.
   const Vec3 los = (e.state.position - p.ref.camera_position) / e.range_m;
-  const Mat3 own = m.cov.topLeftCorner<3, 3>();
+  ModelFit along;
+  const bool moving_profile = undetected && !m.accel_cov && m.speed_prior > 0;
+  if (moving_profile) {
+    along.layout = m.motion_layout;
+    along.th = embed_static(m, m.motion_layout);
+    along.terms.cost = m.terms.cost;  // the prior adds nothing at v = 0
+    along.speed_prior = m.speed_prior;
+  }
+  const ModelFit& profiled = moving_profile ? along : m;
+  const Mat3 own = moving_profile ? Mat3(m.motion_cov.topLeftCorner<3, 3>()) : Mat3(m.cov.topLeftCorner<3, 3>());
   const double sigma_q = std::sqrt(std::max(0.0, inflate * los.dot(own * los)));
-  const RangeProfile prof = range_profile(p, m, meas, e.range_m, sigma_q, inflate);
+  const RangeProfile prof = range_profile(p, profiled, meas, e.range_m, sigma_q, inflate);
   if (!prof.determined) {
     e.status = Status::kUnobservable;
     e.message = fmt::format("the range is not determined: the {} model's likelihood stays flat from {:.3g} m "
                             "toward zero or beyond {:.3g} times it{}",
-                            e.model, e.range_m, kProfileCeiling, resolve);
+                            moving_profile ? fmt::format("{} model with the speed prior, the static answer's",
+                                                         motion_name(m.motion_layout.motion))
+                                           : e.model,
+                            e.range_m, kProfileCeiling, resolve);
     return e;
   }
   const bool flat = prof.sigma > 1.05 * sigma_q;

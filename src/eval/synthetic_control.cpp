@@ -118,7 +118,8 @@ ControlCase make_control_case(const std::string& case_name, const CameraModel& c
   // 3 per detection.
   SeededRandom rng(control_stream_seed(seed, case_name));
   out.scale_error = eo.baseline_sigma * rng.normal();
-  const Vec3 aim_unit = normal3(rng);
+  Vec3 aim_unit = normal3(rng);
+  aim_unit.z() = 0;  // the visible side is beside the centre, not above or below it (§11.9)
   std::vector<Vec3> camera_noise;
   for (std::size_t i = 0; i < telemetry.samples.size(); ++i) camera_noise.push_back(eo.camera_sigma_m * normal3(rng));
   std::vector<Vec3> pixel_noise;  // centre column, top row, bottom row

@@ -17,6 +17,7 @@ using testing::Geometry;
 using testing::Profile;
 
 const CameraModel kCam = CameraModel::paper(1280, 720, 516.49);
+constexpr double kChi2Dof3P95 = 7.814727903251178;  // chi-square(3) 95 %
 constexpr double kZ99 = 2.5758;  // standard normal quantile of 99.5 %
 
 struct Upright {
@@ -312,6 +313,40 @@ TEST(Upright, AnUndetectedMotionIsInAutosStaticCovariance) {
   double sum = 0;
   for (double v : nees_own) sum += v;
   EXPECT_GT(sum, testing::chi2_quantile(3.0 * static_cast<double>(nees_own.size()), kZ99));
+}
+
+// The same far from linear: speeds of half the camera's put the static look-alike at 2/3 to 2 times
+// the range (w / (w - u)), where the moving model's likelihood along that family is nothing like
+// the quadratic at the static solution. The interval is the profile of the moving model with the
+// speed prior (math.md §11.14): the static answers cover the truth at 95 %, or say unobservable.
+TEST(Upright, AutosStaticIntervalFollowsTheMovingLikelihood) {
+  Geometry g;
+  const double sv = 1.0;
+  EstimateOptions with = exact_model();
+  with.speed_sigma_mps = sv;
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> speed(0.0, sv);
+  int kept = 0, covered = 0, unobservable = 0;
+  const int trials = 1000;
+  for (int i = 0; i < trials; ++i) {
+    Upright u = paper_target(g, 0.0);
+    u.state.velocity = Vec3(speed(rng), 0, 0);
+    const auto obs = boxes(g, u, 3.0, 3.0, rng);
+    const Estimate a = estimate(Method::kAuto, obs, with);
+    if (a.status == Status::kUnobservable) {
+      ++unobservable;
+      continue;
+    }
+    ASSERT_TRUE(a.ok()) << a.message;
+    if (a.model != "static") continue;
+    ++kept;
+    if (nees3(a, u.state.position) <= kChi2Dof3P95) ++covered;
+  }
+  // The paper's flight accelerates: the test rejects most of these motions, and the few it keeps
+  // are the slow ones, their interval reaching along the family to where the test would reject.
+  ASSERT_GE(kept, trials / 20) << unobservable << " unobservable";
+  const auto [lo, hi] = testing::binomial_interval(kept, 0.95, 1e-3);
+  EXPECT_GE(covered, lo) << covered << " of " << kept << " covered";
 }
 
 // A target that accelerates: auto's constant-velocity answer is off by C B a (math.md §11.15).

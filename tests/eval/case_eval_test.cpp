@@ -231,7 +231,7 @@ TEST_F(CaseEval, BrokenCasesAreListedNotFatal) {
   const auto j = nlohmann::json::parse(to_json(r));
   EXPECT_EQ(j.at("schema"), "flyloc.eval.cases/1");
   EXPECT_EQ(j.at("options").at("method"), "mle");
-  EXPECT_EQ(j.at("options").at("speed_sigma_mps"), 3.0);  // the defaults, for the record
+  EXPECT_EQ(j.at("options").at("speed_sigma_mps"), 2.5);  // the defaults, for the record
   EXPECT_EQ(j.at("options").at("velocity_change_sigma_mps"), 0.5);
   EXPECT_EQ(j.at("cases").size(), 2u);
   ASSERT_EQ(j.at("input_errors").size(), 3u);

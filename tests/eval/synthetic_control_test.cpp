@@ -270,10 +270,10 @@ TEST(synthetic_control_statistical, BinomialIntervalOfHandComputedCases) {
 
 // What the synthetic control measures on the whole dev set (docs/formats.md, "The synthetic
 // control"): static targets seen from a camera that moved >= 5 m are covered at least as often as
-// a consistent estimator's 95 % ellipsoids would be, with and without the ground cue; moving
-// targets are not (their answers range too far), so no test asserts 95 % for them. Five seeds
+// a consistent estimator's 95 % ellipsoids would be, with and without the ground cue. Five seeds
 // over the 37 such cases; the bounds are the binomial 99.9 % interval around 95 % and the
-// chi-square interval of the mean NEES.
+// chi-square interval of the mean NEES. The answered share is a regression floor, not a bound
+// (the speed prior's profile leaves those ranged only along the camera's path unobservable).
 TEST(synthetic_control_statistical, StaticTargetsFromAMovedCameraAreNotOverconfident) {
   REQUIRE_KITTI_DEV();
   CaseEvalOptions all;
@@ -301,8 +301,30 @@ TEST(synthetic_control_statistical, StaticTargetsFromAMovedCameraAreNotOverconfi
     const auto [lo, hi] = flyloc::testing::binomial_interval(g.ok, 0.95, 0.001);
     EXPECT_GE(covered, lo) << covered << " of " << g.ok << " covered; interval [" << lo << ", " << hi << "]";
     EXPECT_LE(g.nees_3d_mean, g.nees_3d_high) << "[" << g.nees_3d_low << ", " << g.nees_3d_high << "]";
-    EXPECT_GE(g.answered, 0.8);
+    EXPECT_GE(g.answered, 0.7);
   }
+}
+
+// Every case of the dev set, moving ones included: the answers cover the model trajectory at
+// least as often as 95 % ellipsoids would (the binomial 99.9 % bound), three seeds. (Their mean
+// NEES is not yet inside its chi-square interval on every seed: docs/formats.md.)
+TEST(synthetic_control_statistical, EveryAnswerIsCoveredAsOftenAsItsEllipsoidSays) {
+  REQUIRE_KITTI_DEV();
+  LocalizeOptions o;
+  o.method = Method::kAuto;
+  CaseEvalOptions opt;
+  opt.localize = o;
+  std::vector<CaseRow> rows;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    opt.synthetic_control = SyntheticControlOptions{.seed = seed};
+    const CaseEvalResult r = run_case_eval(kDev, opt);
+    rows.insert(rows.end(), r.rows.begin(), r.rows.end());
+  }
+  const GroupStats g = group_stats(rows).front();
+  ASSERT_GE(g.ok, 300);
+  const int covered = static_cast<int>(std::lround(g.coverage_3d * g.ok));
+  const auto [lo, hi] = flyloc::testing::binomial_interval(g.ok, 0.95, 0.001);
+  EXPECT_GE(covered, lo) << covered << " of " << g.ok << " covered; interval [" << lo << ", " << hi << "]";
 }
 
 }  // namespace

@@ -82,7 +82,7 @@ struct EstimateOptions {
   /// When auto keeps the static model, a slow motion the test could not detect still moves the
   /// answer: its covariance is the moving model's at the static solution with a prior
   /// N(0, speed_sigma_mps^2) on each velocity component. 0: the static model's own covariance.
-  double speed_sigma_mps = 3.0;
+  double speed_sigma_mps = 2.5;
   /// When auto answers with a moving model, a change of the target's velocity that model does not
   /// have (a braking car, a walker's steps) still moves the answer: its covariance adds what a
   /// constant acceleration does to it, with the prior N(0, (velocity_change_sigma_mps / T)^2) on
