@@ -110,12 +110,11 @@ ControlCase make_control_case(const std::string& case_name, const CameraModel& c
 
   ControlCase out;
   out.trajectory = control_trajectory(truth, telemetry, frames, options.agl_m, truth_source);
-  const ControlTrajectory& tr = out.trajectory;
   const EstimateOptions& eo = options.estimate;
-  const double half_h = 0.5 * tr.height_m;
+  const double half_h = 0.5 * out.trajectory.height_m;
 
   // The draws, always in this order and number: eps, the aim offset, 3 per telemetry sample,
-  // 3 per detection.
+  // 3 per detection, 2 for the ground's slope.
   SeededRandom rng(control_stream_seed(seed, case_name));
   out.scale_error = eo.baseline_sigma * rng.normal();
   Vec3 aim_unit = normal3(rng);
@@ -124,6 +123,27 @@ ControlCase make_control_case(const std::string& case_name, const CameraModel& c
   for (std::size_t i = 0; i < telemetry.samples.size(); ++i) camera_noise.push_back(eo.camera_sigma_m * normal3(rng));
   std::vector<Vec3> pixel_noise;  // centre column, top row, bottom row
   for (std::size_t i = 0; i < dets.size(); ++i) pixel_noise.push_back(options.pixel_sigma * normal3(rng));
+  // The ground's slope from the estimator's prior (tan, east and north, docs/math.md §11.6): the
+  // plane through the ground under the cameras tilts about their centroid and the object moves on
+  // it (v_z = slope . v_xy).
+  const double ts = std::tan(eo.ground_slope_sigma_rad);
+  const double sx = rng.normal(), sy = rng.normal();
+  if (out.trajectory.on_ground && ts > 0) {
+    out.slope = {ts * sx, ts * sy};
+    Vec2 centroid = Vec2::Zero();
+    int n = 0;
+    for (const int f : frames) {
+      if (const CameraSample* s = telemetry.find(f)) {
+        centroid += s->T_world_cam.t.head<2>();
+        ++n;
+      }
+    }
+    centroid /= std::max(1, n);
+    ControlTrajectory& t = out.trajectory;
+    t.position.z() += out.slope.dot(t.position.head<2>() - centroid);
+    t.velocity.z() = out.slope.dot(t.velocity.head<2>());
+  }
+  const ControlTrajectory& tr = out.trajectory;
 
   // The aim point's sigma as docs/math.md §11.9 defines it, at the true trajectory with exact
   // boxes: aim_sigma_fraction * median_i(Z_i (y_b - y_t) w_i / h_i), w/h the case's box's ratio.

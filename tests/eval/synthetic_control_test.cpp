@@ -153,6 +153,35 @@ TEST(synthetic_control, RealStaticCaseStandsAndMovingCaseMovesOnTheGround) {
   EXPECT_NEAR(cm.trajectory.position.z(), mean_z, 1e-12);
 }
 
+// With the ground cue the object stands on the plane under the cameras tilted by a slope drawn
+// from the estimator's prior (docs/math.md §11.6): its base on that plane at every time, its
+// vertical velocity the slope's; without a slope prior, or without the ground cue, no tilt.
+TEST(synthetic_control, WithTheGroundTheObjectMovesOnATiltedPlane) {
+  REQUIRE_KITTI_DEV();
+  const RealCase m = read_case(kMovingCase);
+  LocalizeOptions o;
+  o.agl_m = 1.65;
+  const ControlCase cc = make_control_case(kMovingCase, m.camera, m.telemetry, m.detections, 1, m.truth, o, 1);
+  ASSERT_TRUE(cc.trajectory.on_ground);
+  EXPECT_GT(cc.slope.norm(), 0.0);
+  Vec2 centroid = Vec2::Zero();
+  double ground_z = 0;
+  for (const auto& d : cc.detections) {
+    const CameraSample* s = m.telemetry.find(d.frame);
+    centroid += s->T_world_cam.t.head<2>() / static_cast<double>(cc.detections.size());
+    ground_z += (s->T_world_cam.t.z() - 1.65) / static_cast<double>(cc.detections.size());
+  }
+  const ControlTrajectory& t = cc.trajectory;
+  EXPECT_NEAR(t.velocity.z(), cc.slope.dot(t.velocity.head<2>()), 1e-12);
+  for (const double dt : {-1.0, 0.0, 2.0}) {
+    const Vec3 base = t.at(t.time_s + dt) - 0.5 * t.height_m * Vec3::UnitZ();
+    EXPECT_NEAR(base.z(), ground_z + cc.slope.dot(base.head<2>() - centroid), 1e-9) << dt;
+  }
+  o.estimate.ground_slope_sigma_rad = 0;
+  EXPECT_EQ(make_control_case(kMovingCase, m.camera, m.telemetry, m.detections, 1, m.truth, o, 1).slope, Vec2::Zero());
+  EXPECT_EQ(make_control_case(kMovingCase, m.camera, m.telemetry, m.detections, 1, m.truth, {}, 1).slope, Vec2::Zero());
+}
+
 TEST(synthetic_control, BoxesReprojectToTheTrajectoryWithinTheNoise) {
   REQUIRE_KITTI_DEV();
   const RealCase c = read_case(kMovingCase);

@@ -26,7 +26,7 @@ namespace flyloc::eval {
 struct ControlTrajectory {
   double time_s = 0;  ///< the time `position` is given at
   Vec3 position = Vec3::Zero();
-  Vec3 velocity = Vec3::Zero();  ///< velocity.z() is always 0
+  Vec3 velocity = Vec3::Zero();  ///< velocity.z() is 0 (control_trajectory), or the slope's (make_control_case)
   double height_m = 0;           ///< H, the truth's dimensions_hwl_m[0]
   bool on_ground = false;        ///< the centre's height was put on the ground cue's plane
 
@@ -57,6 +57,7 @@ struct ControlCase {
   double scale_error = 0;   ///< eps: true arm = (1 + eps) reported arm (docs/math.md §11.5)
   double aim_sigma_m = 0;   ///< the aim point's 1-sigma per axis (docs/math.md §11.9 at the truth)
   Vec3 aim_offset = Vec3::Zero();  ///< the aim point's offset from the segment's centre, world
+  Vec2 slope = Vec2::Zero();  ///< the ground's drawn slope (tan, east and north); 0 without a ground cue
 };
 
 /// The random stream of one case: std::mt19937_64 seeded with mix64(seed ^ mix64(FNV-1a of the
