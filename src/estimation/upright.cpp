@@ -611,7 +611,7 @@ struct ModelFit {
   MatP motion_cov;
   Layout motion_layout;
   bool accel_cov = false;  // motion_cov is a moving answer's, with an undetected acceleration
-  double speed_prior = 0;  // > 0: a static answer's range profile is of motion_layout with this prior
+  double speed_prior = 0;  // > 0: the velocity states' prior (range_profile of a static answer)
   [[nodiscard]] int dof() const { return terms.rows - layout.n(); }
 };
 
@@ -802,7 +802,6 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   if (!inv || rc < p.options->min_rcond) return false;
   st->motion_cov = *inv;
   st->motion_layout = moving;
-  st->speed_prior = sv;
   return true;
 }
 
@@ -1004,12 +1003,13 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   // not see: along the depth ambiguity that likelihood is far from the quadratic of motion_cov.
   const Vec3 los = (e.state.position - p.ref.camera_position) / e.range_m;
   ModelFit along;
-  const bool moving_profile = undetected && !m.accel_cov && m.speed_prior > 0;
+  // (motion_cov without an acceleration is undetected_motion's, which needs a speed prior.)
+  const bool moving_profile = undetected && !m.accel_cov;
   if (moving_profile) {
     along.layout = m.motion_layout;
     along.th = embed_static(m, m.motion_layout);
     along.terms.cost = m.terms.cost;  // the prior adds nothing at v = 0
-    along.speed_prior = m.speed_prior;
+    along.speed_prior = opt.speed_sigma_mps;
   }
   const ModelFit& profiled = moving_profile ? along : m;
   const Mat3 own = moving_profile ? Mat3(m.motion_cov.topLeftCorner<3, 3>()) : Mat3(m.cov.topLeftCorner<3, 3>());

@@ -164,13 +164,20 @@ TEST(synthetic_control, WithTheGroundTheObjectMovesOnATiltedPlane) {
   const ControlCase cc = make_control_case(kMovingCase, m.camera, m.telemetry, m.detections, 1, m.truth, o, 1);
   ASSERT_TRUE(cc.trajectory.on_ground);
   EXPECT_GT(cc.slope.norm(), 0.0);
+  // The plane under the cameras of the target's detection frames (those with telemetry).
   Vec2 centroid = Vec2::Zero();
   double ground_z = 0;
-  for (const auto& d : cc.detections) {
+  int n = 0;
+  for (const auto& d : m.detections) {
     const CameraSample* s = m.telemetry.find(d.frame);
-    centroid += s->T_world_cam.t.head<2>() / static_cast<double>(cc.detections.size());
-    ground_z += (s->T_world_cam.t.z() - 1.65) / static_cast<double>(cc.detections.size());
+    if (d.id != 1 || !s) continue;
+    centroid += s->T_world_cam.t.head<2>();
+    ground_z += s->T_world_cam.t.z() - 1.65;
+    ++n;
   }
+  ASSERT_GT(n, 0);
+  centroid /= n;
+  ground_z /= n;
   const ControlTrajectory& t = cc.trajectory;
   EXPECT_NEAR(t.velocity.z(), cc.slope.dot(t.velocity.head<2>()), 1e-12);
   for (const double dt : {-1.0, 0.0, 2.0}) {
