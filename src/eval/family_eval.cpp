@@ -195,6 +195,7 @@ double crlb_position_m(const std::optional<Mat6>& C) {
 struct Tally {
   int trials = 0, ok = 0, unobservable = 0, insufficient = 0, failed = 0;
   std::vector<double> sq_err, range_err, nees;
+  std::vector<double> trial_sq_err;  // per trial, NaN where not answered: for the paired comparison
   int covered = 0, nees_infinite = 0;
   double crlb_sum = 0;
   int crlb_regular = 0;
@@ -316,6 +317,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         const MethodSpec& spec = methods[m];
         Tally& k = tally[m];
         ++k.trials;
+        k.trial_sq_err.push_back(NAN);
         if (have_truth) {
           std::optional<Mat6> c;
           if (upright(spec.method)) {
@@ -349,6 +351,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         ++k.ok;
         const Vec3 d = e.state.position - tr->second->p_world;
         k.sq_err.push_back(d.squaredNorm());
+        k.trial_sq_err.back() = d.squaredNorm();
         const double true_range = (tr->second->p_world - cam->camera_position()).norm();
         const double range = (e.state.position - cam->camera_position()).norm();
         k.range_err.push_back(std::abs(range - true_range) / true_range);
@@ -373,9 +376,23 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
       row.size_prior_mean_m = kSizePriorMean;
       row.size_prior_sigma_m = kSizePriorSigma;
     }
+    const auto auto_at = std::find_if(methods.begin(), methods.end(), [](const MethodSpec& ms) {
+      return ms.method == Method::kAuto && ms.loss == RobustLoss::kNone;
+    });
+    const Tally& auto_tally = tally[static_cast<std::size_t>(auto_at - methods.begin())];
     for (std::size_t m = 0; m < methods.size(); ++m) {
       const Tally& k = tally[m];
       MethodStats s;
+      // Against auto on the trials both answered: RMSEs over different trial sets do not compare.
+      double own = 0, other = 0;
+      for (std::size_t t = 0; t < k.trial_sq_err.size(); ++t) {
+        if (std::isnan(k.trial_sq_err[t]) || std::isnan(auto_tally.trial_sq_err[t])) continue;
+        own += k.trial_sq_err[t];
+        other += auto_tally.trial_sq_err[t];
+        ++s.shared_with_auto;
+      }
+      s.rmse_shared_m = s.shared_with_auto ? std::sqrt(own / s.shared_with_auto) : NAN;
+      s.auto_rmse_shared_m = s.shared_with_auto ? std::sqrt(other / s.shared_with_auto) : NAN;
       s.method = methods[m].name;
       s.trials = k.trials;
       s.ok = k.ok;
@@ -434,6 +451,17 @@ std::string to_markdown(const FamilyEvalResult& r) {
                        num(m.crlb_m), num(ratio), pct(m.range_err_median), pct(m.coverage95), num(m.nees_mean));
     }
   }
+  s += "\n### auto against each method on the same trials\n\nRMSE over the trials both answered (a method "
+       "that answers fewer trials leaves out the hard ones, so its RMSE in the table above is not comparable "
+       "with auto's). auto / method above 1.05: auto is more than 5 % worse there.\n\n| family | method | trials "
+       "both answered | RMSE m | auto's RMSE m | auto / method |\n|---|---|---|---|---|---|\n";
+  for (const auto& f : r.families) {
+    for (const auto& m : f.methods) {
+      if (m.method == "auto" || !m.shared_with_auto) continue;
+      s += fmt::format("| {} | {} | {} | {} | {} | {} |\n", f.name, m.method, m.shared_with_auto,
+                       num(m.rmse_shared_m), num(m.auto_rmse_shared_m), num(m.auto_rmse_shared_m / m.rmse_shared_m));
+    }
+  }
   bool any = false;
   for (const auto& f : r.families) {
     for (const auto& m : f.methods) {
@@ -478,7 +506,10 @@ std::string to_json(const FamilyEvalResult& r) {
               {"nees_mean", fin(m.nees_mean)},
               {"nees_infinite", m.nees_infinite},
               {"crlb_m", fin(m.crlb_m)},
-              {"crlb_regular", m.crlb_regular}};
+              {"crlb_regular", m.crlb_regular},
+              {"shared_with_auto", m.shared_with_auto},
+              {"rmse_shared_m", fin(m.rmse_shared_m)},
+              {"auto_rmse_shared_m", fin(m.auto_rmse_shared_m)}};
       if (m.rejections) {
         jm["rejections"] = {{"rejected_mean", fin(m.rejections->rejected_mean)},
                             {"false_frames", m.rejections->false_frames},

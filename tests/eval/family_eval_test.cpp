@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <fmt/format.h>
@@ -117,6 +118,18 @@ TEST(eval_families, EveryFamilyHasItsMethodsAndCountsAddUp) {
         EXPECT_TRUE(std::isfinite(m.rmse_m)) << f.name << " " << m.method;
         EXPECT_GE(m.coverage95, 0.0);
         EXPECT_LE(m.coverage95, 1.0);
+      }
+    }
+    // The paired comparison with auto: over the trials both answered, which are as many as the
+    // counts allow; where each answered every trial, the plain RMSEs.
+    const MethodStats& au = row(r, f.name, "auto");
+    for (const auto& m : f.methods) {
+      EXPECT_LE(m.shared_with_auto, std::min(m.ok, au.ok)) << f.name << " " << m.method;
+      EXPECT_GE(m.shared_with_auto, m.ok + au.ok - m.trials) << f.name << " " << m.method;
+      EXPECT_EQ(std::isfinite(m.rmse_shared_m), m.shared_with_auto > 0) << f.name << " " << m.method;
+      if (m.ok == m.trials && au.ok == m.trials) {
+        EXPECT_DOUBLE_EQ(m.rmse_shared_m, m.rmse_m) << f.name << " " << m.method;
+        EXPECT_DOUBLE_EQ(m.auto_rmse_shared_m, au.rmse_m) << f.name << " " << m.method;
       }
     }
     std::vector<std::string> expected{"paper", "linear", "mle", "static", "bearing-angle"};
@@ -242,6 +255,8 @@ TEST(eval_families, JsonHasTheSchema) {
   EXPECT_NE(j.find("\"descending-p45-a50\""), std::string::npos);
   const std::string md = to_markdown(r);
   EXPECT_NE(md.find("| descending-p45-a50 | ground |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| descending-p45-a50 | ground | 2 |"), std::string::npos) << md;  // the paired table
+  EXPECT_NE(j.find("\"auto_rmse_shared_m\""), std::string::npos);
 }
 
 }  // namespace

@@ -60,6 +60,11 @@ struct MethodStats {
   double crlb_m = 0;
   int crlb_regular = 0;
   std::optional<RejectionStats> rejections;  ///< false-detections family, mle and auto rows
+  /// The paired comparison with auto (plain loss): the trials both answered, and the RMSE of
+  /// this method and of auto over them (NaN when there are none).
+  int shared_with_auto = 0;
+  double rmse_shared_m = 0;
+  double auto_rmse_shared_m = 0;
 };
 
 struct FamilyRow {
