@@ -84,6 +84,7 @@ std::string EstimateOptions::validate() const {
   if (!nonneg(aim_sigma_fraction) || !(aim_sigma_fraction <= 1)) return "aim_sigma_fraction must be in [0, 1]";
   if (!(test_alpha > 0 && test_alpha < 1)) return "test_alpha must be in (0, 1)";
   if (!(model_alpha > 0 && model_alpha < 1)) return "model_alpha must be in (0, 1)";
+  if (!(turn_alpha >= 0 && turn_alpha < 1)) return "turn_alpha must be in [0, 1) (0: no turn model)";
   if (!nonneg(speed_sigma_mps)) return "speed_sigma_mps must be a number >= 0";
   if (!nonneg(velocity_change_sigma_mps)) return "velocity_change_sigma_mps must be a number >= 0";
   for (std::size_t i = 0; i < frames.size(); ++i) {

@@ -40,8 +40,9 @@ struct Solution {
 [[nodiscard]] Estimate solve_upright(Method method, const Problem& p);
 /// The inverse Fisher information of (position, velocity) at p.ref of the model an upright-object
 /// method fits, at the true centre `pos`, velocity `vel` and height `height_m` (the nuisances at
-/// their prior means); auto: the static model when vel is zero, else its moving one.
+/// their prior means); auto: the static model when vel is zero, else its moving one (turning at
+/// turn_rate, rad/s, where that is not zero and there are boxes).
 [[nodiscard]] std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& pos, const Vec3& vel,
-                                               double height_m);
+                                               double height_m, double turn_rate = 0);
 
 }  // namespace flyloc::detail

@@ -9,6 +9,7 @@
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
 #include <fmt/format.h>
+#include <numbers>
 #include <optional>
 
 #include "flyloc/estimation/metrics.hpp"
@@ -17,7 +18,7 @@
 namespace flyloc::detail {
 namespace {
 
-constexpr int kMaxParams = 10;  // position 3, velocity 3, height 1, ground slope 2, telemetry scale 1
+constexpr int kMaxParams = 10;  // position 3, velocity 3 (or 2 and a turn rate), height 1, ground slope 2, scale 1
 using MatP = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxParams, kMaxParams>;
 using VecP = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxParams, 1>;
 using RowP = Eigen::Matrix<double, 1, Eigen::Dynamic, Eigen::RowMajor, 1, kMaxParams>;
@@ -25,13 +26,14 @@ using Mat6P = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kMaxParams>;
 
 const Vec3 kUp = Vec3::UnitZ();
 
-enum class Motion { kStatic, kConstantVelocity, kGroundVelocity };
+enum class Motion { kStatic, kConstantVelocity, kGroundVelocity, kGroundTurn };
 
 std::string_view motion_name(Motion m) {
   switch (m) {
     case Motion::kStatic: return "static";
     case Motion::kConstantVelocity: return "constant_velocity";
     case Motion::kGroundVelocity: return "ground_constant_velocity";
+    case Motion::kGroundTurn: return "ground_constant_turn";
   }
   return "constant_velocity";
 }
@@ -42,22 +44,28 @@ struct Cues {
   bool prior = false;   // H ~ N(mean, sigma)
 };
 
-// The parameter vector: position (3) at t_ref, velocity (0, 2 horizontal, or 3), H (when size),
-// the ground's slope (2, with the ground cue), the telemetry's scale (1).
+// The parameter vector: position (3) at t_ref, velocity (0, 2 horizontal, or 3) at t_ref, the
+// turn rate (1, turning on the ground), H (when size), the ground's slope (2, with the ground
+// cue), the telemetry's scale (1).
 struct Layout {
   Motion motion = Motion::kStatic;
   Cues cues;
   [[nodiscard]] int nv() const {
-    return motion == Motion::kStatic ? 0 : motion == Motion::kGroundVelocity ? 2 : 3;
+    return motion == Motion::kStatic ? 0 : motion == Motion::kConstantVelocity ? 3 : 2;
   }
+  [[nodiscard]] bool turning() const { return motion == Motion::kGroundTurn; }
+  [[nodiscard]] int nm() const { return nv() + (turning() ? 1 : 0); }  // the motion's states
   bool scale = false;  // the telemetry's scale error eps, a nuisance state with its prior
   bool slope = false;  // the ground's slope (tan, east and north), nuisance states with their prior
-  [[nodiscard]] int n() const { return 3 + nv() + (cues.size ? 1 : 0) + (slope ? 2 : 0) + (scale ? 1 : 0); }
-  [[nodiscard]] int iH() const { return 3 + nv(); }
-  [[nodiscard]] int iS() const { return 3 + nv() + (cues.size ? 1 : 0); }
+  [[nodiscard]] int n() const { return 3 + nm() + (cues.size ? 1 : 0) + (slope ? 2 : 0) + (scale ? 1 : 0); }
+  [[nodiscard]] int iW() const { return 3 + nv(); }
+  [[nodiscard]] int iH() const { return 3 + nm(); }
+  [[nodiscard]] int iS() const { return 3 + nm() + (cues.size ? 1 : 0); }
   [[nodiscard]] int iE() const { return n() - 1; }
   // On the ground with its slope a state, the object moves on the tilted plane: v_z = s . v_xy.
-  [[nodiscard]] bool tilted() const { return motion == Motion::kGroundVelocity && slope; }
+  [[nodiscard]] bool tilted() const {
+    return (motion == Motion::kGroundVelocity || motion == Motion::kGroundTurn) && slope;
+  }
   [[nodiscard]] Vec2 slope_of(const VecP& th) const {
     return slope ? Vec2(th(iS()), th(iS() + 1)) : Vec2::Zero();
   }
@@ -163,6 +171,31 @@ bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
   return true;
 }
 
+// A turn at the rate w from the reference time: the displacement over tau is D v_xy with
+// D = [[S, -C], [C, S]], S = sin(w tau) / w, C = (1 - cos(w tau)) / w (tau I at w = 0); dS, dC
+// their derivatives in w. Series where w tau is small (their error there is below 1e-16).
+struct TurnMap {
+  double S, C, dS, dC;
+};
+TurnMap turn_map(double w, double tau) {
+  const double x = w * tau;
+  double sinc = 0, g = 0, dsinc = 0, dg = 0;
+  if (std::abs(x) < 1e-2) {
+    const double x2 = x * x;
+    sinc = 1 - x2 / 6 * (1 - x2 / 20);
+    g = x / 2 * (1 - x2 / 12 * (1 - x2 / 30));
+    dsinc = -x / 3 * (1 - x2 / 10);
+    dg = 0.5 - x2 / 8 * (1 - x2 / 18);
+  } else {
+    const double sn = std::sin(x), cs = std::cos(x);
+    sinc = sn / x;
+    g = (1 - cs) / x;
+    dsinc = (x * cs - sn) / (x * x);
+    dg = (x * sn - (1 - cs)) / (x * x);
+  }
+  return {tau * sinc, tau * g, tau * tau * dsinc, tau * tau * dg};
+}
+
 // freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the
 // variances depend on the state through dr/dq; holding them fixed during a solve keeps the cost
 // and its gradient consistent, and the solve is repeated with them taken at the optimum).
@@ -201,12 +234,26 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   }
   if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
   Eigen::Index stacked = 0;
+  // The layout's shape, in locals: the writes below could alias it, and the loop is hot.
+  const bool turning = L.turning(), tilted = L.tilted(), size = L.cues.size, scale = L.scale;
+  const int nv = L.nv(), iW = L.iW(), iS = L.iS(), iH = L.iH(), iE = L.iE();
+  const double w_turn = turning ? th(iW) : 0.0;
   for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const Observation& o = p.obs[i];
     const Measured& m = c.meas[i];
     const double tau = o.time_s - p.ref.time_s;
     const Vec3 arm = o.camera_position() - p.ref.camera_position;
-    const Vec3 q = pos + tau * vel - eps * arm;
+    Vec3 d = tau * vel;  // the displacement since the reference time
+    TurnMap tm{};
+    Vec2 d_dw = Vec2::Zero();
+    if (turning) [[unlikely]] {
+      tm = turn_map(w_turn, tau);
+      const double vx = vel.x(), vy = vel.y();
+      d.head<2>() = Vec2(tm.S * vx - tm.C * vy, tm.C * vx + tm.S * vy);
+      d.z() = slope.dot(d.head<2>());  // on the tilted plane (slope zero without it)
+      d_dw = Vec2(tm.dS * vx - tm.dC * vy, tm.dC * vx + tm.dS * vy);
+    }
+    const Vec3 q = pos + d - eps * arm;
     const Mat3 Rt = o.T_world_cam.R.transpose();
     const Vec3 qc = Rt * (q - o.camera_position());
     Vec2 xy;
@@ -223,7 +270,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     std::array<Row, 3> rows;
     int k = 0;
     rows[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
-    if (L.cues.size && m.edges) {
+    if (size && m.edges) {
       Vec2 xt, xb;
       Mat23 Jt, Jb;
       const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
@@ -271,15 +318,24 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       auto J = Jw.row(stacked);
       J.head(n).setZero();
       J.head<3>() = j;
-      for (int v = 0; v < L.nv(); ++v) J(3 + v) = tau * j(v);
-      if (L.tilted()) {
-        for (int v = 0; v < 2; ++v) {
-          J(3 + v) += tau * slope(v) * j(2);
-          J(L.iS() + v) = tau * vel(v) * j(2);
+      if (turning) [[unlikely]] {
+        // dq/dv_xy = D and dq/dw = dD/dw v_xy, with their share of q_z on the tilted plane.
+        const double jx = j(0) + slope.x() * j(2), jy = j(1) + slope.y() * j(2);
+        J(3) = jx * tm.S + jy * tm.C;
+        J(4) = -jx * tm.C + jy * tm.S;
+        J(iW) = jx * d_dw.x() + jy * d_dw.y();
+        for (int v = 0; tilted && v < 2; ++v) J(iS + v) = d(v) * j(2);
+      } else {
+        for (int v = 0; v < nv; ++v) J(3 + v) = tau * j(v);
+        if (tilted) {
+          for (int v = 0; v < 2; ++v) {
+            J(3 + v) += tau * slope(v) * j(2);
+            J(iS + v) = tau * vel(v) * j(2);
+          }
         }
       }
-      if (L.cues.size) J(L.iH()) = sw * rows[r].dH;
-      if (L.scale) J(L.iE()) = -j.dot(arm);
+      if (size) J(iH) = sw * rows[r].dH;
+      if (scale) J(iE) = -j.dot(arm);
       if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * rows[r].dq;
       rw(stacked) = sw * rows[r].r;
       if (with_info) {
@@ -368,6 +424,8 @@ constexpr double kSettledChange = 1e-3;
 // A solve takes the row sigmas again where its position moved more than this fraction of the range.
 constexpr double kRefreezeMove = 1e-2;
 constexpr int kMaxRefreezes = 4;
+// The turning fit's starts: the constant-velocity solution with w = 0 and +-this, rad/s.
+constexpr double kTurnStart = 0.3;
 constexpr double kConvergedDecrement = 1e-10;
 // A profile point needs its cost to a small fraction of one unit of chi-square only.
 constexpr double kProfileDecrement = 1e-6;
@@ -586,7 +644,7 @@ double height_from(const Context& c, const Vec3& centre, const Vec3& vel) {
 
 VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optional<double> H) {
   const Layout& L = c.layout;
-  VecP th(L.n());
+  VecP th = VecP::Zero(L.n());
   th.head<3>() = pos;
   for (int k = 0; k < L.nv(); ++k) th(3 + k) = vel(k);
   if (L.cues.size) th(L.iH()) = H ? *H : height_from(c, pos, L.velocity(th));
@@ -647,8 +705,10 @@ double chi2_upper_tail(double x, double dof) {
   return boost::math::gamma_q(0.5 * dof, 0.5 * x);
 }
 
+// every_start: try them all (the lowest cost wins), instead of stopping at the first converged
+// fit that the residuals accept or at two that agree.
 ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
-                   std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}) {
+                   std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}, bool every_start = false) {
   ModelFit out;
   out.layout = L;
   Context c = make_context(p, L, meas);
@@ -698,6 +758,7 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
       best = std::move(f);
       out.weights = c.weights;
     }
+    if (every_start) continue;
     // Enough: a converged fit that the residuals accept (the fit test's own level).
     if (best && best->converged &&
         chi2_upper_tail(best->terms.chi2, std::max(1, best->terms.rows - L.n())) >= p.options->test_alpha) {
@@ -771,11 +832,13 @@ double noise_inflation(const Problem& p, const ModelFit& m, FitTest* fit) {
   return inflate;
 }
 
-// A static fit's state in a moving layout with the same cues: v = 0, the nuisances kept. The
-// moving model contains it, so a fit started there can only lower the cost.
-VecP embed_static(const ModelFit& st, const Layout& moving) {
+// A fit's state in a larger layout with the same cues: the velocity it has (none for a static
+// fit), the turn rate 0, the nuisances kept. The larger model contains it, so a fit started there
+// can only lower the cost.
+VecP embed(const ModelFit& st, const Layout& moving) {
   VecP th = VecP::Zero(moving.n());
   th.head<3>() = st.th.head<3>();
+  for (int k = 0; k < std::min(st.layout.nv(), moving.nv()); ++k) th(3 + k) = st.th(3 + k);
   if (moving.cues.size) th(moving.iH()) = st.th(st.layout.iH());
   if (moving.slope) th.segment<2>(moving.iS()) = st.th.segment<2>(st.layout.iS());
   if (moving.scale) th(moving.iE()) = st.th(st.layout.iE());
@@ -790,7 +853,7 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   const double sv = p.options->speed_sigma_mps;
   if (!(sv > 0)) return false;
   Context c = make_context(p, moving, meas);
-  const VecP th = embed_static(*st, moving);
+  const VecP th = embed(*st, moving);
   if (st->weights.size() == p.obs.size()) c.weights = st->weights;
   Terms t;
   std::vector<std::array<double, 3>> frozen;
@@ -1007,7 +1070,7 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   const bool moving_profile = undetected && !m.accel_cov;
   if (moving_profile) {
     along.layout = m.motion_layout;
-    along.th = embed_static(m, m.motion_layout);
+    along.th = embed(m, m.motion_layout);
     along.terms.cost = m.terms.cost;  // the prior adds nothing at v = 0
     along.speed_prior = opt.speed_sigma_mps;
   }
@@ -1028,6 +1091,10 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   const bool flat = prof.sigma > 1.05 * sigma_q;
   if (flat) e.state.covariance.topLeftCorner<3, 3>() += (prof.sigma * prof.sigma - sigma_q * sigma_q) * los * los.transpose();
   if (m.layout.cues.size) e.size_m = SizeEstimate{m.th(m.layout.iH()), std::sqrt(C(shown.iH(), shown.iH()))};
+  if (m.layout.turning()) {
+    constexpr double kDeg = 180 / std::numbers::pi;
+    e.turn_rate = TurnRateEstimate{kDeg * m.th(m.layout.iW()), kDeg * std::sqrt(C(shown.iW(), shown.iW()))};
+  }
   // Information shares: tr(C I_cue), normalized over the cues (the telemetry-scale prior, a
   // nuisance, is left out), so that they sum to 1.
   double total = 0;
@@ -1098,7 +1165,8 @@ Layout make_layout(const EstimateOptions& opt, Motion mo, Cues cues) {
 
 }  // namespace
 
-std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& pos, const Vec3& vel, double height_m) {
+std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& pos, const Vec3& vel, double height_m,
+                                 double turn_rate) {
   std::vector<Measured> meas;
   for (const auto& o : p.obs) {
     const auto m = measured(o);
@@ -1121,12 +1189,14 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
       break;
     case Method::kAuto:
       if (vel.squaredNorm() > 0) mo = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
+      if (mo == Motion::kGroundVelocity && turn_rate != 0) mo = Motion::kGroundTurn;
       break;
     default: return std::nullopt;
   }
   const Layout L = make_layout(*p.options, mo, cues);
   const Context c = make_context(p, L, meas);
-  const VecP th = make_theta(c, pos, vel, height_m);
+  VecP th = make_theta(c, pos, vel, height_m);
+  if (L.turning()) th(L.iW()) = turn_rate;
   Terms t;
   std::vector<std::array<double, 3>> frozen;
   if (!evaluate(c, th, &t, false, &frozen)) return std::nullopt;
@@ -1282,7 +1352,7 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
   // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
   std::vector<VecP> from_static;
-  if (st.status == Status::kOk) from_static.push_back(embed_static(st, layout(moving, avail)));
+  if (st.status == Status::kOk) from_static.push_back(embed(st, layout(moving, avail)));
   ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
   ModelFit st_shown = st;
   if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
@@ -1300,6 +1370,62 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
                          keep_static ? "kept" : "rejected", lr, q, p_lr);
   } else if (keep_static) {
     choice = "static model (the moving model has no fit)";
+  }
+  const bool mv_solved = mv.status == Status::kOk || (mv.status == Status::kUnobservable && mv.th.size() > 0);
+  if (!keep_static && mv_solved && moving == Motion::kGroundVelocity && opt.turn_alpha > 0) {
+    // A turning target: the constant-velocity fit absorbs a turn at another range, and the fit
+    // test does not see it. The turn rate w as one more state (math.md §11.17): its score test at
+    // the constant-velocity solution (w = 0) first, one evaluation; where that rejects w = 0, the
+    // turning fit, kept where its likelihood ratio rejects w = 0 as well.
+    const Layout turn = layout(Motion::kGroundTurn, avail);
+    const VecP at_cv = embed(mv, turn);
+    const double scale2 = std::max(1.0, mv.dof() > 0 ? mv.terms.chi2 / mv.dof() : 1.0);
+    double score = 0;
+    {
+      Context c = make_context(p, turn, meas);
+      if (mv.weights.size() == p.obs.size()) c.weights = mv.weights;
+      Terms t;
+      std::vector<std::array<double, 3>> frozen;
+      double rc = 0;
+      if (evaluate(c, at_cv, &t, false, &frozen)) {
+        if (const auto inv = scaled_inverse(t.H, &rc); inv && rc >= opt.min_rcond) score = t.g.dot(*inv * t.g) / scale2;
+      }
+    }
+    // A constant-velocity answer that cannot range the target (the turn taken for a walk far
+    // away) is no place for a local test: there the turning fit is tried as well.
+    const Vec3 los = mv.th.head<3>() - p.ref.camera_position;
+    const double range = los.norm();
+    const double range_var =
+        mv.cov.size() > 0 ? los.dot(mv.cov.topLeftCorner<3, 3>() * los) / (range * range) : INFINITY;
+    const bool unranged = !(std::sqrt(range_var) <= opt.max_range_sigma_ratio * range);
+    if (unranged || chi2_upper_tail(score, 1) < opt.model_alpha) {
+      std::vector<VecP> starts;
+      for (const double w : {0.0, kTurnStart, -kTurnStart}) {
+        starts.push_back(at_cv);
+        starts.back()(turn.iW()) = w;
+      }
+      // And the static solution walking at the linear solution's velocity, turning either way:
+      // where the constant-velocity solution is far off (unranged above all), the turning one
+      // is not near it. Every start is tried (the likelihood in w has more than one minimum).
+      if (st.status == Status::kOk && !extra.empty()) {
+        for (const double w : {kTurnStart, -kTurnStart}) {
+          VecP t = embed(st, turn);
+          t.segment<2>(3) = extra.front().segment<2>(3);
+          t(turn.iW()) = w;
+          starts.push_back(t);
+        }
+      }
+      ModelFit ct = fit_model(p, turn, meas, extra, starts, true);
+      if (ct.status == Status::kOk) {
+        const double lr = std::max(0.0, mv.terms.chi2 - ct.terms.chi2) / scale2;
+        const double p_lr = chi2_upper_tail(lr, 1);
+        const bool turns = p_lr < opt.turn_alpha;
+        choice += fmt::format("; turn {} (score {:.1f}, likelihood ratio {:.1f} on 1 dof, p = {:.2g}; {:.3g} deg/s)",
+                              turns ? "model chosen" : "not confirmed", score, lr, p_lr,
+                              ct.th(turn.iW()) * 180 / std::numbers::pi);
+        if (turns) mv = std::move(ct);
+      }
+    }
   }
   if (!keep_static && mv.status == Status::kOk) undetected_acceleration(p, meas, &mv);
   Estimate e = keep_static ? to_estimate(p, st_shown, meas, name, avail, boxes) : to_estimate(p, mv, meas, name, avail, boxes);

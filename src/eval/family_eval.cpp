@@ -299,6 +299,7 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
       std::optional<Mat6> crlb_all, crlb_paper4;
       std::map<Method, std::optional<Mat6>> crlb_upright;
       TargetState truth_last;
+      double turn_at_last = 0;  // rad/s
       const bool have_truth = !obs.empty() && truth.count(obs.back().frame);
       if (have_truth) {
         const TruthRow& r = *truth.at(obs.back().frame);
@@ -307,6 +308,12 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
         truth_last.position = r.p_world;
         truth_last.velocity = r.v_world;
         crlb_all = crlb(truth_last, obs);
+        // A target turning at the last observation: auto's bound is its turning model's.
+        const sim::TargetOptions& target = trial.targets.front();
+        if (target.motion == sim::TargetMotion::kCurved && r.time_s >= target.turn_start_s.value_or(-INFINITY) &&
+            r.time_s <= target.turn_end_s.value_or(INFINITY)) {
+          turn_at_last = deg2rad(target.turn_rate_deg_s);
+        }
         if (obs.size() >= 4) {
           const std::vector<Observation> four{obs[0], obs[1], obs[obs.size() - 2], obs.back()};
           crlb_paper4 = crlb(truth_last, four);
@@ -323,7 +330,8 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
           if (upright(spec.method)) {
             if (!crlb_upright.count(spec.method)) {
               crlb_upright[spec.method] =
-                  upright_crlb(spec.method, truth_last, trial.targets.front().height_m, obs, base);
+                  upright_crlb(spec.method, truth_last, trial.targets.front().height_m, obs, base,
+                               spec.method == Method::kAuto ? turn_at_last : 0.0);
             }
             c = crlb_upright.at(spec.method);
           } else {

@@ -59,6 +59,7 @@ Json target_json(const TargetResult& t) {
   j["cues"] = Json::object();
   for (const CueShare& c : e.cues) j["cues"][c.cue] = c.share;
   j["size_m"] = e.size_m ? Json{{"value", e.size_m->value_m}, {"sigma", e.size_m->sigma_m}} : Json(nullptr);
+  if (e.turn_rate) j["turn_rate_deg_s"] = {{"value", e.turn_rate->value_deg_s}, {"sigma", e.turn_rate->sigma_deg_s}};
   j["rejected_frames"] = e.rejected_frames;
   if (e.fit) {
     j["fit"] = {{"chi2", e.fit->chi2},
@@ -179,6 +180,13 @@ class Reader {
       e.size_m = SizeEstimate{number(at(v, "value", w), w + "value"), number(at(v, "sigma", w), w + "sigma")};
       if (!(e.size_m->value_m > 0)) throw InputError(path_, 0, w + "value", "must be positive");
       if (!(e.size_m->sigma_m >= 0)) throw InputError(path_, 0, w + "sigma", "must not be negative");
+    }
+    if (present(j, "turn_rate_deg_s")) {
+      const Json& v = j["turn_rate_deg_s"];
+      if (!v.is_object()) throw InputError(path_, 0, f("turn_rate_deg_s"), "must be an object or null");
+      const std::string w = f("turn_rate_deg_s") + ".";
+      e.turn_rate = TurnRateEstimate{number(at(v, "value", w), w + "value"), number(at(v, "sigma", w), w + "sigma")};
+      if (!(e.turn_rate->sigma_deg_s >= 0)) throw InputError(path_, 0, w + "sigma", "must not be negative");
     }
     if (present(j, "rejected_frames")) {
       const Json& v = j["rejected_frames"];

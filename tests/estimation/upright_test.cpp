@@ -28,9 +28,18 @@ struct Upright {
   // A manoeuvre: before this time the target moved at this velocity instead (and reached the
   // state's line there).
   std::optional<std::pair<double, Vec3>> before;
+  // Turning on the ground at this rate (rad/s, counterclockwise) through state at state.time_s.
+  double turn_rate = 0;
 
   [[nodiscard]] Vec3 at(double t) const {
     if (before && t < before->first) return state.position_at(before->first) + (t - before->first) * before->second;
+    if (turn_rate != 0) {
+      // The heading at time t is turn_rate (t - t_ref) from the reference one: integrate it.
+      const double w = turn_rate, d = t - state.time_s;
+      const Vec2 v = state.velocity.head<2>();
+      const double S = std::sin(w * d) / w, C = (1 - std::cos(w * d)) / w;
+      return state.position + Vec3(S * v.x() - C * v.y(), C * v.x() + S * v.y(), 0);
+    }
     const double d = t - state.time_s;
     return state.position_at(t) + 0.5 * d * d * accel;
   }
@@ -359,6 +368,7 @@ TEST(Upright, AnUndetectedVelocityChangeIsInAutosMovingCovariance) {
   EstimateOptions with = exact_model();
   with.velocity_change_sigma_mps = dv;
   with.manoeuvre_windows = false;  // the allowance over all the frames, even where the fit rejects them
+  with.turn_alpha = 0;  // the constant-velocity model's allowance (a lateral acceleration can pass for a turn)
   const auto poses = testing::poses(g);
   const double sa = dv / (poses.back().first - poses.front().first);
   std::mt19937_64 rng(20);
@@ -378,6 +388,7 @@ TEST(Upright, AnUndetectedVelocityChangeIsInAutosMovingCovariance) {
     nees.push_back(nees3(a, truth));
     EstimateOptions without = exact_model();
     without.manoeuvre_windows = false;
+    without.turn_alpha = 0;
     const Estimate own = estimate(Method::kAuto, obs, without);
     ASSERT_TRUE(own.ok() && own.model == a.model) << own.message;
     EXPECT_EQ(own.state.position, a.state.position);
@@ -598,6 +609,74 @@ TEST(Upright, AManoeuvreIsAnsweredFromTheRecentWindowThatFits) {
   for (double x : nees_off) sum_off += x;
   EXPECT_GT(sum_off, testing::chi2_quantile(3.0 * static_cast<double>(nees_off.size()), kZ99))
       << "mean NEES over all the frames " << sum_off / static_cast<double>(nees_off.size());
+}
+
+// A target walking a circle: the constant-velocity fit takes the turn for a straight walk at
+// another range, with residuals its test accepts; with the turn rate as a state (math.md §11.16)
+// auto finds it, at the bound of that model, and says so.
+TEST(Upright, ATurningTargetIsAnsweredByTheTurnModel) {
+  Geometry g;
+  Upright u = paper_target(g, 1.5);
+  u.state = testing::paper_target(g, 45, 10, 1.5, false, 21, 40);  // the curved preset's target
+  u.state.position.z() = 0.5 * u.height;
+  u.turn_rate = deg2rad(-20.0);  // 156 degrees over the 7.8 s flight
+  // All the frames, one fit: a fit test failing by chance (probability test_alpha) would send
+  // the answer to a recent window or a robust refit.
+  EstimateOptions opt = exact_model();
+  opt.manoeuvre_windows = false;
+  opt.robust_retry = false;
+  EstimateOptions straight = opt;
+  straight.turn_alpha = 0;
+  std::mt19937_64 rng(41);
+  const auto bound = upright_crlb(Method::kAuto, u.state, u.height, boxes(g, u, 3.0, 3.0, rng), opt,
+                                  u.turn_rate);
+  ASSERT_TRUE(bound.has_value());
+  const Mat3 C = bound->topLeftCorner<3, 3>();
+  std::vector<double> nees, nees_bound, rate_z;
+  int straight_covered = 0;
+  const int trials = 60;
+  for (int i = 0; i < trials; ++i) {
+    const auto obs = boxes(g, u, 3.0, 3.0, rng);
+    ASSERT_EQ(obs.size(), 40u);
+    const Estimate a = estimate(Method::kAuto, obs, opt);
+    ASSERT_TRUE(a.ok()) << a.message;
+    ASSERT_EQ(a.model, "ground_constant_turn") << a.message;
+    ASSERT_TRUE(a.turn_rate.has_value());
+    EXPECT_NE(a.message.find("turn model chosen"), std::string::npos) << a.message;
+    nees.push_back(nees3(a, u.state.position));
+    const Vec3 d = a.state.position - u.state.position;
+    nees_bound.push_back(d.dot(C.ldlt().solve(d)));
+    rate_z.push_back((a.turn_rate->value_deg_s + 20.0) / a.turn_rate->sigma_deg_s);
+    // Without the turn: answers whose ellipsoids miss the truth (the fit test passes them).
+    const Estimate b = estimate(Method::kAuto, obs, straight);
+    if (b.ok() && nees3(b, u.state.position) <= kChi2Dof3P95) ++straight_covered;
+  }
+  expect_consistent(nees);
+  expect_consistent(nees_bound);
+  // The turn rate's error in its own sigmas: chi-square(n) over the trials.
+  double sum = 0;
+  for (const double z : rate_z) sum += z * z;
+  EXPECT_LT(sum, testing::chi2_quantile(trials, kZ99)) << "mean squared z " << sum / trials;
+  EXPECT_GT(sum, testing::chi2_quantile(trials, -kZ99)) << "mean squared z " << sum / trials;
+  EXPECT_LT(straight_covered, trials / 2);
+}
+
+// A target walking straight keeps the constant-velocity model: a turn is taken on strong
+// evidence only (the score test at 1 %, the likelihood ratio at turn_alpha = 1e-8).
+TEST(Upright, AStraightWalkDoesNotTurn) {
+  Geometry g;
+  const Upright u = paper_target(g, 1.5);
+  EstimateOptions opt = exact_model();
+  EXPECT_EQ(opt.turn_alpha, 1e-8);  // the default
+  std::mt19937_64 rng(42);
+  for (int i = 0; i < 100; ++i) {
+    const Estimate a = estimate(Method::kAuto, boxes(g, u, 3.0, 3.0, rng), opt);
+    ASSERT_TRUE(a.ok()) << a.message;
+    EXPECT_EQ(a.model, "ground_constant_velocity") << a.message;
+    EXPECT_FALSE(a.turn_rate.has_value());
+  }
+  opt.turn_alpha = -1;
+  EXPECT_EQ(opt.validate().rfind("turn_alpha ", 0), 0u) << opt.validate();
 }
 
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {

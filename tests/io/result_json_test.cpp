@@ -117,15 +117,17 @@ TEST(ResultJson, RoundTrip) {
   EXPECT_FALSE(b.geodetic);
 }
 
-// The additions of issue 10: model, cues, size_m, rejected_frames, fit, covariance_first_order.
+// The additions of issue 10: model, cues, size_m, turn_rate_deg_s, rejected_frames, fit,
+// covariance_first_order.
 TEST(ResultJson, ModelCuesFitRoundTrip) {
   const TempDir dir;
   TargetResult t = ok_target();
   Estimate& e = t.estimate;
   e.method = "auto";
-  e.model = "ground_constant_velocity";
+  e.model = "ground_constant_turn";
   e.cues = {{"bearings", 0.625}, {"size", 0.125}, {"ground", 0.25}};
   e.size_m = SizeEstimate{1.7125, 0.0625};
+  e.turn_rate = TurnRateEstimate{-20.5, 1.25};
   e.rejected_frames = {7, 12};
   e.fit = FitTest{81.5, 74, 0.25859, 1.0 / 3, "cauchy"};
   TargetResult plain = unobservable_target();  // the defaults: written, read back unchanged
@@ -135,13 +137,19 @@ TEST(ResultJson, ModelCuesFitRoundTrip) {
   EXPECT_NE(json.find("\"cues\": {\n        \"bearings\": 0.625,"), std::string::npos) << json;
   EXPECT_NE(json.find("\"cues\": {},"), std::string::npos) << json;
   EXPECT_NE(json.find("\"size_m\": null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"turn_rate_deg_s\": {\n        \"value\": -20.5,\n        \"sigma\": 1.25"), std::string::npos)
+      << json;
+  EXPECT_EQ(json.find("\"turn_rate_deg_s\""), json.rfind("\"turn_rate_deg_s\""));  // only where there is one
   EXPECT_NE(json.find("\"fit\": null"), std::string::npos) << json;
   EXPECT_NE(json.find("\"rejected_frames\": []"), std::string::npos) << json;
   EXPECT_NE(json.find("\"covariance_first_order\": false"), std::string::npos) << json;
   const LocalizeResult back = read_result_file(dir.write("r.json", json));
   ASSERT_EQ(back.targets.size(), 2U);
   const Estimate& a = back.targets[0].estimate;
-  EXPECT_EQ(a.model, "ground_constant_velocity");
+  EXPECT_EQ(a.model, "ground_constant_turn");
+  ASSERT_TRUE(a.turn_rate);
+  EXPECT_EQ(a.turn_rate->value_deg_s, -20.5);
+  EXPECT_EQ(a.turn_rate->sigma_deg_s, 1.25);
   ASSERT_EQ(a.cues.size(), 3U);  // in the order written
   EXPECT_EQ(a.cues[0].cue, "bearings");
   EXPECT_EQ(a.cues[0].share, 0.625);
@@ -162,6 +170,7 @@ TEST(ResultJson, ModelCuesFitRoundTrip) {
   EXPECT_EQ(b.model, "constant_velocity");
   EXPECT_TRUE(b.cues.empty());
   EXPECT_FALSE(b.size_m);
+  EXPECT_FALSE(b.turn_rate);
   EXPECT_TRUE(b.rejected_frames.empty());
   EXPECT_FALSE(b.fit);
   // A fit without a noise scale, and a first-order covariance.
@@ -261,6 +270,10 @@ TEST(ResultJson, Errors) {
   fails("size_value.json", extra(R"("size_m": {"sigma": 0.1})"), 0, "targets[0].size_m.value");
   fails("size_neg.json", extra(R"("size_m": {"value": -1, "sigma": 0.1})"), 0, "targets[0].size_m.value");
   fails("size_sigma.json", extra(R"("size_m": {"value": 1.7, "sigma": -0.1})"), 0, "targets[0].size_m.sigma");
+  fails("turn.json", extra(R"("turn_rate_deg_s": -20)"), 0, "targets[0].turn_rate_deg_s");
+  fails("turn_value.json", extra(R"("turn_rate_deg_s": {"sigma": 1})"), 0, "targets[0].turn_rate_deg_s.value");
+  fails("turn_sigma.json", extra(R"("turn_rate_deg_s": {"value": -20, "sigma": -1})"), 0,
+        "targets[0].turn_rate_deg_s.sigma");
   fails("rejected.json", extra(R"("rejected_frames": 3)"), 0, "targets[0].rejected_frames");
   fails("rejected_int.json", extra(R"("rejected_frames": [3.5])"), 0, "targets[0].rejected_frames");
   fails("fit.json", extra(R"("fit": "good")"), 0, "targets[0].fit");

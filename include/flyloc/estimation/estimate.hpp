@@ -59,6 +59,13 @@ struct SizeEstimate {
   double sigma_m = 0;
 };
 
+/// The turn rate of a target turning on the ground (model "ground_constant_turn"),
+/// counterclockwise seen from above.
+struct TurnRateEstimate {
+  double value_deg_s = 0;
+  double sigma_deg_s = 0;
+};
+
 struct Estimate {
   Status status = Status::kFailed;
   std::string message;     ///< always set; safe to show a user
@@ -68,11 +75,14 @@ struct Estimate {
   std::vector<int> frames_used;
   int iterations = 0;      ///< iterative methods; 0 otherwise
   double cost = 0;         ///< final 0.5 * sum of squared whitened residuals (mle), else 0
-  /// The motion model the state assumes: "static", "constant_velocity" or
-  /// "ground_constant_velocity" (constant velocity with the base on the ground).
+  /// The motion model the state assumes: "static", "constant_velocity",
+  /// "ground_constant_velocity" (constant velocity with the base on the ground) or
+  /// "ground_constant_turn" (on the ground at a constant speed and turn rate; the velocity is the
+  /// one at the reference frame).
   std::string model = "constant_velocity";
   std::vector<CueShare> cues;          ///< the cues of the likelihood (empty: closed forms, linear)
   std::optional<SizeEstimate> size_m;  ///< the object's height, when the size cue was used
+  std::optional<TurnRateEstimate> turn_rate;  ///< model "ground_constant_turn" only
   std::vector<int> rejected_frames;    ///< frames the robust fit left out as outliers
   std::optional<FitTest> fit;          ///< goodness of fit, for the likelihood methods
   /// true: the covariance is a first-order propagation, not checked against the errors (linear,

@@ -79,6 +79,12 @@ struct EstimateOptions {
   /// auto keeps the static model unless the likelihood-ratio test of the moving model's
   /// improvement has a p-value below this.
   double model_alpha = 0.01;
+  /// auto's moving answer turns (a turn rate as one more state) where the score test at the
+  /// constant-velocity solution has a p-value below model_alpha and the likelihood ratio one
+  /// below this: a turn moves the answer along its weakest direction, the range, and near the
+  /// depth ambiguity the ratio's tail is far heavier than chi-square(1)'s (docs/math.md §11.17).
+  /// 0: no turn model.
+  double turn_alpha = 1e-8;
   /// When auto keeps the static model, a slow motion the test could not detect still moves the
   /// answer: its covariance is the moving model's at the static solution with a prior
   /// N(0, speed_sigma_mps^2) on each velocity component. 0: the static model's own covariance.
