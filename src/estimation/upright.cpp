@@ -134,10 +134,19 @@ struct Terms {
   std::vector<double> sq;            // per frame squared residual norm
 };
 
+// A frame's geometry that no state changes, taken once per context: the solves evaluate every
+// frame tens of times.
+struct FrameGeometry {
+  Mat3 Rt;     // R^T, world to camera
+  Vec3 arm;    // camera position - the reference camera's
+  double tau;  // time from the reference, s
+};
+
 struct Context {
   const Problem* p = nullptr;
   Layout layout;
   std::vector<Measured> meas;
+  std::vector<FrameGeometry> frames;
   double ground_z = 0;      // the ground's height, m
   double ground_sigma = 1;  // of the ground's height under the cameras, m (the agl's own)
   double slope_sigma = 0;   // tan of the ground slope's 1-sigma
@@ -204,10 +213,11 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const Observation& o = p.obs[i];
     const Measured& m = c.meas[i];
-    const double tau = o.time_s - p.ref.time_s;
-    const Vec3 arm = o.camera_position() - p.ref.camera_position;
+    const FrameGeometry& fg = c.frames[i];
+    const double tau = fg.tau;
+    const Vec3& arm = fg.arm;
     const Vec3 q = pos + tau * vel - eps * arm;
-    const Mat3 Rt = o.T_world_cam.R.transpose();
+    const Mat3& Rt = fg.Rt;
     const Vec3 qc = Rt * (q - o.camera_position());
     Vec2 xy;
     Mat23 Jc;
@@ -620,6 +630,11 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
   c.p = &p;
   c.layout = L;
   c.meas = meas;
+  c.frames.reserve(p.obs.size());
+  for (const auto& o : p.obs) {
+    c.frames.push_back({o.T_world_cam.R.transpose(), o.camera_position() - p.ref.camera_position,
+                        o.time_s - p.ref.time_s});
+  }
   const EstimateOptions& opt = *p.options;
   c.camera_var = opt.camera_sigma_m * opt.camera_sigma_m;
   if (opt.size_prior_m) {
