@@ -8,9 +8,11 @@
 #include <array>
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
+#include <cstdint>
 #include <fmt/format.h>
 #include <optional>
 
+#include "flyloc/core/check.hpp"
 #include "flyloc/estimation/metrics.hpp"
 #include "solvers.hpp"
 
@@ -132,7 +134,24 @@ struct Terms {
   int rows = 0;
   std::vector<MatP> info;  // per cue J^T W J (when asked for; on the heap, so that Terms move cheaply)
   std::vector<double> sq;            // per frame squared residual norm
+  // > 0: H and g are not formed yet; the row stack's evaluation of that id has them (complete_terms).
+  std::uint64_t pending = 0;
 };
+
+// The frames' whitened rows times sqrt(weight), stacked (at most 3 per frame): the latest
+// evaluation's on this thread.
+struct RowStack {
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> A;
+  Eigen::Index rows = 0;
+  std::uint64_t id = 0;  // of the evaluation it holds
+};
+
+RowStack& row_stack() {
+  thread_local RowStack s;
+  return s;
+}
 
 // A frame's geometry that no state changes, taken once per context: the solves evaluate every
 // frame tens of times.
@@ -172,13 +191,88 @@ bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
   return true;
 }
 
+// The pseudo-rows (the ground and its slope, the size prior, the telemetry's scale, the speed
+// prior), each handed to row(r, dr/dtheta, cue), always in this order.
+template <class RowFn>
+void pseudo_rows(const Context& c, const VecP& th, RowFn&& row) {
+  const Layout& L = c.layout;
+  const int n = L.n();
+  const EstimateOptions& opt = *c.p->options;
+  const Vec3 pos = th.head<3>();
+  const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
+  const double eps = L.scale ? th(L.iE()) : 0.0;
+  if (L.cues.ground) {
+    // The base on the ground: a plane through the ground under the cameras, tilted by the slope.
+    RowP J = RowP::Zero(n);
+    J(2) = 1;
+    J(L.iH()) = -0.5;
+    double res = pos.z() - Hh - c.ground_z;
+    if (L.slope) {
+      const Vec2 d = pos.head<2>() - c.camera_centroid;
+      const Vec2 sl(th(L.iS()), th(L.iS() + 1));
+      res -= sl.dot(d);
+      J(0) = -sl.x();
+      J(1) = -sl.y();
+      J(L.iS()) = -d.x();
+      J(L.iS() + 1) = -d.y();
+    }
+    row(res / c.ground_sigma, RowP(J / c.ground_sigma), kGround);
+    for (int k = 0; L.slope && k < 2; ++k) {
+      RowP Jk = RowP::Zero(n);
+      Jk(L.iS() + k) = 1 / c.slope_sigma;
+      row(th(L.iS() + k) / c.slope_sigma, Jk, kGround);
+    }
+  }
+  if (L.cues.prior) {
+    RowP J = RowP::Zero(n);
+    J(L.iH()) = 1 / c.prior_sigma;
+    row((th(L.iH()) - c.prior_mean) / c.prior_sigma, J, kPrior);
+  }
+  if (L.scale) {
+    RowP J = RowP::Zero(n);
+    J(L.iE()) = 1 / opt.baseline_sigma;
+    row(eps / opt.baseline_sigma, J, kTelemetry);
+  }
+  for (int k = 0; c.speed_prior > 0 && k < L.nv(); ++k) {
+    // A nuisance prior like the telemetry's scale's, not a cue.
+    RowP J = RowP::Zero(n);
+    J(3 + k) = 1 / c.speed_prior;
+    row(th(3 + k) / c.speed_prior, J, kTelemetry);
+  }
+}
+
+// H and g of an evaluation made with normal false (no-op for one that has them): from the row
+// stack, which must still hold its rows, and the pseudo-rows.
+void complete_terms(const Context& c, const VecP& th, Terms* t) {
+  if (t->pending == 0) return;
+  const RowStack& st = row_stack();
+  FLYLOC_CHECK(t->pending == st.id, "the row stack holds another evaluation's rows");
+  const int n = c.layout.n();
+  // One product for all frames' rows: J^T W J and J^T W r.
+  const auto J = st.J.topLeftCorner(st.rows, n);
+  // Column dot products, the lower triangle mirrored: at n <= 10 columns this beats a general
+  // matrix product, whose packing costs more than the arithmetic.
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b <= a; ++b) t->H(a, b) = t->H(b, a) = J.col(a).dot(J.col(b));
+    t->g(a) = J.col(a).dot(st.r.head(st.rows));
+  }
+  pseudo_rows(c, th, [&](double r, const RowP& Jp, Cue) {
+    t->H.noalias() += Jp.transpose() * Jp;
+    t->g.noalias() += Jp.transpose() * r;
+  });
+  t->pending = 0;
+}
+
 // freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the
 // variances depend on the state through dr/dq; holding them fixed during a solve keeps the cost
 // and its gradient consistent, and the solve is repeated with them taken at the optimum).
 // accel: the information's cross term of theta and a constant target acceleration a (q gains
 // tau^2 / 2 a), n x 3, for undetected_acceleration.
+// normal false: the cost, chi-square and rows only, H and g left to complete_terms (a trial step
+// that may be rejected needs no more).
 bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
-              std::vector<std::array<double, 3>>* freeze = nullptr, Eigen::MatrixXd* accel = nullptr) {
+              std::vector<std::array<double, 3>>* freeze = nullptr, Eigen::MatrixXd* accel = nullptr,
+              bool normal = true) {
   const Layout& L = c.layout;
   const int n = L.n();
   const Problem& p = *c.p;
@@ -199,10 +293,13 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
   // Camera i at c_ref + (1 + eps)(c_i - c_ref): the same as the target shifted by -eps arm.
   const double eps = L.scale ? th(L.iE()) : 0.0;
-  // The frames' whitened rows times sqrt(weight), stacked (at most 3 per frame).
-  thread_local Eigen::MatrixXd Jw;
-  thread_local Eigen::VectorXd rw;
-  thread_local Eigen::Matrix<double, Eigen::Dynamic, 3> Aw;
+  RowStack& st = row_stack();
+  Eigen::MatrixXd& Jw = st.J;
+  Eigen::VectorXd& rw = st.r;
+  Eigen::Matrix<double, Eigen::Dynamic, 3>& Aw = st.A;
+  ++st.id;
+  st.rows = 0;
+  t->pending = 0;
   const auto max_rows = static_cast<Eigen::Index>(3 * p.obs.size());
   if (Jw.rows() < max_rows) {
     Jw.resize(max_rows, kMaxParams);
@@ -299,63 +396,16 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       ++stacked;
     }
   }
-  {
-    // One product for all frames' rows: J^T W J and J^T W r.
-    const auto J = Jw.topLeftCorner(stacked, n);
-    if (accel) *accel = J.transpose() * Aw.topRows(stacked);
-    // Column dot products, the lower triangle mirrored: at n <= 10 columns this beats a general
-    // matrix product, whose packing costs more than the arithmetic.
-    for (int a = 0; a < n; ++a) {
-      for (int b = 0; b <= a; ++b) t->H(a, b) = t->H(b, a) = J.col(a).dot(J.col(b));
-      t->g(a) = J.col(a).dot(rw.head(stacked));
-    }
-  }
-  const auto pseudo = [&](double r, const RowP& J, Cue cu) {
+  st.rows = stacked;
+  if (accel) *accel = Jw.topLeftCorner(stacked, n).transpose() * Aw.topRows(stacked);
+  pseudo_rows(c, th, [&](double r, const RowP& J, Cue cu) {
     t->chi2 += r * r;
     t->cost += 0.5 * r * r;
     t->rows += 1;
-    t->H.noalias() += J.transpose() * J;
-    t->g.noalias() += J.transpose() * r;
     if (with_info) t->info[cu].noalias() += J.transpose() * J;
-  };
-  if (L.cues.ground) {
-    // The base on the ground: a plane through the ground under the cameras, tilted by the slope.
-    RowP J = RowP::Zero(n);
-    J(2) = 1;
-    J(L.iH()) = -0.5;
-    double res = pos.z() - Hh - c.ground_z;
-    if (L.slope) {
-      const Vec2 d = pos.head<2>() - c.camera_centroid;
-      const Vec2 sl(th(L.iS()), th(L.iS() + 1));
-      res -= sl.dot(d);
-      J(0) = -sl.x();
-      J(1) = -sl.y();
-      J(L.iS()) = -d.x();
-      J(L.iS() + 1) = -d.y();
-    }
-    pseudo(res / c.ground_sigma, RowP(J / c.ground_sigma), kGround);
-    for (int k = 0; L.slope && k < 2; ++k) {
-      RowP Jk = RowP::Zero(n);
-      Jk(L.iS() + k) = 1 / c.slope_sigma;
-      pseudo(th(L.iS() + k) / c.slope_sigma, Jk, kGround);
-    }
-  }
-  if (L.cues.prior) {
-    RowP J = RowP::Zero(n);
-    J(L.iH()) = 1 / c.prior_sigma;
-    pseudo((th(L.iH()) - c.prior_mean) / c.prior_sigma, J, kPrior);
-  }
-  if (L.scale) {
-    RowP J = RowP::Zero(n);
-    J(L.iE()) = 1 / opt.baseline_sigma;
-    pseudo(eps / opt.baseline_sigma, J, kTelemetry);
-  }
-  for (int k = 0; c.speed_prior > 0 && k < L.nv(); ++k) {
-    // A nuisance prior like the telemetry's scale's, not a cue.
-    RowP J = RowP::Zero(n);
-    J(3 + k) = 1 / c.speed_prior;
-    pseudo(th(3 + k) / c.speed_prior, J, kTelemetry);
-  }
+  });
+  t->pending = st.id;
+  if (normal) complete_terms(c, th, t);
   return true;
 }
 
@@ -434,6 +484,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   if (pinned) tangent(th);
   Vec3 frozen_at = th.head<3>();
   int refreezes = 0;
+  Terms t_new;  // a trial step's (its buffers kept across steps)
   for (; it < opt.max_iterations && !converged; ++it) {
     bool accepted = false;
     while (!accepted && lambda < 1e12) {
@@ -452,16 +503,11 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
         th_new = th + Hd.ldlt().solve(-t.g);
       }
       const VecP delta = th_new - th;
-      Terms t_new;
-      if (delta.allFinite() && evaluate(c, th_new, &t_new, false) && t_new.cost <= t.cost) {
-        // Converged when a full Gauss-Newton step from here would lower the cost by rounding only
-        // (a tiny damped step is no proof: the likelihood can be long and flat).
+      // The cost decides; H and g only for a step that is kept with these row sigmas.
+      if (delta.allFinite() && evaluate(c, th_new, &t_new, false, nullptr, nullptr, false) && t_new.cost <= t.cost) {
         if (pinned) tangent(th_new);
-        const double decrement = decrement_of(t_new);
-        converged = std::isfinite(decrement) &&
-                    decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t_new.cost);
         th = th_new;
-        t = std::move(t_new);
+        std::swap(t, t_new);
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
         // Far from where the row sigmas were taken: take them here (the same fixed point, reached
@@ -474,6 +520,13 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
           c.row_inv_sd = std::move(fr);
           frozen_at = th.head<3>();
           converged = false;
+        } else {
+          // Converged when a full Gauss-Newton step from here would lower the cost by rounding
+          // only (a tiny damped step is no proof: the likelihood can be long and flat).
+          complete_terms(c, th, &t);
+          const double decrement = decrement_of(t);
+          converged = std::isfinite(decrement) &&
+                      decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t.cost);
         }
       } else {
         lambda *= 10;
