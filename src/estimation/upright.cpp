@@ -9,6 +9,7 @@
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
 #include <optional>
 
@@ -161,6 +162,25 @@ struct FrameGeometry {
   double tau;  // time from the reference, s
 };
 
+// A frame's row in normalized image units before whitening: (residual, dr/dq, dr/dH) and the cue
+// it informs. dr/dtheta follows from dr/dq.
+struct RawRow {
+  double r;
+  Eigen::RowVector3d dq;
+  double dH;
+  Cue cue;
+};
+
+// The frames' raw rows at one state (at most 3 per frame). They depend on the state alone, not on
+// the row sigmas or weights: an evaluation at the state of the one before (the sigmas taken again,
+// reweighted, settled) takes them from here and projects nothing.
+struct RawRows {
+  std::vector<std::array<RawRow, 3>> rows;
+  std::vector<int> count;
+  VecP th;
+  bool valid = false;
+};
+
 struct Context {
   const Problem* p = nullptr;
   Layout layout;
@@ -176,7 +196,13 @@ struct Context {
   std::vector<std::array<double, 3>> row_inv_sd;  // each row's 1 / sigma, frozen per solve
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
   double speed_prior = 0;  // > 0: each velocity state ~ N(0, speed_prior^2) (a static answer's profile)
+  mutable RawRows raw;     // the latest evaluation's (a cache: evaluate sees the context as const)
 };
+
+// The same state, bit for bit.
+bool same_state(const VecP& a, const VecP& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
 
 // Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
 // whose rows are (R^T's row - x or y times R^T's last row) / z. Rt: R^T.
@@ -306,6 +332,13 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     rw.resize(max_rows);
   }
   if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
+  RawRows& raw = c.raw;
+  const bool reuse = raw.valid && same_state(raw.th, th);
+  if (!reuse) {
+    raw.valid = false;
+    raw.rows.resize(p.obs.size());
+    raw.count.resize(p.obs.size());
+  }
   Eigen::Index stacked = 0;
   for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const Observation& o = p.obs[i];
@@ -313,51 +346,49 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     const FrameGeometry& fg = c.frames[i];
     const double tau = fg.tau;
     const Vec3& arm = fg.arm;
-    const Vec3 q = pos + tau * vel - eps * arm;
-    const Mat3& Rt = fg.Rt;
-    const Vec3 qc = Rt * (q - o.camera_position());
-    Vec2 xy;
-    Mat23 Jc;
-    if (!project(Rt, qc, &xy, &Jc)) return false;
-    // Rows in normalized image units, each as (residual, dr/dq, dr/dH) and the cue it informs;
-    // whitened below, once their camera-noise share is known. dr/dtheta follows from dr/dq.
-    struct Row {
-      double r;
-      Eigen::RowVector3d dq;
-      double dH;
-      Cue cue;
-    };
-    std::array<Row, 3> rows;
-    int k = 0;
-    rows[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
-    if (L.cues.size && m.edges) {
-      Vec2 xt, xb;
-      Mat23 Jt, Jb;
-      const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
-      if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
-      const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
-      // The top is 1/2 H above the centre, the bottom 1/2 H below.
-      const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
-      // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
-      const double h = std::sqrt(0.5);
-      rows[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
-      rows[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
-    } else {
-      rows[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
+    if (!reuse) {
+      const Vec3 q = pos + tau * vel - eps * arm;
+      const Mat3& Rt = fg.Rt;
+      const Vec3 qc = Rt * (q - o.camera_position());
+      Vec2 xy;
+      Mat23 Jc;
+      if (!project(Rt, qc, &xy, &Jc)) return false;
+      // Whitened below, once their camera-noise share is known.
+      std::array<RawRow, 3>& rr = raw.rows[i];
+      int k = 0;
+      rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
+      if (L.cues.size && m.edges) {
+        Vec2 xt, xb;
+        Mat23 Jt, Jb;
+        const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
+        if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
+        const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
+        // The top is 1/2 H above the centre, the bottom 1/2 H below.
+        const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
+        // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
+        const double h = std::sqrt(0.5);
+        rr[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
+        rr[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
+      } else {
+        rr[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
+      }
+      raw.count[i] = k;
     }
+    const std::array<RawRow, 3>& unwhitened = raw.rows[i];
+    const int k = raw.count[i];
     // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
     if (freeze && freeze->size() != p.obs.size()) freeze->resize(p.obs.size());
+    std::array<RawRow, 3> rows;
     for (int r = 0; r < k; ++r) {
+      const RawRow& u = unwhitened[r];  // read field by field: a copy of the whole would stall
       double inv = 0;  // 1 / sigma: kept inverted, so that a solve's evaluations divide nothing
       if (freeze || c.row_inv_sd.size() != p.obs.size()) {
-        inv = 1 / std::sqrt(m.sigma * m.sigma + c.camera_var * rows[r].dq.squaredNorm());
+        inv = 1 / std::sqrt(m.sigma * m.sigma + c.camera_var * u.dq.squaredNorm());
         if (freeze) (*freeze)[i][r] = inv;
       } else {
         inv = c.row_inv_sd[i][r];
       }
-      rows[r].r *= inv;
-      rows[r].dq *= inv;
-      rows[r].dH *= inv;
+      rows[r] = {u.r * inv, u.dq * inv, u.dH * inv, u.cue};
     }
     double s2 = 0;
     for (int r = 0; r < k; ++r) s2 += rows[r].r * rows[r].r;
@@ -395,6 +426,10 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       }
       ++stacked;
     }
+  }
+  if (!reuse) {
+    raw.th = th;
+    raw.valid = true;
   }
   st.rows = stacked;
   if (accel) *accel = Jw.topLeftCorner(stacked, n).transpose() * Aw.topRows(stacked);
