@@ -332,6 +332,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     rw.resize(max_rows);
   }
   if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
+  const bool plain = opt.loss == RobustLoss::kNone;
   RawRows& raw = c.raw;
   const bool reuse = raw.valid && same_state(raw.th, th);
   if (!reuse) {
@@ -400,8 +401,9 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       t->chi2 += s2;
       t->rows += k;
     }
-    t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
-    const double sw = std::sqrt(w);
+    // (The plain loss's rho is s2, and sqrt(1) is 1, without the calls.)
+    t->cost += 0.5 * (plain ? s2 : robust_cost(opt.loss, opt.loss_scale, s2));
+    const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
     for (int r = 0; r < k; ++r) {
       // d row / d theta (q: position + tau velocity + alpha H up - eps arm), times sqrt(weight),
       // written into the stack directly.
