@@ -267,6 +267,45 @@ void pseudo_rows(const Context& c, const VecP& th, RowFn&& row) {
   }
 }
 
+// The dot products of the m-vector x with K m-vectors y[k], each summed in the order of Eigen's
+// dot at two doubles a packet (four partial sums over rows 4i..4i+3, paired, then the tail), so
+// that each is bit for bit the dot Eigen gives: K of them at a time, for one dot's additions wait
+// on each other and K dots' do not.
+template <int K>
+void dots(const double* x, const double* const* y, Eigen::Index m, double* out) {
+  if (m < 4) {
+    for (int k = 0; k < K; ++k) {
+      double d = m > 0 ? x[0] * y[k][0] : 0.0;
+      if (m > 1) d += x[1] * y[k][1];
+      if (m > 2) d += x[2] * y[k][2];
+      out[k] = d;
+    }
+    return;
+  }
+  using Pair = Eigen::Array2d;
+  const auto at = [](const double* v) { return Eigen::Map<const Pair>(v); };
+  std::array<Pair, K> lo, hi;  // rows 4i, 4i + 1 and 4i + 2, 4i + 3
+  for (int k = 0; k < K; ++k) {
+    lo[k] = at(x) * at(y[k]);
+    hi[k] = at(x + 2) * at(y[k] + 2);
+  }
+  const Eigen::Index end4 = m / 4 * 4;
+  for (Eigen::Index i = 4; i < end4; i += 4) {
+    const Pair xl = at(x + i), xh = at(x + i + 2);
+    for (int k = 0; k < K; ++k) {
+      lo[k] += xl * at(y[k] + i);
+      hi[k] += xh * at(y[k] + i + 2);
+    }
+  }
+  for (int k = 0; k < K; ++k) {
+    Pair p = lo[k] + hi[k];
+    if (m - end4 >= 2) p += at(x + end4) * at(y[k] + end4);
+    double d = p(0) + p(1);
+    if (m % 2 != 0) d += x[m - 1] * y[k][m - 1];
+    out[k] = d;
+  }
+}
+
 // H and g of an evaluation made with normal false (no-op for one that has them): from the row
 // stack, which must still hold its rows, and the pseudo-rows.
 void complete_terms(const Context& c, const VecP& th, Terms* t) {
@@ -274,13 +313,39 @@ void complete_terms(const Context& c, const VecP& th, Terms* t) {
   const RowStack& st = row_stack();
   FLYLOC_CHECK(t->pending == st.id, "the row stack holds another evaluation's rows");
   const int n = c.layout.n();
-  // One product for all frames' rows: J^T W J and J^T W r.
-  const auto J = st.J.topLeftCorner(st.rows, n);
-  // Column dot products, the lower triangle mirrored: at n <= 10 columns this beats a general
-  // matrix product, whose packing costs more than the arithmetic.
+  // One product for all frames' rows: J^T W J and J^T W r, as column dot products, the lower
+  // triangle mirrored: at n <= 10 columns this beats a general matrix product, whose packing
+  // costs more than the arithmetic.
+  const Eigen::Index m = st.rows;
+  std::array<const double*, kMaxParams + 1> col{};
+  for (int a = 0; a < n; ++a) col[a] = st.J.col(a).data();
+  col[n] = st.r.data();
   for (int a = 0; a < n; ++a) {
-    for (int b = 0; b <= a; ++b) t->H(a, b) = t->H(b, a) = J.col(a).dot(J.col(b));
-    t->g(a) = J.col(a).dot(st.r.head(st.rows));
+    // Column a with the columns b <= a and with r (at b = n).
+    std::array<int, kMaxParams + 1> with{};
+    int count = 0;
+    for (int b = 0; b <= a; ++b) with[count++] = b;
+    with[count++] = n;
+    for (int from = 0; from < count; from += 4) {
+      std::array<const double*, 4> y{};
+      std::array<double, 4> d{};
+      const int k = std::min(4, count - from);
+      for (int j = 0; j < k; ++j) y[j] = col[with[from + j]];
+      switch (k) {
+        case 4: dots<4>(col[a], y.data(), m, d.data()); break;
+        case 3: dots<3>(col[a], y.data(), m, d.data()); break;
+        case 2: dots<2>(col[a], y.data(), m, d.data()); break;
+        default: dots<1>(col[a], y.data(), m, d.data()); break;
+      }
+      for (int j = 0; j < k; ++j) {
+        const int b = with[from + j];
+        if (b == n) {
+          t->g(a) = d[j];
+        } else {
+          t->H(a, b) = t->H(b, a) = d[j];
+        }
+      }
+    }
   }
   pseudo_rows(c, th, [&](double r, const RowP& Jp, Cue) {
     t->H.noalias() += Jp.transpose() * Jp;
