@@ -206,7 +206,7 @@ bool same_state(const VecP& a, const VecP& b) {
 
 // Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
 // whose rows are (R^T's row - x or y times R^T's last row) / z. Rt: R^T.
-bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
+inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
   // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
   if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
   const double iz = 1 / qc.z();
