@@ -204,9 +204,12 @@ bool same_state(const VecP& a, const VecP& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
 }
 
+// Row-major: the rows are copied whole into the frame's rows (and read back at their width).
+using Mat23R = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
+
 // Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
 // whose rows are (R^T's row - x or y times R^T's last row) / z. Rt: R^T.
-inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
+inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23R* J) {
   // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
   if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
   const double iz = 1 / qc.z();
@@ -417,7 +420,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       const Mat3& Rt = fg.Rt;
       const Vec3 qc = Rt * (q - o.camera_position());
       Vec2 xy;
-      Mat23 Jc;
+      Mat23R Jc;
       if (!project(Rt, qc, &xy, &Jc)) return false;
       // Whitened below, once their camera-noise share is known.
       std::array<RawRow, 3>& rr = raw.rows[i];
@@ -425,7 +428,7 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
       if (L.cues.size && m.edges) {
         Vec2 xt, xb;
-        Mat23 Jt, Jb;
+        Mat23R Jt, Jb;
         const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
         if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
         const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
