@@ -147,6 +147,7 @@ struct RowStack {
   Eigen::Matrix<double, Eigen::Dynamic, 3> A;
   Eigen::Index rows = 0;
   std::uint64_t id = 0;  // of the evaluation it holds
+  Eigen::ArrayXd inv_sd;  // 1 / sigma of row r of frame i at 3 i + r, when the evaluation took them
 };
 
 RowStack& row_stack() {
@@ -408,17 +409,14 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     raw.rows.resize(p.obs.size());
     raw.count.resize(p.obs.size());
   }
-  Eigen::Index stacked = 0;
-  for (std::size_t i = 0; i < p.obs.size(); ++i) {
-    const Observation& o = p.obs[i];
-    const Measured& m = c.meas[i];
-    const FrameGeometry& fg = c.frames[i];
-    const double tau = fg.tau;
-    const Vec3& arm = fg.arm;
-    if (!reuse) {
-      const Vec3 q = pos + tau * vel - eps * arm;
+  const std::size_t frames = p.obs.size();
+  if (!reuse) {
+    for (std::size_t i = 0; i < frames; ++i) {
+      const Measured& m = c.meas[i];
+      const FrameGeometry& fg = c.frames[i];
+      const Vec3 q = pos + fg.tau * vel - eps * fg.arm;
       const Mat3& Rt = fg.Rt;
-      const Vec3 qc = Rt * (q - o.camera_position());
+      const Vec3 qc = Rt * (q - p.obs[i].camera_position());
       Vec2 xy;
       Mat23R Jc;
       if (!project(Rt, qc, &xy, &Jc)) return false;
@@ -443,20 +441,36 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       }
       raw.count[i] = k;
     }
+    raw.th = th;
+    raw.valid = true;
+  }
+  // Each row's variance: the pixel noise and the camera position's own noise through dr/dq, all
+  // rows' at once, so that their square roots and divisions are packed (kept inverted, 1 / sigma,
+  // so that a solve's evaluations divide nothing).
+  const bool take = freeze || c.row_inv_sd.size() != frames;
+  if (take) {
+    st.inv_sd.resize(static_cast<Eigen::Index>(3 * frames));
+    for (std::size_t i = 0; i < frames; ++i) {
+      const double s2 = c.meas[i].sigma * c.meas[i].sigma;
+      for (int r = 0; r < 3; ++r) {
+        st.inv_sd(static_cast<Eigen::Index>(3 * i) + r) =
+            r < raw.count[i] ? s2 + c.camera_var * raw.rows[i][r].dq.squaredNorm() : 1.0;
+      }
+    }
+    st.inv_sd = st.inv_sd.sqrt().inverse();
+  }
+  if (freeze && freeze->size() != frames) freeze->resize(frames);
+  Eigen::Index stacked = 0;
+  for (std::size_t i = 0; i < frames; ++i) {
+    const double tau = c.frames[i].tau;
+    const Vec3& arm = c.frames[i].arm;
     const std::array<RawRow, 3>& unwhitened = raw.rows[i];
     const int k = raw.count[i];
-    // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
-    if (freeze && freeze->size() != p.obs.size()) freeze->resize(p.obs.size());
     std::array<RawRow, 3> rows;
     for (int r = 0; r < k; ++r) {
       const RawRow& u = unwhitened[r];  // read field by field: a copy of the whole would stall
-      double inv = 0;  // 1 / sigma: kept inverted, so that a solve's evaluations divide nothing
-      if (freeze || c.row_inv_sd.size() != p.obs.size()) {
-        inv = 1 / std::sqrt(m.sigma * m.sigma + c.camera_var * u.dq.squaredNorm());
-        if (freeze) (*freeze)[i][r] = inv;
-      } else {
-        inv = c.row_inv_sd[i][r];
-      }
+      const double inv = take ? st.inv_sd(static_cast<Eigen::Index>(3 * i) + r) : c.row_inv_sd[i][r];
+      if (freeze) (*freeze)[i][r] = inv;
       rows[r] = {u.r * inv, u.dq * inv, u.dH * inv, u.cue};
     }
     double s2 = 0;
@@ -496,10 +510,6 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       }
       ++stacked;
     }
-  }
-  if (!reuse) {
-    raw.th = th;
-    raw.valid = true;
   }
   st.rows = stacked;
   if (accel) *accel = Jw.topLeftCorner(stacked, n).transpose() * Aw.topRows(stacked);
