@@ -402,15 +402,12 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   }
   if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
   const bool plain = opt.loss == RobustLoss::kNone;
-  RawRows& raw = c.raw;
-  const bool reuse = raw.valid && same_state(raw.th, th);
-  if (!reuse) {
-    raw.valid = false;
-    raw.rows.resize(p.obs.size());
-    raw.count.resize(p.obs.size());
-  }
   const std::size_t frames = p.obs.size();
-  if (!reuse) {
+  RawRows& raw = c.raw;
+  if (!raw.valid || !same_state(raw.th, th)) {
+    raw.valid = false;
+    raw.rows.resize(frames);
+    raw.count.resize(frames);
     for (std::size_t i = 0; i < frames; ++i) {
       const Measured& m = c.meas[i];
       const FrameGeometry& fg = c.frames[i];
