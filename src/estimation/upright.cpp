@@ -8,10 +8,13 @@
 #include <array>
 #include <boost/math/special_functions/gamma.hpp>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fmt/format.h>
 #include <numbers>
 #include <optional>
 
+#include "flyloc/core/check.hpp"
 #include "flyloc/estimation/metrics.hpp"
 #include "solvers.hpp"
 
@@ -140,12 +143,58 @@ struct Terms {
   int rows = 0;
   std::vector<MatP> info;  // per cue J^T W J (when asked for; on the heap, so that Terms move cheaply)
   std::vector<double> sq;            // per frame squared residual norm
+  // > 0: H and g are not formed yet; the row stack's evaluation of that id has them (complete_terms).
+  std::uint64_t pending = 0;
+};
+
+// The frames' whitened rows times sqrt(weight), stacked (at most 3 per frame): the latest
+// evaluation's on this thread.
+struct RowStack {
+  Eigen::MatrixXd J;
+  Eigen::VectorXd r;
+  Eigen::Matrix<double, Eigen::Dynamic, 3> A;
+  Eigen::Index rows = 0;
+  std::uint64_t id = 0;  // of the evaluation it holds
+  Eigen::ArrayXd inv_sd;  // 1 / sigma of row r of frame i at 3 i + r, when the evaluation took them
+};
+
+RowStack& row_stack() {
+  thread_local RowStack s;
+  return s;
+}
+
+// A frame's geometry that no state changes, taken once per context: the solves evaluate every
+// frame tens of times.
+struct FrameGeometry {
+  Mat3 Rt;     // R^T, world to camera
+  Vec3 arm;    // camera position - the reference camera's
+  double tau;  // time from the reference, s
+};
+
+// A frame's row in normalized image units before whitening: (residual, dr/dq, dr/dH) and the cue
+// it informs. dr/dtheta follows from dr/dq.
+struct RawRow {
+  double r;
+  Eigen::RowVector3d dq;
+  double dH;
+  Cue cue;
+};
+
+// The frames' raw rows at one state (at most 3 per frame). They depend on the state alone, not on
+// the row sigmas or weights: an evaluation at the state of the one before (the sigmas taken again,
+// reweighted, settled) takes them from here and projects nothing.
+struct RawRows {
+  std::vector<std::array<RawRow, 3>> rows;
+  std::vector<int> count;
+  VecP th;
+  bool valid = false;
 };
 
 struct Context {
   const Problem* p = nullptr;
   Layout layout;
   std::vector<Measured> meas;
+  std::vector<FrameGeometry> frames;
   double ground_z = 0;      // the ground's height, m
   double ground_sigma = 1;  // of the ground's height under the cameras, m (the agl's own)
   double slope_sigma = 0;   // tan of the ground slope's 1-sigma
@@ -156,11 +205,20 @@ struct Context {
   std::vector<std::array<double, 3>> row_inv_sd;  // each row's 1 / sigma, frozen per solve
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
   double speed_prior = 0;  // > 0: each velocity state ~ N(0, speed_prior^2) (a static answer's profile)
+  mutable RawRows raw;     // the latest evaluation's (a cache: evaluate sees the context as const)
 };
+
+// The same state, bit for bit.
+bool same_state(const VecP& a, const VecP& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+// Row-major: the rows are copied whole into the frame's rows (and read back at their width).
+using Mat23R = Eigen::Matrix<double, 2, 3, Eigen::RowMajor>;
 
 // Projection of a point in a camera's frame (qc = R^T (q - c)): normalized (x, y) and d(x, y)/d q,
 // whose rows are (R^T's row - x or y times R^T's last row) / z. Rt: R^T.
-bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23* J) {
+inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23R* J) {
   // In front: z > 0 and not grazing (z > 1e-9 |qc|, compared squared).
   if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
   const double iz = 1 / qc.z();
@@ -196,13 +254,153 @@ TurnMap turn_map(double w, double tau) {
   return {tau * sinc, tau * g, tau * tau * dsinc, tau * tau * dg};
 }
 
+// The pseudo-rows (the ground and its slope, the size prior, the telemetry's scale, the speed
+// prior), each handed to row(r, dr/dtheta, cue), always in this order.
+template <class RowFn>
+void pseudo_rows(const Context& c, const VecP& th, RowFn&& row) {
+  const Layout& L = c.layout;
+  const int n = L.n();
+  const EstimateOptions& opt = *c.p->options;
+  const Vec3 pos = th.head<3>();
+  const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
+  const double eps = L.scale ? th(L.iE()) : 0.0;
+  if (L.cues.ground) {
+    // The base on the ground: a plane through the ground under the cameras, tilted by the slope.
+    RowP J = RowP::Zero(n);
+    J(2) = 1;
+    J(L.iH()) = -0.5;
+    double res = pos.z() - Hh - c.ground_z;
+    if (L.slope) {
+      const Vec2 d = pos.head<2>() - c.camera_centroid;
+      const Vec2 sl(th(L.iS()), th(L.iS() + 1));
+      res -= sl.dot(d);
+      J(0) = -sl.x();
+      J(1) = -sl.y();
+      J(L.iS()) = -d.x();
+      J(L.iS() + 1) = -d.y();
+    }
+    row(res / c.ground_sigma, RowP(J / c.ground_sigma), kGround);
+    for (int k = 0; L.slope && k < 2; ++k) {
+      RowP Jk = RowP::Zero(n);
+      Jk(L.iS() + k) = 1 / c.slope_sigma;
+      row(th(L.iS() + k) / c.slope_sigma, Jk, kGround);
+    }
+  }
+  if (L.cues.prior) {
+    RowP J = RowP::Zero(n);
+    J(L.iH()) = 1 / c.prior_sigma;
+    row((th(L.iH()) - c.prior_mean) / c.prior_sigma, J, kPrior);
+  }
+  if (L.scale) {
+    RowP J = RowP::Zero(n);
+    J(L.iE()) = 1 / opt.baseline_sigma;
+    row(eps / opt.baseline_sigma, J, kTelemetry);
+  }
+  for (int k = 0; c.speed_prior > 0 && k < L.nv(); ++k) {
+    // A nuisance prior like the telemetry's scale's, not a cue.
+    RowP J = RowP::Zero(n);
+    J(3 + k) = 1 / c.speed_prior;
+    row(th(3 + k) / c.speed_prior, J, kTelemetry);
+  }
+}
+
+// The dot products of the m-vector x with K m-vectors y[k], each summed in the order of Eigen's
+// dot at two doubles a packet (four partial sums over rows 4i..4i+3, paired, then the tail), so
+// that each is bit for bit the dot Eigen gives: K of them at a time, for one dot's additions wait
+// on each other and K dots' do not.
+template <int K>
+void dots(const double* x, const double* const* y, Eigen::Index m, double* out) {
+  if (m < 4) {
+    for (int k = 0; k < K; ++k) {
+      double d = m > 0 ? x[0] * y[k][0] : 0.0;
+      if (m > 1) d += x[1] * y[k][1];
+      if (m > 2) d += x[2] * y[k][2];
+      out[k] = d;
+    }
+    return;
+  }
+  using Pair = Eigen::Array2d;
+  const auto at = [](const double* v) { return Eigen::Map<const Pair>(v); };
+  std::array<Pair, K> lo, hi;  // rows 4i, 4i + 1 and 4i + 2, 4i + 3
+  for (int k = 0; k < K; ++k) {
+    lo[k] = at(x) * at(y[k]);
+    hi[k] = at(x + 2) * at(y[k] + 2);
+  }
+  const Eigen::Index end4 = m / 4 * 4;
+  for (Eigen::Index i = 4; i < end4; i += 4) {
+    const Pair xl = at(x + i), xh = at(x + i + 2);
+    for (int k = 0; k < K; ++k) {
+      lo[k] += xl * at(y[k] + i);
+      hi[k] += xh * at(y[k] + i + 2);
+    }
+  }
+  for (int k = 0; k < K; ++k) {
+    Pair p = lo[k] + hi[k];
+    if (m - end4 >= 2) p += at(x + end4) * at(y[k] + end4);
+    double d = p(0) + p(1);
+    if (m % 2 != 0) d += x[m - 1] * y[k][m - 1];
+    out[k] = d;
+  }
+}
+
+// H and g of an evaluation made with normal false (no-op for one that has them): from the row
+// stack, which must still hold its rows, and the pseudo-rows.
+void complete_terms(const Context& c, const VecP& th, Terms* t) {
+  if (t->pending == 0) return;
+  const RowStack& st = row_stack();
+  FLYLOC_CHECK(t->pending == st.id, "the row stack holds another evaluation's rows");
+  const int n = c.layout.n();
+  // One product for all frames' rows: J^T W J and J^T W r, as column dot products, the lower
+  // triangle mirrored: at n <= 10 columns this beats a general matrix product, whose packing
+  // costs more than the arithmetic.
+  const Eigen::Index m = st.rows;
+  std::array<const double*, kMaxParams + 1> col{};
+  for (int a = 0; a < n; ++a) col[a] = st.J.col(a).data();
+  col[n] = st.r.data();
+  for (int a = 0; a < n; ++a) {
+    // Column a with the columns b <= a and with r (at b = n).
+    std::array<int, kMaxParams + 1> with{};
+    int count = 0;
+    for (int b = 0; b <= a; ++b) with[count++] = b;
+    with[count++] = n;
+    for (int from = 0; from < count; from += 4) {
+      std::array<const double*, 4> y{};
+      std::array<double, 4> d{};
+      const int k = std::min(4, count - from);
+      for (int j = 0; j < k; ++j) y[j] = col[with[from + j]];
+      switch (k) {
+        case 4: dots<4>(col[a], y.data(), m, d.data()); break;
+        case 3: dots<3>(col[a], y.data(), m, d.data()); break;
+        case 2: dots<2>(col[a], y.data(), m, d.data()); break;
+        default: dots<1>(col[a], y.data(), m, d.data()); break;
+      }
+      for (int j = 0; j < k; ++j) {
+        const int b = with[from + j];
+        if (b == n) {
+          t->g(a) = d[j];
+        } else {
+          t->H(a, b) = t->H(b, a) = d[j];
+        }
+      }
+    }
+  }
+  pseudo_rows(c, th, [&](double r, const RowP& Jp, Cue) {
+    t->H.noalias() += Jp.transpose() * Jp;
+    t->g.noalias() += Jp.transpose() * r;
+  });
+  t->pending = 0;
+}
+
 // freeze: take each row's variance at this th and keep it (inverted) in c.row_inv_sd (the
 // variances depend on the state through dr/dq; holding them fixed during a solve keeps the cost
 // and its gradient consistent, and the solve is repeated with them taken at the optimum).
 // accel: the information's cross term of theta and a constant target acceleration a (q gains
 // tau^2 / 2 a), n x 3, for undetected_acceleration.
+// normal false: the cost, chi-square and rows only, H and g left to complete_terms (a trial step
+// that may be rejected needs no more).
 bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
-              std::vector<std::array<double, 3>>* freeze = nullptr, Eigen::MatrixXd* accel = nullptr) {
+              std::vector<std::array<double, 3>>* freeze = nullptr, Eigen::MatrixXd* accel = nullptr,
+              bool normal = true) {
   const Layout& L = c.layout;
   const int n = L.n();
   const Problem& p = *c.p;
@@ -223,81 +421,110 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   const double Hh = L.cues.size ? 0.5 * th(L.iH()) : 0.0;
   // Camera i at c_ref + (1 + eps)(c_i - c_ref): the same as the target shifted by -eps arm.
   const double eps = L.scale ? th(L.iE()) : 0.0;
-  // The frames' whitened rows times sqrt(weight), stacked (at most 3 per frame).
-  thread_local Eigen::MatrixXd Jw;
-  thread_local Eigen::VectorXd rw;
-  thread_local Eigen::Matrix<double, Eigen::Dynamic, 3> Aw;
+  RowStack& st = row_stack();
+  Eigen::MatrixXd& Jw = st.J;
+  Eigen::VectorXd& rw = st.r;
+  Eigen::Matrix<double, Eigen::Dynamic, 3>& Aw = st.A;
+  ++st.id;
+  st.rows = 0;
+  t->pending = 0;
   const auto max_rows = static_cast<Eigen::Index>(3 * p.obs.size());
   if (Jw.rows() < max_rows) {
     Jw.resize(max_rows, kMaxParams);
     rw.resize(max_rows);
   }
   if (accel && Aw.rows() < max_rows) Aw.resize(max_rows, 3);
-  Eigen::Index stacked = 0;
-  // The layout's shape, in locals: the writes below could alias it, and the loop is hot.
+  const bool plain = opt.loss == RobustLoss::kNone;
+  const std::size_t frames = p.obs.size();
+  // The layout's shape, in locals: the writes below could alias it, and the loops are hot.
   const bool turning = L.turning(), tilted = L.tilted(), size = L.cues.size, scale = L.scale;
   const int nv = L.nv(), iW = L.iW(), iS = L.iS(), iH = L.iH(), iE = L.iE();
-  const double w_turn = turning ? th(iW) : 0.0;
-  for (std::size_t i = 0; i < p.obs.size(); ++i) {
-    const Observation& o = p.obs[i];
-    const Measured& m = c.meas[i];
-    const double tau = o.time_s - p.ref.time_s;
-    const Vec3 arm = o.camera_position() - p.ref.camera_position;
-    Vec3 d = tau * vel;  // the displacement since the reference time
+  // Turning: the displacement since the reference time (D v_xy, its share of z on the tilted
+  // plane) and its derivative in w.
+  struct Turned {
     TurnMap tm{};
+    Vec3 d = Vec3::Zero();
     Vec2 d_dw = Vec2::Zero();
-    if (turning) [[unlikely]] {
-      tm = turn_map(w_turn, tau);
-      const double vx = vel.x(), vy = vel.y();
-      d.head<2>() = Vec2(tm.S * vx - tm.C * vy, tm.C * vx + tm.S * vy);
-      d.z() = slope.dot(d.head<2>());  // on the tilted plane (slope zero without it)
-      d_dw = Vec2(tm.dS * vx - tm.dC * vy, tm.dC * vx + tm.dS * vy);
-    }
-    const Vec3 q = pos + d - eps * arm;
-    const Mat3 Rt = o.T_world_cam.R.transpose();
-    const Vec3 qc = Rt * (q - o.camera_position());
-    Vec2 xy;
-    Mat23 Jc;
-    if (!project(Rt, qc, &xy, &Jc)) return false;
-    // Rows in normalized image units, each as (residual, dr/dq, dr/dH) and the cue it informs;
-    // whitened below, once their camera-noise share is known. dr/dtheta follows from dr/dq.
-    struct Row {
-      double r;
-      Eigen::RowVector3d dq;
-      double dH;
-      Cue cue;
-    };
-    std::array<Row, 3> rows;
-    int k = 0;
-    rows[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
-    if (size && m.edges) {
-      Vec2 xt, xb;
-      Mat23 Jt, Jb;
-      const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
-      if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
-      const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
-      // The top is 1/2 H above the centre, the bottom 1/2 H below.
-      const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
-      // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
-      const double h = std::sqrt(0.5);
-      rows[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
-      rows[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
-    } else {
-      rows[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
-    }
-    // Each row's variance: the pixel noise and the camera position's own noise through dr/dq.
-    if (freeze && freeze->size() != p.obs.size()) freeze->resize(p.obs.size());
-    for (int r = 0; r < k; ++r) {
-      double inv = 0;  // 1 / sigma: kept inverted, so that a solve's evaluations divide nothing
-      if (freeze || c.row_inv_sd.size() != p.obs.size()) {
-        inv = 1 / std::sqrt(m.sigma * m.sigma + c.camera_var * rows[r].dq.squaredNorm());
-        if (freeze) (*freeze)[i][r] = inv;
+  };
+  const auto turned = [&](double tau) {
+    Turned u;
+    u.tm = turn_map(th(iW), tau);
+    const double vx = vel.x(), vy = vel.y();
+    u.d.head<2>() = Vec2(u.tm.S * vx - u.tm.C * vy, u.tm.C * vx + u.tm.S * vy);
+    u.d.z() = slope.dot(u.d.head<2>());  // slope zero without the tilted plane
+    u.d_dw = Vec2(u.tm.dS * vx - u.tm.dC * vy, u.tm.dC * vx + u.tm.dS * vy);
+    return u;
+  };
+  RawRows& raw = c.raw;
+  if (!raw.valid || !same_state(raw.th, th)) {
+    raw.valid = false;
+    raw.rows.resize(frames);
+    raw.count.resize(frames);
+    for (std::size_t i = 0; i < frames; ++i) {
+      const Measured& m = c.meas[i];
+      const FrameGeometry& fg = c.frames[i];
+      const Vec3 q = (turning ? Vec3(pos + turned(fg.tau).d) : Vec3(pos + fg.tau * vel)) - eps * fg.arm;
+      const Mat3& Rt = fg.Rt;
+      const Vec3 qc = Rt * (q - p.obs[i].camera_position());
+      Vec2 xy;
+      Mat23R Jc;
+      if (!project(Rt, qc, &xy, &Jc)) return false;
+      // Whitened below, once their camera-noise share is known.
+      std::array<RawRow, 3>& rr = raw.rows[i];
+      int k = 0;
+      rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
+      if (size && m.edges) {
+        Vec2 xt, xb;
+        Mat23R Jt, Jb;
+        const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
+        if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
+        const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
+        // The top is 1/2 H above the centre, the bottom 1/2 H below.
+        const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
+        // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
+        const double h = std::sqrt(0.5);
+        rr[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
+        rr[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
       } else {
-        inv = c.row_inv_sd[i][r];
+        rr[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
       }
-      rows[r].r *= inv;
-      rows[r].dq *= inv;
-      rows[r].dH *= inv;
+      raw.count[i] = k;
+    }
+    raw.th = th;
+    raw.valid = true;
+  }
+  // Each row's variance: the pixel noise and the camera position's own noise through dr/dq, all
+  // rows' at once, so that their square roots and divisions are packed (kept inverted, 1 / sigma,
+  // so that a solve's evaluations divide nothing).
+  const bool take = freeze || c.row_inv_sd.size() != frames;
+  if (take) {
+    st.inv_sd.resize(static_cast<Eigen::Index>(3 * frames));
+    for (std::size_t i = 0; i < frames; ++i) {
+      const double s2 = c.meas[i].sigma * c.meas[i].sigma;
+      for (int r = 0; r < 3; ++r) {
+        st.inv_sd(static_cast<Eigen::Index>(3 * i) + r) =
+            r < raw.count[i] ? s2 + c.camera_var * raw.rows[i][r].dq.squaredNorm() : 1.0;
+      }
+    }
+    st.inv_sd = st.inv_sd.sqrt().inverse();
+  }
+  if (freeze && freeze->size() != frames) freeze->resize(frames);
+  Eigen::Index stacked = 0;
+  for (std::size_t i = 0; i < frames; ++i) {
+    const double tau = c.frames[i].tau;
+    const Vec3& arm = c.frames[i].arm;
+    const std::array<RawRow, 3>& unwhitened = raw.rows[i];
+    const int k = raw.count[i];
+    const Turned turn = turning ? turned(tau) : Turned{};
+    const TurnMap& tm = turn.tm;
+    const Vec3& d = turn.d;
+    const Vec2& d_dw = turn.d_dw;
+    std::array<RawRow, 3> rows;
+    for (int r = 0; r < k; ++r) {
+      const RawRow& u = unwhitened[r];  // read field by field: a copy of the whole would stall
+      const double inv = take ? st.inv_sd(static_cast<Eigen::Index>(3 * i) + r) : c.row_inv_sd[i][r];
+      if (freeze) (*freeze)[i][r] = inv;
+      rows[r] = {u.r * inv, u.dq * inv, u.dH * inv, u.cue};
     }
     double s2 = 0;
     for (int r = 0; r < k; ++r) s2 += rows[r].r * rows[r].r;
@@ -309,8 +536,9 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       t->chi2 += s2;
       t->rows += k;
     }
-    t->cost += 0.5 * robust_cost(opt.loss, opt.loss_scale, s2);
-    const double sw = std::sqrt(w);
+    // (The plain loss's rho is s2, and sqrt(1) is 1, without the calls.)
+    t->cost += 0.5 * (plain ? s2 : robust_cost(opt.loss, opt.loss_scale, s2));
+    const double sw = w == 1.0 ? 1.0 : std::sqrt(w);
     for (int r = 0; r < k; ++r) {
       // d row / d theta (q: position + tau velocity + alpha H up - eps arm), times sqrt(weight),
       // written into the stack directly.
@@ -345,63 +573,16 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       ++stacked;
     }
   }
-  {
-    // One product for all frames' rows: J^T W J and J^T W r.
-    const auto J = Jw.topLeftCorner(stacked, n);
-    if (accel) *accel = J.transpose() * Aw.topRows(stacked);
-    // Column dot products, the lower triangle mirrored: at n <= 10 columns this beats a general
-    // matrix product, whose packing costs more than the arithmetic.
-    for (int a = 0; a < n; ++a) {
-      for (int b = 0; b <= a; ++b) t->H(a, b) = t->H(b, a) = J.col(a).dot(J.col(b));
-      t->g(a) = J.col(a).dot(rw.head(stacked));
-    }
-  }
-  const auto pseudo = [&](double r, const RowP& J, Cue cu) {
+  st.rows = stacked;
+  if (accel) *accel = Jw.topLeftCorner(stacked, n).transpose() * Aw.topRows(stacked);
+  pseudo_rows(c, th, [&](double r, const RowP& J, Cue cu) {
     t->chi2 += r * r;
     t->cost += 0.5 * r * r;
     t->rows += 1;
-    t->H.noalias() += J.transpose() * J;
-    t->g.noalias() += J.transpose() * r;
     if (with_info) t->info[cu].noalias() += J.transpose() * J;
-  };
-  if (L.cues.ground) {
-    // The base on the ground: a plane through the ground under the cameras, tilted by the slope.
-    RowP J = RowP::Zero(n);
-    J(2) = 1;
-    J(L.iH()) = -0.5;
-    double res = pos.z() - Hh - c.ground_z;
-    if (L.slope) {
-      const Vec2 d = pos.head<2>() - c.camera_centroid;
-      const Vec2 sl(th(L.iS()), th(L.iS() + 1));
-      res -= sl.dot(d);
-      J(0) = -sl.x();
-      J(1) = -sl.y();
-      J(L.iS()) = -d.x();
-      J(L.iS() + 1) = -d.y();
-    }
-    pseudo(res / c.ground_sigma, RowP(J / c.ground_sigma), kGround);
-    for (int k = 0; L.slope && k < 2; ++k) {
-      RowP Jk = RowP::Zero(n);
-      Jk(L.iS() + k) = 1 / c.slope_sigma;
-      pseudo(th(L.iS() + k) / c.slope_sigma, Jk, kGround);
-    }
-  }
-  if (L.cues.prior) {
-    RowP J = RowP::Zero(n);
-    J(L.iH()) = 1 / c.prior_sigma;
-    pseudo((th(L.iH()) - c.prior_mean) / c.prior_sigma, J, kPrior);
-  }
-  if (L.scale) {
-    RowP J = RowP::Zero(n);
-    J(L.iE()) = 1 / opt.baseline_sigma;
-    pseudo(eps / opt.baseline_sigma, J, kTelemetry);
-  }
-  for (int k = 0; c.speed_prior > 0 && k < L.nv(); ++k) {
-    // A nuisance prior like the telemetry's scale's, not a cue.
-    RowP J = RowP::Zero(n);
-    J(3 + k) = 1 / c.speed_prior;
-    pseudo(th(3 + k) / c.speed_prior, J, kTelemetry);
-  }
+  });
+  t->pending = st.id;
+  if (normal) complete_terms(c, th, t);
   return true;
 }
 
@@ -482,6 +663,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   if (pinned) tangent(th);
   Vec3 frozen_at = th.head<3>();
   int refreezes = 0;
+  Terms t_new;  // a trial step's (its buffers kept across steps)
   for (; it < opt.max_iterations && !converged; ++it) {
     bool accepted = false;
     while (!accepted && lambda < 1e12) {
@@ -500,16 +682,11 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
         th_new = th + Hd.ldlt().solve(-t.g);
       }
       const VecP delta = th_new - th;
-      Terms t_new;
-      if (delta.allFinite() && evaluate(c, th_new, &t_new, false) && t_new.cost <= t.cost) {
-        // Converged when a full Gauss-Newton step from here would lower the cost by rounding only
-        // (a tiny damped step is no proof: the likelihood can be long and flat).
+      // The cost decides; H and g only for a step that is kept with these row sigmas.
+      if (delta.allFinite() && evaluate(c, th_new, &t_new, false, nullptr, nullptr, false) && t_new.cost <= t.cost) {
         if (pinned) tangent(th_new);
-        const double decrement = decrement_of(t_new);
-        converged = std::isfinite(decrement) &&
-                    decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t_new.cost);
         th = th_new;
-        t = std::move(t_new);
+        std::swap(t, t_new);
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
         // Far from where the row sigmas were taken: take them here (the same fixed point, reached
@@ -522,6 +699,13 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
           c.row_inv_sd = std::move(fr);
           frozen_at = th.head<3>();
           converged = false;
+        } else {
+          // Converged when a full Gauss-Newton step from here would lower the cost by rounding
+          // only (a tiny damped step is no proof: the likelihood can be long and flat).
+          complete_terms(c, th, &t);
+          const double decrement = decrement_of(t);
+          converged = std::isfinite(decrement) &&
+                      decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t.cost);
         }
       } else {
         lambda *= 10;
@@ -678,6 +862,11 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
   c.p = &p;
   c.layout = L;
   c.meas = meas;
+  c.frames.reserve(p.obs.size());
+  for (const auto& o : p.obs) {
+    c.frames.push_back({o.T_world_cam.R.transpose(), o.camera_position() - p.ref.camera_position,
+                        o.time_s - p.ref.time_s});
+  }
   const EstimateOptions& opt = *p.options;
   c.camera_var = opt.camera_sigma_m * opt.camera_sigma_m;
   if (opt.size_prior_m) {
