@@ -182,6 +182,31 @@ TEST(eval_families, CuesMakeConstantSpeedObservable) {
   EXPECT_EQ(row(r, "constant-speed-size-prior", "mle").ok, 0);
 }
 
+// A turning target: the constant-velocity models fit the turn at another range with residuals
+// they accept; auto's turn model (math.md §11.17) answers every trial, far closer than every other
+// method on the same trials, and on the constant turn at the turn model's bound, with ellipsoids
+// that cover the truth.
+TEST(eval_families, AutoFollowsATurn) {
+  const auto r = run_family_eval(small({"turn", "turn-once"}, 20));
+  for (const char* family : {"turn", "turn-once"}) {
+    const auto& au = row(r, family, "auto");
+    EXPECT_EQ(au.ok, au.trials) << family;
+    for (const auto& f : r.families) {
+      if (f.name != family) continue;
+      for (const auto& m : f.methods) {
+        if (m.method == "auto" || m.shared_with_auto == 0) continue;
+        EXPECT_LE(m.auto_rmse_shared_m, 1.05 * m.rmse_shared_m) << family << " " << m.method;
+      }
+    }
+    // Not overconfident: covered at least the binomial 99.9 % interval's low end at 95 %.
+    const int lo = testing::binomial_interval(au.ok, 0.95, 0.001).first;
+    EXPECT_GE(std::lround(au.coverage95 * au.ok), lo) << family;
+  }
+  const auto& turn = row(r, "turn", "auto");
+  ASSERT_EQ(turn.crlb_regular, turn.trials);
+  EXPECT_LE(turn.rmse_m, 1.25 * turn.crlb_m);
+}
+
 // Flying straight at the target: every bearing is the optical axis, so the bearing-only methods
 // are unobservable (not failed), while the boxes' growth under the camera's acceleration fixes
 // the range for bearing-angle, at or below its bound.
