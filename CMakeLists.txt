@@ -59,6 +59,7 @@ add_subdirectory(src/pipeline)
 add_subdirectory(src/io)
 add_subdirectory(src/report)
 add_subdirectory(src/eval)
+add_subdirectory(src/mavlink)
 add_subdirectory(apps/flyloc)
 
 if(FLYLOC_BUILD_TESTS)
