@@ -1,12 +1,16 @@
 # libFuzzer targets, one per parser (fuzz/README.md); configured only with -DFLYLOC_FUZZ=ON and
 # clang, where the top-level CMakeLists instruments every library with
-# -fsanitize=fuzzer-no-link,address,undefined. Each target links only the io module (and what it
-# depends on).
+# -fsanitize=fuzzer-no-link,address,undefined. Each target links only the module it fuzzes (io, or
+# mavlink for mavlink_parser) and what that depends on.
 set(FLYLOC_FUZZ_TARGETS camera_file telemetry streams baselines detections truth scenario_json
-    result_json case_truth)
+    result_json case_truth mavlink_parser)
 foreach(_t ${FLYLOC_FUZZ_TARGETS})
   add_executable(fuzz_${_t} ${_t}_fuzz.cpp)
-  target_link_libraries(fuzz_${_t} PRIVATE flyloc::io)
+  if(_t STREQUAL "mavlink_parser")
+    target_link_libraries(fuzz_${_t} PRIVATE flyloc::mavlink)
+  else()
+    target_link_libraries(fuzz_${_t} PRIVATE flyloc::io)
+  endif()
   target_compile_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer,address,undefined)
   flyloc_set_warnings(fuzz_${_t})
