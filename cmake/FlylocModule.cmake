@@ -10,9 +10,9 @@ function(flyloc_module)
   flyloc_set_warnings(flyloc_${M_NAME})
 endfunction()
 
-# flyloc_test(NAME <n> LABELS <l...> SOURCES <glob or files> DEPS <targets>)
+# flyloc_test(NAME <n> LABELS <l...> SOURCES <glob or files> DEPS <targets> [FIXTURES_REQUIRED <f...>])
 function(flyloc_test)
-  cmake_parse_arguments(T "" "NAME" "LABELS;SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "LABELS;SOURCES;DEPS;FIXTURES_REQUIRED" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -20,10 +20,15 @@ function(flyloc_test)
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
   # Each test also carries its executable's name as a label, so `ctest -L '^io_test$'` selects one
   # executable's tests (make sanitize-ci). gtest_discover_tests splits a list-valued property, so the
-  # labels are set by a CTest script that runs after the discovered tests are included.
+  # labels are set by a CTest script that runs after the discovered tests are included (and the
+  # fixtures the tests need, for the same reason).
+  set(_fixtures "")
+  if(T_FIXTURES_REQUIRED)
+    set(_fixtures " FIXTURES_REQUIRED \"${T_FIXTURES_REQUIRED}\"")
+  endif()
   set(_labels_file "${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake")
   file(WRITE "${_labels_file}" "foreach(_t IN LISTS ${T_NAME}_TESTS)\n"
-       "  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${T_LABELS};${T_NAME}\")\n"
+       "  set_tests_properties(\"\${_t}\" PROPERTIES LABELS \"${T_LABELS};${T_NAME}\"${_fixtures})\n"
        "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${_labels_file}")
 endfunction()

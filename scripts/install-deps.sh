@@ -21,10 +21,16 @@ packages=(
   gdal-bin               # ogrinfo: an independent reader of our GeoJSON and KML (tests/io/geo_output_test.cpp)
   libxml2-utils          # xmllint: validates our KML and SVG (tests/io/geo_output_test.cpp)
   clang libfuzzer-14-dev # make fuzz: libFuzzer targets for every parser (fuzz/)
+  nodejs npm             # node-mavlink, the MAVLink cross tests' peer (tests/peers/, docs/mavlink.md)
 )
 
 missing=()
 for p in "${packages[@]}"; do
+  # NodeSource's nodejs bundles npm and conflicts with Debian's npm package: an npm on PATH that
+  # came with nodejs counts as installed (installing Debian's would remove that nodejs).
+  if [ "$p" = npm ] && command -v npm >/dev/null 2>&1; then
+    continue
+  fi
   if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
     missing+=("$p")
   fi

@@ -54,3 +54,15 @@ if(_e2e)
   add_dependencies(e2e_test flyloc)
   target_compile_definitions(e2e_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
 endif()
+
+# The MAVLink codec against node-mavlink, both ways (label peers; docs/mavlink.md, "Cross tests").
+# A fixture copies the pinned node package into the build tree and runs `npm ci` there.
+set(_node_peer_dir ${CMAKE_CURRENT_BINARY_DIR}/peers/node)
+add_test(NAME mavlink_peers_npm_ci
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/peers/node
+                 -DBINARY_DIR=${_node_peer_dir} -P ${CMAKE_CURRENT_SOURCE_DIR}/peers/npm_ci.cmake)
+set_tests_properties(mavlink_peers_npm_ci PROPERTIES FIXTURES_SETUP node_mavlink LABELS peers
+                     TIMEOUT 600)
+flyloc_test(NAME peers_test LABELS peers SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/mavlink_node_test.cpp
+            DEPS flyloc::mavlink nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
+target_compile_definitions(peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")
