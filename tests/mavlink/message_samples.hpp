@@ -3,6 +3,7 @@
 // with its extension fields zero, for the round trips (messages_test.cpp) and the cross tests
 // against node-mavlink (tests/peers/). Float values are exact in binary so they survive JSON.
 #include <tuple>
+#include <type_traits>
 
 #include "flyloc/mavlink/messages.hpp"
 

@@ -4,7 +4,6 @@
 
 #include <vector>
 
-#include "flyloc/mavlink/crc.hpp"
 #include "flyloc/mavlink/messages.hpp"
 #include "flyloc/mavlink/parser.hpp"
 #include "mavlink/message_samples.hpp"
