@@ -36,7 +36,7 @@ std::optional<Mat6> upright_crlb(Method method, const TargetState& truth, double
                    [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
   p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
   p.prep = detail::prepare(p.obs);
-  if (turn_rate_rad_s != 0) {  // the truth is the turning target's state at the last observation
+  if (turn_rate_rad_s != 0 && method == Method::kAuto) {  // the turning truth at the last observation
     return detail::upright_crlb(method, p, truth.position, truth.velocity, height_m, turn_rate_rad_s);
   }
   return detail::upright_crlb(method, p, truth.position_at(p.ref.time_s), truth.velocity, height_m);

@@ -180,12 +180,46 @@ struct RawRow {
   Cue cue;
 };
 
+// A turn at the rate w from the reference time: the displacement over tau is D v_xy with
+// D = [[S, -C], [C, S]], S = sin(w tau) / w, C = (1 - cos(w tau)) / w (tau I at w = 0); dS, dC
+// their derivatives in w. Series where w tau is small (their error there is below 1e-16).
+struct TurnMap {
+  double S, C, dS, dC;
+};
+TurnMap turn_map(double w, double tau) {
+  const double x = w * tau;
+  double sinc = 0, g = 0, dsinc = 0, dg = 0;
+  if (std::abs(x) < 1e-2) {
+    const double x2 = x * x;
+    sinc = 1 - x2 / 6 * (1 - x2 / 20);
+    g = x / 2 * (1 - x2 / 12 * (1 - x2 / 30));
+    dsinc = -x / 3 * (1 - x2 / 10);
+    dg = 0.5 - x2 / 8 * (1 - x2 / 18);
+  } else {
+    const double sn = std::sin(x), cs = std::cos(x);
+    sinc = sn / x;
+    g = (1 - cs) / x;
+    dsinc = (x * cs - sn) / (x * x);
+    dg = (x * sn - (1 - cs)) / (x * x);
+  }
+  return {tau * sinc, tau * g, tau * tau * dsinc, tau * tau * dg};
+}
+
+// A turning frame's displacement since the reference time (D v_xy, and its share of z on the
+// tilted plane) and its derivative in w.
+struct Turned {
+  TurnMap tm{};
+  Vec3 d = Vec3::Zero();
+  Vec2 d_dw = Vec2::Zero();
+};
+
 // The frames' raw rows at one state (at most 3 per frame). They depend on the state alone, not on
 // the row sigmas or weights: an evaluation at the state of the one before (the sigmas taken again,
 // reweighted, settled) takes them from here and projects nothing.
 struct RawRows {
   std::vector<std::array<RawRow, 3>> rows;
   std::vector<int> count;
+  std::vector<Turned> turned;  // per frame, turning layouts only
   VecP th;
   bool valid = false;
 };
@@ -229,30 +263,6 @@ inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23R* J) {
   return true;
 }
 
-// A turn at the rate w from the reference time: the displacement over tau is D v_xy with
-// D = [[S, -C], [C, S]], S = sin(w tau) / w, C = (1 - cos(w tau)) / w (tau I at w = 0); dS, dC
-// their derivatives in w. Series where w tau is small (their error there is below 1e-16).
-struct TurnMap {
-  double S, C, dS, dC;
-};
-TurnMap turn_map(double w, double tau) {
-  const double x = w * tau;
-  double sinc = 0, g = 0, dsinc = 0, dg = 0;
-  if (std::abs(x) < 1e-2) {
-    const double x2 = x * x;
-    sinc = 1 - x2 / 6 * (1 - x2 / 20);
-    g = x / 2 * (1 - x2 / 12 * (1 - x2 / 30));
-    dsinc = -x / 3 * (1 - x2 / 10);
-    dg = 0.5 - x2 / 8 * (1 - x2 / 18);
-  } else {
-    const double sn = std::sin(x), cs = std::cos(x);
-    sinc = sn / x;
-    g = (1 - cs) / x;
-    dsinc = (x * cs - sn) / (x * x);
-    dg = (x * sn - (1 - cs)) / (x * x);
-  }
-  return {tau * sinc, tau * g, tau * tau * dsinc, tau * tau * dg};
-}
 
 // The pseudo-rows (the ground and its slope, the size prior, the telemetry's scale, the speed
 // prior), each handed to row(r, dr/dtheta, cue), always in this order.
@@ -439,13 +449,6 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   // The layout's shape, in locals: the writes below could alias it, and the loops are hot.
   const bool turning = L.turning(), tilted = L.tilted(), size = L.cues.size, scale = L.scale;
   const int nv = L.nv(), iW = L.iW(), iS = L.iS(), iH = L.iH(), iE = L.iE();
-  // Turning: the displacement since the reference time (D v_xy, its share of z on the tilted
-  // plane) and its derivative in w.
-  struct Turned {
-    TurnMap tm{};
-    Vec3 d = Vec3::Zero();
-    Vec2 d_dw = Vec2::Zero();
-  };
   const auto turned = [&](double tau) {
     Turned u;
     u.tm = turn_map(th(iW), tau);
@@ -460,10 +463,12 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     raw.valid = false;
     raw.rows.resize(frames);
     raw.count.resize(frames);
+    raw.turned.resize(turning ? frames : 0);
     for (std::size_t i = 0; i < frames; ++i) {
       const Measured& m = c.meas[i];
       const FrameGeometry& fg = c.frames[i];
-      const Vec3 q = (turning ? Vec3(pos + turned(fg.tau).d) : Vec3(pos + fg.tau * vel)) - eps * fg.arm;
+      if (turning) raw.turned[i] = turned(fg.tau);
+      const Vec3 q = (turning ? Vec3(pos + raw.turned[i].d) : Vec3(pos + fg.tau * vel)) - eps * fg.arm;
       const Mat3& Rt = fg.Rt;
       const Vec3 qc = Rt * (q - p.obs[i].camera_position());
       Vec2 xy;
@@ -515,7 +520,8 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     const Vec3& arm = c.frames[i].arm;
     const std::array<RawRow, 3>& unwhitened = raw.rows[i];
     const int k = raw.count[i];
-    const Turned turn = turning ? turned(tau) : Turned{};
+    static const Turned kStraight;
+    const Turned& turn = turning ? raw.turned[i] : kStraight;
     const TurnMap& tm = turn.tm;
     const Vec3& d = turn.d;
     const Vec2& d_dw = turn.d_dw;

@@ -31,9 +31,9 @@ namespace flyloc {
 /// a size prior). `truth` is the object's centre at truth.time_s, `height_m` its height. The
 /// nuisances (telemetry scale, ground slope) are at their prior means and marginalised. Empty
 /// for another method, an observation behind the camera, or a singular information.
-/// turn_rate_rad_s != 0 (auto with boxes, a moving truth): the bound of the turning model
-/// ("ground_constant_turn"), truth.velocity the velocity at the last observation's time and
-/// truth.position the centre there.
+/// turn_rate_rad_s != 0 (auto with boxes and a moving truth; ignored for the other methods): the
+/// bound of the turning model ("ground_constant_turn"), truth.velocity the velocity at the last
+/// observation's time and truth.position the centre there.
 [[nodiscard]] std::optional<Mat6> upright_crlb(Method method, const TargetState& truth, double height_m,
                                                std::span<const Observation> observations,
                                                const EstimateOptions& options = {}, double turn_rate_rad_s = 0);
