@@ -13,9 +13,12 @@ foreach(_dir core geometry geodesy estimation sim render detection calibration t
     if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")
       target_link_libraries(${_dir}_test PRIVATE flyloc::sim)  # scenarios for the tests
     endif()
+    if(_dir STREQUAL "io")
+      target_link_libraries(io_test PRIVATE flyloc::pipeline)  # streams read, then synced
+    endif()
     if(_dir STREQUAL "calibration")
-      # Baseline calibration is tested on rendered wall flights (tests/calibration/baseline_test.cpp).
-      target_link_libraries(calibration_test PRIVATE flyloc::render)
+      # Baseline calibration is tested on rendered wall flights, and localized (tests/calibration/baseline_test.cpp).
+      target_link_libraries(calibration_test PRIVATE flyloc::render flyloc::pipeline)
     endif()
     if(_dir STREQUAL "detection")
       # Real pedestrians from vtest.avi (videoio) and MOG2 foreground as a weak reference (video).

@@ -10,10 +10,7 @@
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
-#include "flyloc/detection/detector.hpp"
-#include "flyloc/detection/make_detector.hpp"
-#include "flyloc/estimation/crlb.hpp"
-#include "flyloc/estimation/metrics.hpp"
+#include "flyloc/eval/demo.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
@@ -21,9 +18,7 @@
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/io/truth.hpp"
-#include "flyloc/pipeline/track_localize.hpp"
 #include "flyloc/render/annotate.hpp"
-#include "flyloc/render/renderer.hpp"
 #include "flyloc/report/html.hpp"
 #include "flyloc/report/topdown.hpp"
 
@@ -38,61 +33,32 @@ struct DemoArgs {
   std::string report;  ///< HTML report file, or empty
 };
 
-const TruthRow* truth_at(std::span<const TruthRow> truth, int id, int frame) {
-  for (const auto& t : truth) {
-    if (t.id == id && t.frame == frame) return &t;
-  }
-  return nullptr;
-}
-
 std::string header() {
   return fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", "method", "status", "frame",
                      "estimate x, y m", "truth x, y m", "depth err", "pos err", "CRLB", "message");
 }
 
-// One table row: the estimate against the truth at its reference frame, and the CRLB of the
-// frames it used.
-std::string row(const Estimate& e, std::span<const TruthRow> truth, int truth_id, const Vec3& c1,
-                std::span<const Observation> obs) {
-  const TruthRow* t = truth_at(truth, truth_id, e.state.frame);
-  if (!e.ok() || !t) {
-    return fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", e.method, to_string(e.status),
-                       e.state.frame, "-", "-", "-", "-", "-", e.message);
+std::string row_text(const eval::DemoRow& r) {
+  if (!r.versus) {
+    return fmt::format("{:<8} {:<12} {:>5} {:>17} {:>17} {:>9} {:>9} {:>8}  {}\n", r.method, to_string(r.status),
+                       r.frame, "-", "-", "-", "-", "-", r.message);
   }
-  std::vector<Observation> used;
-  for (const auto& o : obs) {
-    if (std::find(e.frames_used.begin(), e.frames_used.end(), o.frame) != e.frames_used.end()) used.push_back(o);
-  }
-  TargetState ts;
-  ts.time_s = t->time_s;
-  ts.position = t->p_world;
-  ts.velocity = t->v_world;
-  const auto bound = crlb(ts, used);
+  const auto& v = *r.versus;
   return fmt::format("{:<8} {:<12} {:>5} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.2f} {:>8.1f}% {:>7.2f} m {:>6.2f} m  {}\n",
-                     e.method, to_string(e.status), e.state.frame, e.state.position.x(), e.state.position.y(),
-                     t->p_world.x(), t->p_world.y(), 100 * paper_depth_error(e.state.position, t->p_world, c1),
-                     horizontal_error(e.state.position, t->p_world),
-                     bound ? std::sqrt((*bound)(0, 0) + (*bound)(1, 1)) : NAN, e.message);
+                     r.method, to_string(r.status), r.frame, v.estimate.x(), v.estimate.y(), v.truth.x(), v.truth.y(),
+                     100 * v.depth_error, v.horizontal_error_m, v.crlb_horizontal_m.value_or(NAN), r.message);
 }
 
 std::string measurement_table(const sim::SimulationOutput& sim, const std::vector<Method>& methods,
                               double sigma_px, io::OutputTransaction* files = nullptr,
                               const std::string& report_path = {}) {
+  const eval::MeasurementDemo d = eval::measurement_demo(sim, methods, sigma_px);
   std::string s = header();
-  const LocalizeInput in{sim.camera, sim.telemetry, sim.detections, "simulated"};
-  const auto obs = observations_for(in, 1, sigma_px);
-  std::vector<LocalizeResult> results;
-  for (Method m : methods) {
-    LocalizeOptions opt;
-    opt.method = m;
-    opt.pixel_sigma = sigma_px;
-    results.push_back(localize(in, opt));
-    s += row(results.back().targets.at(0).estimate, sim.truth, 1, sim.telemetry.samples.front().T_world_cam.t, obs);
-  }
+  for (const auto& r : d.rows) s += row_text(r);
   if (!report_path.empty()) {  // mle (the last method), the others beside it
     std::vector<TargetResult> others;
-    for (std::size_t i = 0; i + 1 < results.size(); ++i) others.push_back(results[i].targets.at(0));
-    report::LocalizationReportInput ri{.result = results.back(), .telemetry = sim.telemetry};
+    for (std::size_t i = 0; i + 1 < d.results.size(); ++i) others.push_back(d.results[i].targets.at(0));
+    report::LocalizationReportInput ri{.result = d.results.back(), .telemetry = sim.telemetry};
     ri.camera = &sim.camera;
     ri.detections = sim.detections;
     ri.truth = sim.truth;
@@ -105,76 +71,29 @@ std::string measurement_table(const sim::SimulationOutput& sim, const std::vecto
   return s;
 }
 
-// Recall and precision of detections against the true boxes (IoU >= 0.5, one-to-one greedy).
-std::pair<double, double> recall_precision(std::span<const Detection> dets, std::span<const Detection> truth) {
-  int matched = 0;
-  std::vector<bool> used(dets.size(), false);
-  for (const auto& t : truth) {
-    for (std::size_t i = 0; i < dets.size(); ++i) {
-      if (!used[i] && dets[i].frame == t.frame && detection::iou(dets[i].box, t.box) >= 0.5) {
-        used[i] = true;
-        ++matched;
-        break;
-      }
-    }
-  }
-  const auto ratio = [&](std::size_t n) { return n == 0 ? 0.0 : matched / static_cast<double>(n); };
-  return {ratio(truth.size()), ratio(dets.size())};
-}
-
 // The rendered demo; its files go to `files` (committed by the caller), what they are to `wrote`.
 void run_rendered(const DemoArgs& a, const sim::Scenario& base, io::OutputTransaction& files, std::string& wrote) {
   namespace fs = std::filesystem;
-  const sim::Scenario sc = render::ground_targets(base);
-  render::RenderOptions ro;
-  ro.seed = sc.seed;
-  const render::Renderer renderer(ro);
-  const auto sim = sim::simulate(sc);
-  std::vector<Frame> frames;
-  std::vector<Detection> true_boxes;
+  eval::RenderedDemo d;
   {
-    Progress progress("render");
-    for (const auto& s : sim.true_telemetry.samples) {
-      auto f = renderer.render(sc, sim, s.frame);
-      true_boxes.insert(true_boxes.end(), f.true_boxes.begin(), f.true_boxes.end());
-      frames.push_back({static_cast<int>(frames.size()), f.frame, f.time_s, std::move(f.image)});
-      progress.update(static_cast<int>(frames.size()), static_cast<int>(sim.true_telemetry.samples.size()));
-    }
+    std::optional<Progress> progress;
+    std::string stage;
+    d = eval::rendered_demo(base, a.pixel_sigma, [&](const std::string& now, int done, int total) {
+      if (now != stage) progress.emplace(now), stage = now;
+      progress->update(done, total);
+    });
   }
-  detection::DetectorOptions dopt;
-  dopt.kind = "hog";
-  dopt.hog.min_height_px = 60;
-  auto detector = detection::make_detector(dopt);
-  TrackLocalizeOptions to;
-  to.localize.pixel_sigma = a.pixel_sigma;
-  to.longest_track_only = true;
-  MemoryFrameSource source(frames);
-  TrackLocalizeResult r;
-  {
-    Progress progress("detect, track");
-    r = track_and_localize(source, *detector, sim.camera, sim.telemetry, to,
-                           [&](int d, int n) { progress.update(d, n); });
-  }
-  const auto [recall, precision] = recall_precision(r.raw, true_boxes);
+  const RunRecord& r = d.record;
   std::printf("  rendered %zu frames 1280x720; HOG (upscaled for 60-px people): %zu detections, recall %.0f %%, "
               "precision %.0f %% at IoU 0.5; %zu confirmed tracks, the longest localized\n\n",
-              frames.size(), r.raw.size(), 100 * recall, 100 * precision,
+              d.frames.size(), r.raw.size(), 100 * d.score.recall, 100 * d.score.precision,
               static_cast<std::size_t>(r.tracks.empty() ? 0 : r.tracks.back().id));
   std::fputs(header().c_str(), stdout);
   if (r.result.targets.empty()) {
     std::printf("no target was tracked\n");
     return;
   }
-  const int id = r.result.targets.front().id;
-  const LocalizeInput in{sim.camera, r.telemetry, r.tracks, "tracks"};
-  const auto obs = observations_for(in, id, a.pixel_sigma);
-  LocalizeOptions paper = to.localize;
-  paper.method = Method::kPaper;
-  paper.target = id;
-  const auto rp = localize(in, paper);
-  const Vec3 c1 = sim.telemetry.samples.front().T_world_cam.t;
-  std::fputs(row(rp.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
-  std::fputs(row(r.result.targets.front().estimate, sim.truth, 1, c1, obs).c_str(), stdout);
+  for (const auto& row : d.rows) std::fputs(row_text(row).c_str(), stdout);
 
   const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
   if (!a.out.empty()) {
@@ -186,41 +105,40 @@ void run_rendered(const DemoArgs& a, const sim::Scenario& base, io::OutputTransa
       !a.report.empty() ? a.report : a.out.empty() ? std::string() : (fs::path(a.out) / "report.html").string();
   if (!report_path.empty()) {
     std::vector<report::Thumbnail> thumbs;
-    for (const auto& f : frames) thumbs.push_back(report::make_thumbnail(f.frame, f.time_s, f.image));
+    for (const auto& f : d.frames) thumbs.push_back(report::make_thumbnail(f.frame, f.time_s, f.image));
     report::LocalizationReportInput ri{.result = r.result, .telemetry = r.telemetry};
-    ri.camera = &sim.camera;
+    ri.camera = &d.sim.camera;
     ri.detections = r.tracks;
     ri.raw_detections = r.raw;
-    ri.true_boxes = true_boxes;
-    ri.truth = sim.truth;
-    ri.alternatives = rp.targets;
+    ri.true_boxes = d.true_boxes;
+    ri.truth = d.sim.truth;
+    ri.alternatives = d.paper.targets;
     ri.thumbnails = thumbs;
-    ri.pixel_sigma = a.pixel_sigma;
     ri.title = "flyloc demo: the paper's scenario";
     ri.subtitle = fmt::format("{} frames {}x{} rendered, HOG + tracking, mle (the paper's method beside it); seed {}.",
-                              frames.size(), sim.camera.width(), sim.camera.height(), a.seed);
+                              d.frames.size(), d.sim.camera.width(), d.sim.camera.height(), a.seed);
     files.add(report_path, report::localization_report_html(ri));
     wrote += fmt::format("\nwrote the report {}\n", report_path);
   }
 
   if (a.out.empty()) return;
-  for (const auto& f : frames) {
+  for (const auto& f : d.frames) {
     const std::string name = fmt::format("frame_{:06d}.jpg", f.frame);
     files.add_written(p("frames/" + name), [&](const std::string& temp) { io::write_image(temp, f.image); });
     std::vector<Detection> truth_f, track_f;
-    for (const auto& d : true_boxes) if (d.frame == f.frame) truth_f.push_back(d);
-    for (const auto& d : r.tracks) if (d.frame == f.frame) track_f.push_back(d);
+    for (const auto& b : d.true_boxes) if (b.frame == f.frame) truth_f.push_back(b);
+    for (const auto& b : r.tracks) if (b.frame == f.frame) track_f.push_back(b);
     ImageBGR img = render::draw_boxes(f.image, truth_f, {0, 200, 0, 1, true, false});
     img = render::draw_boxes(img, track_f, {0, 0, 255, 2, false, true});
     files.add_written(p("annotated/" + name), [&](const std::string& temp) { io::write_image(temp, img); });
   }
-  files.add(p("camera.yaml"), io::camera_to_yaml(sim.camera));
-  files.add(p("telemetry.csv"), io::telemetry_to_csv(sim.telemetry));
-  files.add(p("truth.csv"), io::truth_to_csv(sim.truth));
-  files.add(p("true_boxes.txt"), io::detections_to_csv(true_boxes));
+  files.add(p("camera.yaml"), io::camera_to_yaml(d.sim.camera));
+  files.add(p("telemetry.csv"), io::telemetry_to_csv(d.sim.telemetry));
+  files.add(p("truth.csv"), io::truth_to_csv(d.sim.truth));
+  files.add(p("true_boxes.txt"), io::detections_to_csv(d.true_boxes));
   files.add(p("detections.txt"), io::detections_to_csv(r.tracks));
   files.add(p("result.json"), io::result_to_json(r.result));
-  files.add(p("topdown.svg"), report::topdown_svg({r.telemetry, r.result, {obs}, sim.truth,
+  files.add(p("topdown.svg"), report::topdown_svg({r.telemetry, r.result, {d.observations}, d.sim.truth,
                                                    "flyloc demo: rendered flight, HOG + tracking + mle"}));
   wrote += fmt::format("\nwrote {}/: frames/ annotated/ (true boxes green dashed, track red) camera.yaml "
                        "telemetry.csv truth.csv true_boxes.txt detections.txt result.json topdown.svg\n", a.out);

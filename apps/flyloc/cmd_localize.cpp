@@ -17,9 +17,7 @@
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/telemetry.hpp"
-#include "flyloc/pipeline/telemetry_sync.hpp"
-#include "flyloc/pipeline/track_localize.hpp"
-#include "flyloc/pipeline/wind.hpp"
+#include "flyloc/pipeline/run.hpp"
 #include "flyloc/report/html.hpp"
 
 namespace flyloc::cli {
@@ -104,64 +102,60 @@ bool interpolates(const LocalizeArgs& a) {
   return yes;
 }
 
+// The file the camera poses came from, for messages.
+std::string pose_source(const LocalizeArgs& a) {
+  return !a.telemetry.empty() ? a.telemetry : !a.gps.empty() ? a.gps : a.baselines;
+}
+
 std::optional<Geodetic> origin_flag(const LocalizeArgs& a) {
   if (a.origin.empty()) return std::nullopt;
   return parse_origin(a.origin, "--origin");
 }
 
-// telemetry.csv (a pose per frame) or baselines.csv.
-Telemetry read_per_frame_poses(const LocalizeArgs& a) {
-  if (!a.gps.empty()) {
+// The files that give the camera poses, read; how they are matched to the frames is the
+// pipeline's (pipeline/run.hpp).
+PoseConfig pose_config(const LocalizeArgs& a, bool pixels) {
+  PoseConfig p;
+  const io::TelemetryReadOptions read{.origin = origin_flag(a)};
+  const bool by_time = !pixels && interpolates(a);
+  if (by_time) {
+    if (!a.frame_times.empty() && a.fps) throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
+    if (a.first_frame_time_s && !a.fps) throw InputError("--first-frame-time-s", 0, "", "goes with --fps");
+    if (a.frame_times.empty() && !a.fps) {
+      throw InputError("--frame-times", 0, "", "interpolating the telemetry needs each frame's time: "
+                                               "give --frame-times FILE or --fps F");
+    }
+    // Streams may leave the position or the attitude of a row empty.
+    p.streams = a.gps.empty() ? io::read_telemetry_streams(a.telemetry, io::StreamContent::kBoth, read)
+                              : io::read_telemetry_streams(a.gps, a.attitude, read);
+    p.sync = FrameSync::kTime;
+    if (!a.frame_times.empty()) p.frame_times = io::read_frame_times(a.frame_times);
+    p.frame_times_source = a.frame_times.empty() ? "--fps" : a.frame_times;
+    p.fps = a.fps;
+    p.first_frame_time_s = a.first_frame_time_s;
+  } else if (!a.gps.empty()) {
     throw InputError("--gps", 0, "", "--gps and --attitude are interpolated at frame times: "
                                      "give --frame-times or --fps");
-  }
-  if (!a.telemetry.empty()) return io::read_telemetry(a.telemetry, {.origin = origin_flag(a)});
-  const bool left = a.direction == "left";
-  Telemetry t = io::read_baselines(a.baselines, left ? sim::Side::kLeft : sim::Side::kRight);
-  t.origin = origin_flag(a);
-  // The paper's wind multiplier (sec. 7.2): still-air baselines stretched by w (t - t0).
-  return correct_baselines_for_wind(std::move(t), a.wind_mps.value_or(0.0), left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0));
-}
-
-// The streams interpolated at the times of the frames that have detections (and --at-frame).
-Telemetry interpolated_poses(const LocalizeArgs& a, std::span<const Detection> detections) {
-  if (!a.frame_times.empty() && a.fps) {
-    throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
-  }
-  if (a.first_frame_time_s && !a.fps) {
-    throw InputError("--first-frame-time-s", 0, "", "goes with --fps");
-  }
-  if (a.frame_times.empty() && !a.fps) {
-    throw InputError("--frame-times", 0, "", "interpolating the telemetry needs each frame's time: "
-                                             "give --frame-times FILE or --fps F");
-  }
-  const io::TelemetryReadOptions read{.origin = origin_flag(a)};
-  const TelemetryStreams streams =
-      a.gps.empty() ? io::read_telemetry_streams(a.telemetry, io::StreamContent::kBoth, read)
-                    : io::read_telemetry_streams(a.gps, a.attitude, read);
-  // The frames that need a pose, each with where it was asked for (for messages).
-  std::map<int, std::pair<std::string, int>> needed;
-  for (const Detection& d : detections) needed.try_emplace(d.frame, a.detections, d.source_line);
-  if (a.est.at_frame) needed.try_emplace(*a.est.at_frame, "--at-frame", 0);
-  std::vector<FrameTime> times;
-  if (a.fps) {
-    std::vector<int> frames;
-    for (const auto& [frame, from] : needed) frames.push_back(frame);
-    times = frame_times_from_rate(frames, *a.fps, a.first_frame_time_s.value_or(0.0));
+  } else if (!a.telemetry.empty()) {
+    p.per_frame = io::read_telemetry(a.telemetry, read);
   } else {
-    std::map<int, FrameTime> listed;
-    for (const FrameTime& f : io::read_frame_times(a.frame_times)) listed.emplace(f.frame, f);
-    for (const auto& [frame, from] : needed) {
-      const auto it = listed.find(frame);
-      if (it == listed.end()) {
-        throw InputError(from.first, from.second, from.second > 0 ? "frame" : "",
-                         fmt::format("frame {} has no time in {}", frame, a.frame_times));
-      }
-      times.push_back(it->second);
+    const bool left = a.direction == "left";
+    p.per_frame = io::read_baselines(a.baselines, left ? FlightSide::kLeft : FlightSide::kRight);
+    p.per_frame->origin = origin_flag(a);
+    p.baselines = true;
+    p.wind_mps = a.wind_mps;
+    p.flight_direction = left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0);
+  }
+  if (pixels) {
+    const std::string sync = a.sync.value_or("frame");
+    p.sync = sync == "time" ? FrameSync::kTime : FrameSync::kFrame;
+    if (p.sync == FrameSync::kFrame && a.time_offset_s) {
+      throw InputError("--time-offset-s", 0, "", "the time offset needs --sync time");
     }
   }
-  return sync_telemetry(streams, times, a.time_offset_s.value_or(0.0),
-                        a.frame_times.empty() ? "--fps" : a.frame_times);
+  p.time_offset_s = a.time_offset_s.value_or(0.0);
+  p.source = pose_source(a);
+  return p;
 }
 
 // A flag that cannot take effect in the combination given is an error, not silently ignored.
@@ -191,11 +185,6 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
   if (a.report.empty()) reject_if_given(c, "--truth", "is read for --report");
 }
 
-// The file the camera poses came from, for messages.
-std::string pose_source(const LocalizeArgs& a) {
-  return !a.telemetry.empty() ? a.telemetry : !a.gps.empty() ? a.gps : a.baselines;
-}
-
 // The geo formats need the WGS84 tie: fail before any work or any file.
 void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
   if (!a.geojson.empty()) (void)io::geo_origin({}, telemetry, "--geojson");
@@ -207,29 +196,29 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   const bool json_to_stdout = a.out.empty() || a.out == "-";
   check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
                       {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
-  LocalizeOptions opt = localize_options(a.est, c);
-  bool longest = false;
+  RunConfig rc;
+  rc.localize = localize_options(a.est, c);
   if (a.target == "auto") {
-    longest = true;
+    rc.longest_track_only = true;
   } else if (a.target != "all") {
     const auto ids = parse_int_list(a.target, "--target");
     if (ids.size() != 1) throw InputError("--target", 0, "", "give one id, auto or all");
-    opt.target = ids[0];
+    rc.localize.target = ids[0];
   }
-  check_valid(opt.validate(), {{"target", "--target"}});
+  check_valid(rc.localize.validate(), {{"target", "--target"}});
   check_pose_flags(a);
 
   const CameraModel camera = io::read_camera_file(a.camera);
+  rc.camera = &camera;
+  rc.camera_source = a.camera;
   const bool pixels = !a.video.empty() || !a.images.empty();
-  LocalizeResult result;
-  Telemetry telemetry;
-  std::vector<Detection> tracks, raw;  // what the report draws
-  // Every output file appears only if all of them could be written (docs/cli.md, "Outputs").
-  io::OutputTransaction files;
+  rc.poses = pose_config(a, pixels);
+  if (!a.truth.empty()) rc.extra_sources.push_back({"truth", a.truth});
+  std::unique_ptr<detection::Detector> detector;
+  std::unique_ptr<FrameSource> frames;
   if (pixels) {
-    telemetry = read_per_frame_poses(a);
-    check_geo_flags(a, telemetry);
-    check_ground_flags(a.est, c, telemetry, pose_source(a));
+    check_geo_flags(a, *rc.poses.per_frame);  // before minutes of frames
+    check_ground_flags(a.est, c, *rc.poses.per_frame, pose_source(a));
     if (!a.video.empty() && !a.images.empty()) {
       throw InputError("--images", 0, "", "give either --video or --images, not both");
     }
@@ -237,18 +226,6 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
       throw InputError("--detections", 0, "", "with --video or --images the detections come from "
                                               "the detector; use --detector mot to replay a file");
     }
-    TrackLocalizeOptions to;
-    to.localize = opt;
-    to.longest_track_only = longest;
-    to.restrict_to_predictions = !a.full_frame;
-    const std::string sync = a.sync.value_or("frame");
-    if (sync == "frame") to.sync = FrameSync::kFrame;
-    else if (sync == "time") to.sync = FrameSync::kTime;
-    else throw InputError("--sync", 0, "", fmt::format("unknown sync '{}' (frame, time)", sync));
-    if (to.sync == FrameSync::kFrame && a.time_offset_s) {
-      throw InputError("--time-offset-s", 0, "", "the time offset needs --sync time");
-    }
-    to.time_offset_s = a.time_offset_s.value_or(0.0);
     detection::DetectorOptions d;
     d.kind = a.detector;
     d.hog.min_height_px = a.min_height_px;
@@ -261,29 +238,46 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     check_valid(d.validate(), {{"kind", "--detector"}, {"hog.min_height_px", "--min-height-px"},
                                {"haar.min_height_px", "--min-height-px"}, {"dnn.model_path", "--model"}},
                 "--detector");
-    auto detector = detection::make_detector(d);
-    auto frames = a.video.empty() ? io::open_images(a.images, a.fps.value_or(kImagesFps))
-                                  : io::open_video(a.video);
-    Progress progress("localize");
-    const auto r = track_and_localize(*frames, *detector, camera, telemetry, to,
-                                      [&](int done, int total) { progress.update(done, total); });
-    if (!a.detections_out.empty()) files.add(a.detections_out, io::detections_to_csv(r.tracks));
-    result = r.result;
-    tracks = r.tracks;
-    raw = r.raw;
-    if (result.targets.empty() && !a.quiet) {
-      std::fprintf(stderr, "flyloc: no target was tracked in %d frames (%zu detections)\n", r.frames,
-                   r.raw.size());
-    }
+    detector = detection::make_detector(d);
+    frames = a.video.empty() ? io::open_images(a.images, a.fps.value_or(kImagesFps)) : io::open_video(a.video);
+    PixelConfig px;
+    px.frames = frames.get();
+    px.detector = detector.get();
+    px.detector_name = a.detector;
+    px.restrict_to_predictions = !a.full_frame;
+    px.source = a.video.empty() ? a.images : a.video;
+    rc.pixels = px;
   } else {
     if (a.detections.empty()) {
       throw InputError("--detections", 0, "", "give --detections, or --video / --images");
     }
-    tracks = io::read_detections(a.detections);
-    telemetry = interpolates(a) ? interpolated_poses(a, tracks) : read_per_frame_poses(a);
-    check_geo_flags(a, telemetry);
-    check_ground_flags(a.est, c, telemetry, pose_source(a));
-    result = localize({camera, telemetry, tracks, a.detections}, opt);
+    rc.detections = io::read_detections(a.detections);
+    rc.detections_source = a.detections;
+  }
+  check_valid(rc.validate(), {{"poses.fps", "--fps"}, {"poses.first_frame_time_s", "--first-frame-time-s"},
+                              {"poses.frame_times", "--frame-times"}, {"poses.time_offset_s", "--time-offset-s"},
+                              {"poses.sync", "--sync"}, {"poses.wind_mps", "--wind-mps"},
+                              {"poses.baselines", "--baselines"}, {"localize.target", "--target"}},
+              "localize");
+  RunRecord record;
+  {
+    Progress progress("localize");
+    record = flyloc::run(rc, [&](int done, int total) { progress.update(done, total); });
+  }
+  if (!pixels) {
+    check_geo_flags(a, record.telemetry);
+    check_ground_flags(a.est, c, record.telemetry, pose_source(a));
+  }
+  // Every output file appears only if all of them could be written (docs/cli.md, "Outputs").
+  io::OutputTransaction files;
+  const LocalizeResult& result = record.result;
+  const Telemetry& telemetry = record.telemetry;
+  if (pixels) {
+    if (!a.detections_out.empty()) files.add(a.detections_out, io::detections_to_csv(record.tracks));
+    if (result.targets.empty() && !a.quiet) {
+      std::fprintf(stderr, "flyloc: no target was tracked in %d frames (%zu detections)\n", record.frames,
+                   record.raw.size());
+    }
   }
   if (!json_to_stdout) files.add(a.out, io::result_to_json(result));
   if (!a.geojson.empty()) files.add(a.geojson, io::result_to_geojson(result, telemetry));
@@ -292,9 +286,8 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   if (!a.report.empty()) {
     report::LocalizationReportInput ri{.result = result, .telemetry = telemetry};
     ri.camera = &camera;
-    ri.detections = tracks;
-    ri.raw_detections = raw;
-    ri.pixel_sigma = opt.pixel_sigma;
+    ri.detections = record.tracks;
+    ri.raw_detections = record.raw;
     ri.subtitle = fmt::format("flyloc localize, method {}", a.est.method);
     for (const auto& [what, file] : {std::pair<std::string, std::string>{"camera", a.camera},
                                      {"telemetry", a.telemetry}, {"baselines", a.baselines},

@@ -20,7 +20,7 @@ struct ReportArgs {
   std::string result, out, telemetry, baselines, direction = "left", camera, detections, raw_detections, true_boxes;
   std::string images, video, origin, title = "flyloc localization report";
   report::ReportSources sources;
-  double pixel_sigma = 3.0;
+  std::optional<double> pixel_sigma;  // default: the result's assumptions
 };
 
 // A flag that cannot take effect in the combination given is an error, not silently ignored.
@@ -114,7 +114,8 @@ void add_report(CLI::App& app) {
   c->add_option("--frames,--images", a->images, "image glob for the thumbnails, e.g. 'run/frames/*.jpg'");
   c->add_option("--video", a->video, "video file for the thumbnails");
   c->add_option("--fps", a->sources.fps, "frame rate of --frames images")->capture_default_str();
-  c->add_option("--pixel-sigma", a->pixel_sigma, "detection noise the result assumed, px")->capture_default_str();
+  c->add_option("--pixel-sigma", a->pixel_sigma,
+                "detection noise to draw the residuals with, px (default: the one the result assumed)");
   c->add_option("--thumb-width", a->sources.thumbnails.width_px, "thumbnail width, px")->capture_default_str();
   c->add_option("--title", a->title, "page title")->capture_default_str();
   c->callback([a, c] { run(*a, *c); });

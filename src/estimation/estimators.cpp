@@ -13,15 +13,6 @@
 
 namespace flyloc {
 
-std::string_view to_string(Status s) {
-  switch (s) {
-    case Status::kOk: return "ok";
-    case Status::kUnobservable: return "unobservable";
-    case Status::kInsufficient: return "insufficient";
-    case Status::kFailed: return "failed";
-  }
-  return "failed";
-}
 
 namespace {
 constexpr std::array<std::string_view, 9> kMethodNames{

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <climits>
+#include <cmath>
 #include <cstdint>
 #include <nlohmann/json.hpp>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/estimation/estimators.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "text_file.hpp"
 
@@ -71,6 +73,34 @@ Json target_json(const TargetResult& t) {
     j["fit"] = nullptr;
   }
   j["covariance_first_order"] = e.covariance_first_order;
+  return j;
+}
+
+// What the run assumed (docs/formats.md, "Result JSON", assumptions); optional fields as null.
+Json assumptions_json(const RunAssumptions& a) {
+  const auto opt = [](const auto& v) { return v ? Json(*v) : Json(nullptr); };
+  Json j;
+  j["method"] = a.method;
+  j["pixel_sigma_px"] = a.pixel_sigma_px;
+  j["loss"] = a.loss;
+  j["loss_scale"] = a.loss_scale;
+  j["max_range_sigma_ratio"] = a.max_range_sigma_ratio;
+  j["frames"] = a.frames;
+  j["at_frame"] = opt(a.at_frame);
+  j["ground"] = a.ground;
+  j["agl_m"] = opt(a.agl_m);
+  j["ground_slope_sigma_rad"] = a.ground_slope_sigma_rad;
+  j["size_prior_m"] = a.size_prior_m ? Json{{"mean", a.size_prior_m->x()}, {"sigma", a.size_prior_m->y()}}
+                                     : Json(nullptr);
+  j["speed_sigma_mps"] = opt(a.speed_sigma_mps);
+  j["velocity_change_sigma_mps"] = opt(a.velocity_change_sigma_mps);
+  j["manoeuvre_windows"] = opt(a.manoeuvre_windows);
+  j["pose_sync"] = a.pose_sync;
+  j["time_offset_s"] = a.time_offset_s;
+  j["wind_mps"] = opt(a.wind_mps);
+  j["detector"] = a.detector.empty() ? Json(nullptr) : Json(a.detector);
+  j["sources"] = Json::array();
+  for (const RunSource& s : a.sources) j["sources"].push_back({{"role", s.role}, {"name", s.name}});
   return j;
 }
 
@@ -236,6 +266,83 @@ class Reader {
     return t;
   }
 
+  [[nodiscard]] RunAssumptions assumptions(const Json& v) const {
+    const std::string w = "assumptions.";
+    if (!v.is_object()) throw InputError(path_, 0, "assumptions", "must be an object or null");
+    RunAssumptions a;
+    const auto positive = [&](const std::string& key) {
+      const double x = number(at(v, key, w), w + key);
+      if (!(x > 0 && std::isfinite(x))) throw InputError(path_, 0, w + key, "must be positive");
+      return x;
+    };
+    const auto non_negative = [&](const std::string& key) {
+      const double x = number(at(v, key, w), w + key);
+      if (!(x >= 0 && std::isfinite(x))) throw InputError(path_, 0, w + key, "must not be negative");
+      return x;
+    };
+    a.method = string(at(v, "method", w), w + "method");
+    a.pixel_sigma_px = positive("pixel_sigma_px");
+    if (present(v, "loss")) {
+      a.loss = string(v["loss"], w + "loss");
+      if (!parse_loss(a.loss)) throw InputError(path_, 0, w + "loss", "must be \"none\", \"huber\" or \"cauchy\"");
+    }
+    if (present(v, "loss_scale")) a.loss_scale = positive("loss_scale");
+    if (present(v, "max_range_sigma_ratio")) a.max_range_sigma_ratio = positive("max_range_sigma_ratio");
+    if (present(v, "frames")) {
+      if (!v["frames"].is_array()) throw InputError(path_, 0, w + "frames", "must be an array");
+      for (const Json& f : v["frames"]) a.frames.push_back(integer(f, w + "frames"));
+    }
+    if (present(v, "at_frame")) a.at_frame = integer(v["at_frame"], w + "at_frame");
+    if (present(v, "ground")) {
+      a.ground = string(v["ground"], w + "ground");
+      if (a.ground != "none" && a.ground != "constant" && a.ground != "telemetry") {
+        throw InputError(path_, 0, w + "ground", "must be \"none\", \"constant\" or \"telemetry\"");
+      }
+    }
+    if (present(v, "agl_m")) a.agl_m = positive("agl_m");
+    if (present(v, "ground_slope_sigma_rad")) a.ground_slope_sigma_rad = non_negative("ground_slope_sigma_rad");
+    if (present(v, "size_prior_m")) {
+      const Json& p = v["size_prior_m"];
+      const std::string ws = w + "size_prior_m.";
+      if (!p.is_object()) throw InputError(path_, 0, w + "size_prior_m", "must be {\"mean\", \"sigma\"} or null");
+      const double mean = number(at(p, "mean", ws), ws + "mean"), sigma = number(at(p, "sigma", ws), ws + "sigma");
+      if (!(mean > 0 && std::isfinite(mean))) throw InputError(path_, 0, ws + "mean", "must be positive");
+      if (!(sigma > 0 && std::isfinite(sigma))) throw InputError(path_, 0, ws + "sigma", "must be positive");
+      a.size_prior_m = Vec2(mean, sigma);
+    }
+    if (present(v, "speed_sigma_mps")) a.speed_sigma_mps = non_negative("speed_sigma_mps");
+    if (present(v, "velocity_change_sigma_mps")) a.velocity_change_sigma_mps = non_negative("velocity_change_sigma_mps");
+    if (present(v, "manoeuvre_windows")) {
+      if (!v["manoeuvre_windows"].is_boolean()) {
+        throw InputError(path_, 0, w + "manoeuvre_windows", "must be true, false or null");
+      }
+      a.manoeuvre_windows = v["manoeuvre_windows"].get<bool>();
+    }
+    if (present(v, "pose_sync")) {
+      a.pose_sync = string(v["pose_sync"], w + "pose_sync");
+      if (a.pose_sync != "frame" && a.pose_sync != "time") {
+        throw InputError(path_, 0, w + "pose_sync", "must be \"frame\" or \"time\"");
+      }
+    }
+    if (present(v, "time_offset_s")) {
+      a.time_offset_s = number(v["time_offset_s"], w + "time_offset_s");
+      if (!std::isfinite(a.time_offset_s)) throw InputError(path_, 0, w + "time_offset_s", "must be finite");
+    }
+    if (present(v, "wind_mps")) a.wind_mps = number(v["wind_mps"], w + "wind_mps");
+    if (present(v, "detector")) a.detector = string(v["detector"], w + "detector");
+    if (present(v, "sources")) {
+      const Json& list = v["sources"];
+      if (!list.is_array()) throw InputError(path_, 0, w + "sources", "must be an array");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        const std::string ws = w + "sources[" + std::to_string(i) + "]";
+        if (!list[i].is_object()) throw InputError(path_, 0, ws, "must be {\"role\", \"name\"}");
+        a.sources.push_back({string(at(list[i], "role", ws + "."), ws + ".role"),
+                             string(at(list[i], "name", ws + "."), ws + ".name")});
+      }
+    }
+    return a;
+  }
+
   [[nodiscard]] LocalizeResult result(const Json& root) const {
     if (!root.is_object()) throw InputError(path_, 0, "", "must be a JSON object");
     const std::string schema = string(at(root, "schema", ""), "schema");
@@ -258,6 +365,7 @@ class Reader {
     for (std::size_t i = 0; i < targets.size(); ++i) {
       r.targets.push_back(target(targets[i], "targets[" + std::to_string(i) + "]"));
     }
+    if (present(root, "assumptions")) r.assumptions = assumptions(root["assumptions"]);
     return r;
   }
 
@@ -277,6 +385,7 @@ std::string result_to_json(const LocalizeResult& result) {
   }
   j["targets"] = Json::array();
   for (const TargetResult& t : result.targets) j["targets"].push_back(target_json(t));
+  if (result.assumptions) j["assumptions"] = assumptions_json(*result.assumptions);
   return j.dump(2) + "\n";
 }
 

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/geodesy/local_frame.hpp"
@@ -145,13 +146,15 @@ void write_telemetry(const std::string& path, const Telemetry& telemetry) {
   write_file_atomic(path, telemetry_to_csv(telemetry));
 }
 
-Telemetry read_baselines(const std::string& path, sim::Side direction) {
+Telemetry read_baselines(const std::string& path, FlightSide direction) {
   const CsvFile csv = CsvFile::with_header(path);
   const std::size_t frame_col = csv.require("frame", kBaselinesNeeds);
   const std::size_t time_col = csv.require("time_s", kBaselinesNeeds);
   const std::size_t baseline_col = csv.require("baseline_m", kBaselinesNeeds);
   const std::optional<std::size_t> roll_col = csv.find("roll_deg");  // optional: level without it
-  const double sign = direction == sim::Side::kLeft ? -1.0 : 1.0;
+  FLYLOC_CHECK(direction == FlightSide::kLeft || direction == FlightSide::kRight,
+               "baselines are flown sideways, left or right");
+  const double sign = direction == FlightSide::kLeft ? -1.0 : 1.0;
   Telemetry telemetry;
   double previous = -std::numeric_limits<double>::infinity();
   for (const CsvRow& row : csv.rows()) {

@@ -161,7 +161,7 @@ std::string residual_plot(const TargetView& v, const LocalizationReportInput& in
     sv.y.push_back(r.y());
   }
   const double f0 = v.obs.front().frame, f1 = v.obs.back().frame;
-  const double band = 2 * in.pixel_sigma;
+  const double band = 2 * in.pixel_sigma_px();
   Series hi{.name = fmt::format("±2σ = ±{} px", page::fixed(band, 1)), .x = {f0, f1}, .y = {band, band},
             .marker = Marker::kNone, .dash = "3 3", .color = "#777"};
   Series lo{.x = {f0, f1}, .y = {-band, -band}, .marker = Marker::kNone, .dash = "3 3", .color = "#777"};
@@ -329,11 +329,35 @@ std::string frame_strip(const LocalizationReportInput& in, const std::vector<Tar
   return s + "</div>\n";
 }
 
+
+// One line of what the result assumed (its assumptions), so a reader knows what the ellipses mean.
+std::string assumptions_html(const RunAssumptions& a, std::optional<double> override_sigma) {
+  std::string s = fmt::format("method {}, pixel noise {} px", a.method, page::fixed(a.pixel_sigma_px, 2));
+  if (override_sigma && *override_sigma != a.pixel_sigma_px) {
+    s += fmt::format(" (residuals drawn at {} px)", page::fixed(*override_sigma, 2));
+  }
+  if (a.loss != "none") s += fmt::format(", loss {} at {} σ", a.loss, page::fixed(a.loss_scale, 1));
+  if (a.ground == "constant" && a.agl_m) s += fmt::format(", ground {} m below the camera", page::fixed(*a.agl_m, 2));
+  if (a.ground == "telemetry") s += ", ground from the telemetry's agl_m";
+  if (a.size_prior_m) {
+    s += fmt::format(", size prior {} ± {} m", page::fixed(a.size_prior_m->x(), 2), page::fixed(a.size_prior_m->y(), 2));
+  }
+  s += a.pose_sync == "time" ? fmt::format(", poses interpolated at frame times (offset {} s)", page::fixed(a.time_offset_s, 3))
+                             : ", poses matched by frame";
+  if (a.wind_mps) s += fmt::format(", baselines corrected for {} m/s wind", page::fixed(*a.wind_mps, 2));
+  if (!a.detector.empty()) s += fmt::format(", detector {}", a.detector);
+  return fmt::format("<p class='inputs'>assumed: {}</p>\n", xml_escape(s));
+}
 }  // namespace
 
 std::string LocalizationReportInput::validate() const {
-  if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
+  if (pixel_sigma && !(*pixel_sigma > 0 && std::isfinite(*pixel_sigma))) return "pixel_sigma must be a positive number";
   return {};
+}
+
+double LocalizationReportInput::pixel_sigma_px() const {
+  if (pixel_sigma) return *pixel_sigma;
+  return result.assumptions ? result.assumptions->pixel_sigma_px : kDefaultPixelSigmaPx;
 }
 
 std::string ReportSources::validate() const {
@@ -350,7 +374,7 @@ std::string localization_report_html(const LocalizationReportInput& in) {
     TargetView v;
     v.target = &t;
     if (in.camera) {
-      v.obs = observations_for({*in.camera, in.telemetry, in.detections, "detections"}, t.id, in.pixel_sigma);
+      v.obs = observations_for({*in.camera, in.telemetry, in.detections, "detections"}, t.id, in.pixel_sigma_px());
     }
     v.truth_id = truth_id_for(t.id, in.truth);
     v.truth_all = in.truth;
@@ -374,6 +398,7 @@ std::string localization_report_html(const LocalizationReportInput& in) {
     }
     body += "</p>\n";
   }
+  if (const auto& a = in.result.assumptions) body += assumptions_html(*a, in.pixel_sigma);
   body += "<nav><a href='#map'>map</a><a href='#targets'>targets</a><a href='#frames'>frames</a></nav></header>\n";
 
   std::vector<std::vector<Observation>> obs;

@@ -785,12 +785,16 @@ TEST(Determinism, SameSeedSameBytesOtherSeedOtherDetections) {
   EXPECT_EQ(read_text(a + "/telemetry.csv"), read_text(c + "/telemetry.csv"));
   EXPECT_EQ(read_text(a + "/truth.csv"), read_text(c + "/truth.csv"));
 
-  // And localize is deterministic too (no time stamps in the result).
+  // And localize is deterministic too (no time stamps in the result): the same bytes but for the
+  // folder of the inputs, which the result's assumptions list.
   const Localized r1 = localize(sb, a, "mle", {}, "r1.json");
   const Localized r2 = localize(sb, b, "mle", {}, "r2.json");
   ASSERT_EQ(r1.run.code, 0) << r1.run;
   ASSERT_EQ(r2.run.code, 0) << r2.run;
-  EXPECT_EQ(read_text(sb.path("r1.json")), read_text(sb.path("r2.json")));
+  std::string t1 = read_text(sb.path("r1.json")), t2 = read_text(sb.path("r2.json"));
+  for (std::size_t at = 0; (at = t1.find(a + "/", at)) != std::string::npos;) t1.replace(at, a.size(), b);
+  EXPECT_NE(t1, read_text(sb.path("r1.json")));  // the sources are listed
+  EXPECT_EQ(t1, t2);
 }
 
 // Pixels in: bad input at the command line (a short rendered flight as the good input).

@@ -134,6 +134,26 @@ TEST(ReportE2E, EvalReportLoadsInChromium) {
   keep_screenshot(p, "report-eval.png");
 }
 
+// report draws a result with the pixel noise it was computed with, without being told again.
+TEST(ReportE2E, TheResultsOwnPixelNoiseWithoutTheFlag) {
+  Sandbox box;
+  const std::string sim = box.simulate("paper", 3);
+  ASSERT_EQ(box.run({"localize", "--camera", sim + "/camera.yaml", "--telemetry", sim + "/telemetry.csv",
+                     "--detections", sim + "/detections.txt", "--pixel-sigma", "2", "--out", box.path("result.json"),
+                     "--quiet"})
+                .code,
+            0);
+  EXPECT_TRUE(contains(read_text(box.path("result.json")), "\"pixel_sigma_px\": 2.0"));
+  std::vector<std::string> args{"report", "--result", box.path("result.json"), "--telemetry", sim + "/telemetry.csv",
+                                "--camera", sim + "/camera.yaml", "--detections", sim + "/detections.txt", "--out",
+                                box.path("r.html")};
+  const Outcome r = box.run(args);
+  ASSERT_EQ(r.code, 0) << r;
+  const std::string html = read_text(box.path("r.html"));
+  EXPECT_TRUE(contains(html, "±2σ = ±4.0 px"));
+  EXPECT_TRUE(contains(html, "assumed: method auto, pixel noise 2.00 px"));
+}
+
 TEST(ReportE2E, ReportIsDeterministic) {
   Sandbox box;
   const std::string sim = box.simulate("paper", 3);

@@ -294,5 +294,87 @@ TEST(ResultJson, Errors) {
   EXPECT_EQ(older.targets.at(0).estimate.fit->loss, "none");
 }
 
+// What the run assumed travels with the result (issue 11: report needs no flags to draw it).
+TEST(ResultJson, AssumptionsRoundTripAndNameTheirField) {
+  LocalizeResult r;
+  r.targets = {ok_target()};
+  RunAssumptions a;
+  a.method = "auto";
+  a.pixel_sigma_px = 2.5;
+  a.loss = "cauchy";
+  a.loss_scale = 3;
+  a.max_range_sigma_ratio = 0.5;
+  a.frames = {1, 2, 40};
+  a.at_frame = 21;
+  a.ground = "constant";
+  a.agl_m = 1.65;
+  a.ground_slope_sigma_rad = 0.03;
+  a.size_prior_m = Vec2(1.7, 0.1);
+  a.speed_sigma_mps = 2.5;
+  a.velocity_change_sigma_mps = 0.5;
+  a.manoeuvre_windows = false;
+  a.pose_sync = "time";
+  a.time_offset_s = -0.125;
+  a.wind_mps = 1.5;
+  a.detector = "hog";
+  a.sources = {{"camera", "cam.yaml"}, {"telemetry", "run/telemetry.csv"}};
+  r.assumptions = a;
+  const TempDir dir;
+  const std::string path = dir.write("r.json", result_to_json(r));
+  const LocalizeResult back = read_result_file(path);
+  ASSERT_TRUE(back.assumptions);
+  const RunAssumptions& b = *back.assumptions;
+  EXPECT_EQ(b.method, "auto");
+  EXPECT_EQ(b.pixel_sigma_px, 2.5);
+  EXPECT_EQ(b.loss, "cauchy");
+  EXPECT_EQ(b.loss_scale, 3);
+  EXPECT_EQ(b.max_range_sigma_ratio, 0.5);
+  EXPECT_EQ(b.frames, a.frames);
+  EXPECT_EQ(b.at_frame, 21);
+  EXPECT_EQ(b.ground, "constant");
+  EXPECT_EQ(b.agl_m, 1.65);
+  EXPECT_EQ(b.ground_slope_sigma_rad, 0.03);
+  ASSERT_TRUE(b.size_prior_m);
+  EXPECT_EQ(*b.size_prior_m, Vec2(1.7, 0.1));
+  EXPECT_EQ(b.speed_sigma_mps, 2.5);
+  EXPECT_EQ(b.velocity_change_sigma_mps, 0.5);
+  EXPECT_EQ(b.manoeuvre_windows, false);
+  EXPECT_EQ(b.pose_sync, "time");
+  EXPECT_EQ(b.time_offset_s, -0.125);
+  EXPECT_EQ(b.wind_mps, 1.5);
+  EXPECT_EQ(b.detector, "hog");
+  ASSERT_EQ(b.sources.size(), 2u);
+  EXPECT_EQ(b.sources[1].role, "telemetry");
+  EXPECT_EQ(b.sources[1].name, "run/telemetry.csv");
+  EXPECT_EQ(result_to_json(back), result_to_json(r));
+  // Unset optionals are null and read back unset; a result without assumptions has none.
+  r.assumptions = RunAssumptions{.method = "mle"};
+  const LocalizeResult plain = read_result_file(dir.write("plain.json", result_to_json(r)));
+  ASSERT_TRUE(plain.assumptions);
+  EXPECT_FALSE(plain.assumptions->agl_m);
+  EXPECT_FALSE(plain.assumptions->manoeuvre_windows);
+  EXPECT_TRUE(plain.assumptions->detector.empty());
+  r.assumptions.reset();
+  EXPECT_FALSE(read_result_file(dir.write("none.json", result_to_json(r))).assumptions);
+
+  const auto fails = [&](const std::string& name, const std::string& assumptions, const std::string& field) {
+    const std::string text = R"({"schema": "flyloc.localization/1", "targets": [], "assumptions": )" + assumptions + "}";
+    const auto p = dir.write(name, text);
+    return expect_input_error([&] { (void)read_result_file(p); }, p, 0, field);
+  };
+  fails("a1.json", "[]", "assumptions");
+  fails("a2.json", R"({"pixel_sigma_px": 3})", "assumptions.method");
+  fails("a3.json", R"({"method": "auto", "pixel_sigma_px": -1})", "assumptions.pixel_sigma_px");
+  fails("a4.json", R"({"method": "auto", "pixel_sigma_px": 3, "loss": "l2"})", "assumptions.loss");
+  fails("a5.json", R"({"method": "auto", "pixel_sigma_px": 3, "ground": "sea"})", "assumptions.ground");
+  fails("a6.json", R"({"method": "auto", "pixel_sigma_px": 3, "size_prior_m": {"mean": 1.7}})",
+        "assumptions.size_prior_m.sigma");
+  fails("a7.json", R"({"method": "auto", "pixel_sigma_px": 3, "pose_sync": "gps"})", "assumptions.pose_sync");
+  fails("a8.json", R"({"method": "auto", "pixel_sigma_px": 3, "sources": [{"role": "camera"}]})",
+        "assumptions.sources[0].name");
+  fails("a9.json", R"({"method": "auto", "pixel_sigma_px": 3, "manoeuvre_windows": 1})",
+        "assumptions.manoeuvre_windows");
+}
+
 }  // namespace
 }  // namespace flyloc::io

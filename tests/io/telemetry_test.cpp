@@ -269,8 +269,8 @@ TEST(Telemetry, AglErrors) {
 TEST(Baselines, LeftAndRight) {
   const TempDir dir;
   const auto path = dir.write("b.csv", "frame,time_s,baseline_m\n1,0,0\n2,0.2,0.05\n3,0.4,0.25\n");
-  const Telemetry left = read_baselines(path, sim::Side::kLeft);
-  const Telemetry right = read_baselines(path, sim::Side::kRight);
+  const Telemetry left = read_baselines(path, FlightSide::kLeft);
+  const Telemetry right = read_baselines(path, FlightSide::kRight);
   ASSERT_EQ(left.samples.size(), 3U);
   EXPECT_FALSE(left.origin);
   EXPECT_EQ(left.samples[2].frame, 3);
@@ -290,7 +290,7 @@ TEST(Baselines, RoundTripWritesPathLength) {
   write_baselines(dir.path("b.csv"), t);
   EXPECT_EQ(dir.read("b.csv"), baselines_to_csv(t));
   EXPECT_EQ(dir.read("b.csv"), "frame,time_s,baseline_m\n1,0,0\n2,0.2,5\n3,0.4,7\n");
-  const Telemetry back = read_baselines(dir.path("b.csv"), sim::Side::kRight);
+  const Telemetry back = read_baselines(dir.path("b.csv"), FlightSide::kRight);
   EXPECT_EQ(back.samples[2].T_world_cam.t, Vec3(7, 0, 0));
 }
 
@@ -299,20 +299,20 @@ TEST(Baselines, RoundTripWritesPathLength) {
 TEST(Baselines, OptionalRollColumn) {
   const TempDir dir;
   const auto path = dir.write("r.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,-7.7\n2,0.2,0.05,-7.5\n");
-  const Telemetry t = read_baselines(path, sim::Side::kLeft);
+  const Telemetry t = read_baselines(path, FlightSide::kLeft);
   ASSERT_EQ(t.samples.size(), 2U);
   EXPECT_LT((t.samples[1].T_world_cam.R - R_world_cam_from_ypr(0, 0, deg2rad(-7.5))).norm(), 1e-15);
   EXPECT_EQ(t.samples[1].T_world_cam.t, Vec3(-0.05, 0, 0));
   const std::string text = baselines_to_csv(t);
   EXPECT_EQ(text.substr(0, text.find('\n')), "frame,time_s,baseline_m,roll_deg");
-  const Telemetry back = read_baselines(dir.write("back.csv", text), sim::Side::kLeft);
+  const Telemetry back = read_baselines(dir.write("back.csv", text), FlightSide::kLeft);
   EXPECT_LT((back.samples[1].T_world_cam.R - t.samples[1].T_world_cam.R).norm(), 1e-12);
   EXPECT_NEAR(back.samples[1].T_world_cam.t.x(), -0.05, 1e-15);
   expect_input_error([&] { (void)read_baselines(dir.write("bad.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,x\n"),
-                                               sim::Side::kLeft); },
+                                               FlightSide::kLeft); },
                      dir.path("bad.csv"), 2, "roll_deg");
   expect_input_error([&] { (void)read_baselines(dir.write("big.csv", "frame,time_s,baseline_m,roll_deg\n1,0,0,95\n"),
-                                               sim::Side::kLeft); },
+                                               FlightSide::kLeft); },
                      dir.path("big.csv"), 2, "roll_deg");
 }
 
@@ -321,7 +321,7 @@ TEST(Baselines, Errors) {
   const auto fails = [&](const std::string& name, const std::string& content, int line,
                          const std::string& field) {
     const auto path = dir.write(name, content);
-    return expect_input_error([&] { (void)read_baselines(path, sim::Side::kLeft); }, path, line,
+    return expect_input_error([&] { (void)read_baselines(path, FlightSide::kLeft); }, path, line,
                               field);
   };
   fails("nob.csv", "frame,time_s\n1,0\n", 1, "baseline_m");

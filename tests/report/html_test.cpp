@@ -120,6 +120,27 @@ TEST(Html, LocalizationReportHasEverySectionAndIsDeterministic) {
   EXPECT_EQ(html, localization_report_html(in));
 }
 
+// The residual band is the result's own pixel noise unless the caller overrides it (issue 11:
+// report renders a result without being told flags again).
+TEST(Html, ResidualBandComesFromTheResultsAssumptions) {
+  const Fixture f;
+  LocalizeResult result = f.result;
+  LocalizationReportInput in{.result = result, .telemetry = f.telemetry};
+  in.camera = &f.camera;
+  in.detections = f.detections;
+  EXPECT_NE(localization_report_html(in).find("±2σ = ±6.0 px"), std::string::npos);  // none recorded: 3 px
+  result.assumptions = RunAssumptions{.method = "auto", .pixel_sigma_px = 2.0};
+  const std::string html = localization_report_html(in);
+  EXPECT_NE(html.find("±2σ = ±4.0 px"), std::string::npos);
+  EXPECT_NE(html.find("assumed: method auto, pixel noise 2.00 px"), std::string::npos);
+  in.pixel_sigma = 1.0;
+  const std::string over = localization_report_html(in);
+  EXPECT_NE(over.find("±2σ = ±2.0 px"), std::string::npos);
+  EXPECT_NE(over.find("(residuals drawn at 1.00 px)"), std::string::npos);
+  in.pixel_sigma = -1.0;
+  EXPECT_EQ(in.validate(), "pixel_sigma must be a positive number");
+}
+
 TEST(Html, ReportWithoutCameraOrFramesStillRenders) {
   const Fixture f;
   const LocalizationReportInput in{.result = f.result, .telemetry = f.telemetry};

@@ -8,6 +8,11 @@
 
 namespace flyloc {
 
+/// Flight direction as seen from the camera (docs/simulator.md sec. 2): sideways, along -+ its
+/// right vector (kLeft, kRight), or along +- the horizontal projection of its optical axis
+/// (kForward, kBackward).
+enum class FlightSide { kLeft, kRight, kForward, kBackward };
+
 /// One row of a MOTChallenge detections file. id >= 1 names a target; -1 = unassociated.
 struct Detection {
   int frame = 0;

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "flyloc/pipeline/frames.hpp"
+#include "flyloc/core/frame.hpp"
 
 namespace flyloc::io {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "flyloc/core/records.hpp"
-#include "flyloc/pipeline/localize.hpp"
+#include "flyloc/core/result.hpp"
 
 namespace flyloc::io {
 

@@ -2,7 +2,7 @@
 /// The localization result file, schema "flyloc.localization/1" (docs/formats.md).
 #include <string>
 
-#include "flyloc/pipeline/localize.hpp"
+#include "flyloc/core/result.hpp"
 
 namespace flyloc::io {
 

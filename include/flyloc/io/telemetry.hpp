@@ -9,8 +9,7 @@
 #include <vector>
 
 #include "flyloc/core/records.hpp"
-#include "flyloc/pipeline/telemetry_sync.hpp"
-#include "flyloc/sim/scenario.hpp"
+#include "flyloc/core/telemetry_streams.hpp"
 
 namespace flyloc::io {
 
@@ -38,7 +37,7 @@ void write_telemetry(const std::string& path, const Telemetry& telemetry);
 /// image; optional roll_deg: the camera's roll with the airframe). The camera looks north, level
 /// (or rolled by roll_deg), and flies west (kLeft: position (-b, 0, 0)) or east (kRight:
 /// (+b, 0, 0)).
-[[nodiscard]] Telemetry read_baselines(const std::string& path, sim::Side direction);
+[[nodiscard]] Telemetry read_baselines(const std::string& path, FlightSide direction);
 
 /// baselines.csv text: baseline_m = length of the camera path from the first sample; roll_deg
 /// (the camera roll, core/rotation.hpp) only when some sample's roll is not zero.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "flyloc/core/records.hpp"
+#include "flyloc/core/result.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/geometry/camera.hpp"
 
@@ -23,7 +24,7 @@ inline constexpr double kBoxMarginFraction = 0.02;
 struct LocalizeOptions {
   Method method = Method::kMle;
   EstimateOptions estimate;     ///< frames, robust loss, observability thresholds
-  double pixel_sigma = 3.0;     ///< pixel noise the covariance assumes, px
+  double pixel_sigma = kDefaultPixelSigmaPx;  ///< pixel noise the covariance assumes, px
   std::optional<int> at_frame;  ///< report the state at this frame (default: last frame used)
   std::optional<int> target;    ///< only this id (default: every id)
   /// The camera's height above the ground below it, m, for every frame (the ground cue); a
@@ -31,18 +32,6 @@ struct LocalizeOptions {
   std::optional<double> agl_m;
 
   [[nodiscard]] std::string validate() const;
-};
-
-struct TargetResult {
-  int id = -1;
-  Estimate estimate;
-  std::optional<Geodetic> geodetic;  ///< estimate's position in WGS84, when the origin is known
-  int detections = 0;                ///< detections of this id that had telemetry
-};
-
-struct LocalizeResult {
-  std::vector<TargetResult> targets;  ///< ordered by id
-  std::optional<Geodetic> origin;
 };
 
 struct LocalizeInput {

@@ -4,6 +4,7 @@
 /// hovered frame to its camera mark and ray on the map. Deterministic for its input (no time
 /// stamps; the version of flyloc is in a <meta name='generator'>).
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <utility>
@@ -62,13 +63,17 @@ struct LocalizationReportInput {
   std::span<const TruthRow> truth{};
   std::span<const TargetResult> alternatives{};  ///< other methods' estimates of the same ids
   std::span<const Thumbnail> thumbnails{};
-  double pixel_sigma = 3.0;  ///< detection noise the estimate assumed, px (residual plots' band)
+  /// Detection noise the estimate assumed, px (residual plots' band). Absent: the result's own
+  /// assumptions.pixel_sigma_px, or 3 px for a result written before they were recorded.
+  std::optional<double> pixel_sigma{};
   std::string title = "flyloc localization report";
   std::string subtitle{};  ///< one line under the title, e.g. what was run
   std::vector<std::pair<std::string, std::string>> inputs{};  ///< (what, file) listed in the header
 
   /// Empty when valid, else names the field (pixel_sigma must be positive and finite).
   [[nodiscard]] std::string validate() const;
+  /// The pixel noise the report draws with (see pixel_sigma).
+  [[nodiscard]] double pixel_sigma_px() const;
 };
 
 /// The report as HTML text. Throws InputError (the validate() sentence) for invalid input.

@@ -22,10 +22,8 @@ enum class FlightPattern {
   kHover,       ///< no motion
 };
 
-/// Flight direction as seen from the camera (docs/simulator.md sec. 2): sideways, along -+ its
-/// right vector (kLeft, kRight), or along +- the horizontal projection of its optical axis
-/// (kForward, kBackward).
-enum class Side { kLeft, kRight, kForward, kBackward };
+/// Flight direction as seen from the camera: core/records.hpp's FlightSide.
+using Side = FlightSide;
 
 /// Wind (paper sec. 7.2; docs/simulator.md sec. 2.1). The drone flies its pattern relative to the
 /// air, so the wind carries it: its ground position gains the integral of the wind velocity since
