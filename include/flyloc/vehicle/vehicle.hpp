@@ -24,7 +24,7 @@ struct VehicleState {
   Quat q_world_body = Quat::Identity();  ///< unit quaternion of R_world_body (body FLU)
   bool armed = false;
   bool in_air = false;
-  std::optional<Geodetic> home;    ///< geodetic position of the world origin, when known
+  std::optional<Geodetic> home{};  ///< geodetic position of the world origin, when known
   bool valid = false;              ///< false until a first position and attitude have arrived
 };
 
@@ -32,7 +32,7 @@ struct VehicleState {
 /// from east (ENU yaw), absent: keep the current heading.
 struct VelocitySetpoint {
   Vec3 v_world = Vec3::Zero();
-  std::optional<double> yaw_rad;
+  std::optional<double> yaw_rad{};
 };
 
 enum class CommandStatus {
