@@ -256,6 +256,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
 
 }  // namespace
 
+ReferenceFrame reference_at(const Observation& o) { return {o.frame, o.time_s, o.camera_position()}; }
+
 Estimate estimate(Method method, std::span<const Observation> observations,
                   const EstimateOptions& options) {
   Estimate e;
@@ -321,7 +323,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   if (options.reference) {
     p.ref = *options.reference;
   } else {
-    p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
+    p.ref = reference_at(p.obs.back());
   }
 
   p.prep = detail::prepare(p.obs);

@@ -91,6 +91,8 @@ std::vector<Observation> observations_for(const LocalizeInput& in, int id, doubl
   return obs;
 }
 
+ReferenceFrame reference_at(const CameraSample& s) { return {s.frame, s.time_s, s.T_world_cam.t}; }
+
 LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options) {
   if (const auto bad = options.validate(); !bad.empty()) throw InputError(bad);
   LocalizeResult result;
@@ -114,7 +116,7 @@ LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options)
       throw InputError("--at-frame", 0, "",
                        fmt::format("frame {} has no telemetry row", *options.at_frame));
     }
-    est.reference = ReferenceFrame{s->frame, s->time_s, s->T_world_cam.t};
+    est.reference = reference_at(*s);
   }
   std::optional<LocalFrame> geo;
   if (in.telemetry.origin) geo.emplace(*in.telemetry.origin);

@@ -42,6 +42,10 @@ struct ReferenceFrame {
   Vec3 camera_position = Vec3::Zero();  ///< camera centre at that frame, for range_m
 };
 
+/// The reference at an observation: its frame, time and camera centre. estimate() reports at
+/// reference_at(its last observation used) when EstimateOptions::reference is absent.
+[[nodiscard]] ReferenceFrame reference_at(const Observation& o);
+
 struct EstimateOptions {
   /// Frames to use (must be present among the observations). Empty: the method's default choice
   /// (paper: first two and last two; stereo: first and last; parallel: first, middle, last;

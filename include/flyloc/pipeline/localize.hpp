@@ -52,6 +52,10 @@ struct LocalizeInput {
   std::string detections_source = "detections";  ///< file name for messages
 };
 
+/// The reference at a telemetry sample (LocalizeOptions::at_frame): its frame, time and camera
+/// centre, as reference_at(const Observation&) of an observation made there.
+[[nodiscard]] ReferenceFrame reference_at(const CameraSample& sample);
+
 /// Groups detections by id, turns them into observations and runs the method on each target.
 /// Throws InputError for a detection whose frame has no telemetry, or invalid options.
 [[nodiscard]] LocalizeResult localize(const LocalizeInput& input, const LocalizeOptions& options);
