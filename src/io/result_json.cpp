@@ -8,12 +8,11 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/atomic_file.hpp"
+#include "json_fields.hpp"
 #include "text_file.hpp"
 
 namespace flyloc::io {
 namespace {
-
-using Json = nlohmann::ordered_json;  // keys in the documented order, not sorted
 
 constexpr std::array kStatuses{Status::kOk, Status::kUnobservable, Status::kInsufficient,
                                Status::kFailed};
@@ -74,57 +73,10 @@ Json target_json(const TargetResult& t) {
   return j;
 }
 
-// Typed access to a parsed result file; errors name the key's path ("targets[1].range_m").
-class Reader {
+// The result file's fields; errors name the key's path ("targets[1].range_m").
+class Reader : public JsonFields {
  public:
-  explicit Reader(const std::string& path) : path_(path) {}
-
-  [[nodiscard]] const Json& at(const Json& obj, const std::string& key,
-                               const std::string& where) const {
-    const auto it = obj.find(key);
-    if (it == obj.end()) throw InputError(path_, 0, where + key, "missing");
-    return *it;
-  }
-  [[nodiscard]] bool present(const Json& obj, const std::string& key) const {
-    const auto it = obj.find(key);
-    return it != obj.end() && !it->is_null();
-  }
-  [[nodiscard]] double number(const Json& v, const std::string& field) const {
-    if (!v.is_number()) throw InputError(path_, 0, field, "must be a number");
-    return v.get<double>();
-  }
-  [[nodiscard]] int integer(const Json& v, const std::string& field) const {
-    if (!v.is_number_integer()) throw InputError(path_, 0, field, "must be an integer");
-    // get<int>() would silently wrap a larger integer (4294967297 -> 1).
-    const bool fits = v.is_number_unsigned()
-                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(INT_MAX)
-                          : v.get<std::int64_t>() >= INT_MIN && v.get<std::int64_t>() <= INT_MAX;
-    if (!fits) throw InputError(path_, 0, field, "is out of range");
-    return v.get<int>();
-  }
-  [[nodiscard]] std::string string(const Json& v, const std::string& field) const {
-    if (!v.is_string()) throw InputError(path_, 0, field, "must be a string");
-    return v.get<std::string>();
-  }
-  template <int R, int C>
-  [[nodiscard]] Eigen::Matrix<double, R, C> matrix(const Json& v, const std::string& field) const {
-    Eigen::Matrix<double, R, C> m;
-    const auto bad = [&] {
-      return InputError(
-          path_, 0, field,
-          "must be " + std::to_string(R) + "x" + std::to_string(C) + " nested arrays of numbers");
-    };
-    if (!v.is_array() || v.size() != R) throw bad();
-    for (int r = 0; r < R; ++r) {
-      if (!v[r].is_array() || v[r].size() != C) throw bad();
-      for (int c = 0; c < C; ++c) m(r, c) = number(v[r][c], field);
-    }
-    return m;
-  }
-  [[nodiscard]] Vec3 vec3(const Json& v, const std::string& field) const {
-    if (!v.is_array() || v.size() != 3) throw InputError(path_, 0, field, "must be [x, y, z]");
-    return {number(v[0], field), number(v[1], field), number(v[2], field)};
-  }
+  explicit Reader(const std::string& path) : JsonFields(path, 0), path_(path) {}
 
   [[nodiscard]] TargetResult target(const Json& j, const std::string& where) const {
     if (!j.is_object()) throw InputError(path_, 0, where, "must be an object");
