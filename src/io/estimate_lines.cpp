@@ -14,7 +14,7 @@ constexpr std::array kStatuses{Status::kOk, Status::kUnobservable, Status::kInsu
 Json vector_json(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
 
 // Keys that carry a number only for an ok status.
-constexpr std::array kOkOnly{"position", "velocity", "covariance", "range_m"};
+constexpr std::array kOkOnly{"position", "velocity", "covariance", "model", "range_m"};
 
 }  // namespace
 
@@ -40,8 +40,10 @@ std::string estimate_line_json(const StreamEstimate& se) {
   }
   j["message"] = e.message;
   j["method"] = e.method;
-  j["model"] = e.model;
-  if (e.ok()) j["range_m"] = e.range_m;
+  if (e.ok()) {
+    j["model"] = e.model;  // without an answer, no model was chosen
+    j["range_m"] = e.range_m;
+  }
   j["observations"] = se.observations;
   // dump() escapes control characters, so a message's newline cannot break the line.
   return j.dump() + "\n";

@@ -60,7 +60,9 @@ TEST(EstimateLines, OneLineWithTheDocumentedFieldsFirst) {
                        0),
             0u)
       << line;
-  EXPECT_NE(line.find(R"("range_m":10.123456789,"observations":17})"), std::string::npos) << line;
+  EXPECT_NE(line.find(R"("model":"ground_constant_velocity","range_m":10.123456789,"observations":17})"),
+            std::string::npos)
+      << line;
 }
 
 TEST(EstimateLines, RoundTripIsExact) {
@@ -90,7 +92,7 @@ TEST(EstimateLines, NoNumberWithoutAnAnswer) {
     StreamEstimate s = insufficient_estimate();
     s.estimate.status = status;
     const std::string line = estimate_line_json(s);
-    for (const char* key : {"\"position\"", "\"velocity\"", "\"covariance\"", "\"range_m\""}) {
+    for (const char* key : {"\"position\"", "\"velocity\"", "\"covariance\"", "\"model\"", "\"range_m\""}) {
       EXPECT_EQ(line.find(key), std::string::npos) << key << " in " << line;
     }
     EXPECT_NE(line.find("\"status\":\"" + std::string(to_string(status)) + "\""), std::string::npos) << line;

@@ -13,12 +13,13 @@ inline constexpr const char* kEstimateSchema = "flyloc.estimate/1";
 
 /// One line, '\n' at its end and none inside: schema, frame, time_s, id, status; when the status
 /// is ok position, velocity and covariance (6x6 of (position, velocity), rows); then message,
-/// method, model, range_m (ok only) and observations. Numbers in shortest round-trip form.
+/// method, model and range_m (both ok only) and observations. Numbers in shortest round-trip
+/// form.
 [[nodiscard]] std::string estimate_line_json(const StreamEstimate& estimate);
 
 /// One line back (without its '\n'; a trailing '\r' is ignored). Throws InputError(source, line,
 /// key, ...) for invalid JSON, another schema, a missing or mistyped key, or a position,
-/// velocity, covariance or range_m given with a status other than ok. Keys not listed are
+/// velocity, covariance, model or range_m given with a status other than ok. Keys not listed are
 /// ignored; message, method, model, range_m and observations may be absent.
 [[nodiscard]] StreamEstimate parse_estimate_line(std::string_view line, const std::string& source = "",
                                                  int line_number = 0);
