@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "localize_stream.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
@@ -40,6 +41,7 @@ struct LocalizeArgs {
   double min_height_px = 60.0;
   bool full_frame = false;
   bool quiet = false;
+  bool stream = false;             // estimate lines per frame (localize_stream.hpp)
   std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
   std::string report, truth;      // HTML report (docs/report.md), truth for its errors
   std::optional<double> wind_mps;  // wind along the flight line, corrects --baselines
@@ -204,6 +206,7 @@ void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
 
 void run(const LocalizeArgs& a, const CLI::App& c) {
   check_applicable(a, c);
+  if (a.stream) check_stream_flags(c, !a.video.empty() || !a.images.empty());
   const bool json_to_stdout = a.out.empty() || a.out == "-";
   check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
                       {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
@@ -283,6 +286,9 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     telemetry = interpolates(a) ? interpolated_poses(a, tracks) : read_per_frame_poses(a);
     check_geo_flags(a, telemetry);
     check_ground_flags(a.est, c, telemetry, pose_source(a));
+    if (a.stream) {
+      return write_stream({camera, telemetry, tracks, a.detections}, opt, json_to_stdout ? "" : a.out, a.quiet);
+    }
     result = localize({camera, telemetry, tracks, a.detections}, opt);
   }
   if (!json_to_stdout) files.add(a.out, io::result_to_json(result));
@@ -366,6 +372,9 @@ void add_localize(CLI::App& app) {
                 "wind along the flight line, m/s (positive: tail wind): corrects --baselines by "
                 "the paper's multiplier, b + w t");
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
+  c->add_flag("--stream", a->stream,
+              "one JSON line per frame per target (flyloc.estimate/1), each target re-solved on its "
+              "recent frames as they arrive; with --detections");
   c->callback([a, c] { run(*a, *c); });
 }
 
