@@ -17,8 +17,8 @@ namespace flyloc {
 /// The default window: a target's 200 most recent frames (40 s at the paper's 5 Hz, 6.7 s at
 /// 30 Hz). Longer than any stretch over which one constant-velocity motion is a fair model of a
 /// person or a car, so the window rarely decides the answer (auto's manoeuvre windows answer from
-/// a recent part of it when the motion changed); short enough that one solve stays about a
-/// millisecond (a solve costs about linearly in its frames: docs/method.md, "Streaming").
+/// a recent part of it when the motion changed); short enough that one solve stays within about
+/// 2 ms (its cost grows about linearly with its frames: docs/method.md, "Streaming").
 inline constexpr int kStreamWindowFrames = 200;
 
 struct StreamOptions {
