@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "localize_stream.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
@@ -38,6 +39,7 @@ struct LocalizeArgs {
   double min_height_px = 60.0;
   bool full_frame = false;
   bool quiet = false;
+  bool stream = false;             // estimate lines per frame (localize_stream.hpp)
   std::string geojson, kml, csv;  // extra outputs (docs/formats.md)
   std::string report, truth;      // HTML report (docs/report.md), truth for its errors
   std::optional<double> wind_mps;  // wind along the flight line, corrects --baselines
@@ -193,6 +195,7 @@ void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
 
 void run(const LocalizeArgs& a, const CLI::App& c) {
   check_applicable(a, c);
+  if (a.stream) check_stream_flags(c, !a.video.empty() || !a.images.empty());
   const bool json_to_stdout = a.out.empty() || a.out == "-";
   check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
                       {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
@@ -259,6 +262,13 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                               {"poses.sync", "--sync"}, {"poses.wind_mps", "--wind-mps"},
                               {"poses.baselines", "--baselines"}, {"localize.target", "--target"}},
               "localize");
+  if (a.stream) {
+    const Telemetry poses = detection_poses(rc);
+    check_geo_flags(a, poses);
+    check_ground_flags(a.est, c, poses, pose_source(a));
+    return write_stream({camera, poses, *rc.detections, a.detections}, rc.localize, json_to_stdout ? "" : a.out,
+                        a.quiet);
+  }
   RunRecord record;
   {
     Progress progress("localize");
@@ -359,6 +369,9 @@ void add_localize(CLI::App& app) {
                 "wind along the flight line, m/s (positive: tail wind): corrects --baselines by "
                 "the paper's multiplier, b + w t");
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
+  c->add_flag("--stream", a->stream,
+              "one JSON line per frame per target (flyloc.estimate/1), each target re-solved on its "
+              "recent frames as they arrive; with --detections");
   c->callback([a, c] { run(*a, *c); });
 }
 

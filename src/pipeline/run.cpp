@@ -5,6 +5,7 @@
 #include <map>
 #include <utility>
 
+#include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/pipeline/telemetry_sync.hpp"
@@ -182,11 +183,17 @@ Telemetry per_frame_poses(const PoseConfig& p) {
 
 }  // namespace
 
+Telemetry detection_poses(const RunConfig& c) {
+  if (const std::string bad = c.validate(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
+  FLYLOC_CHECK(c.detections.has_value(), "detection_poses needs detections");
+  return interpolates_detections(c) ? interpolated_poses(c) : per_frame_poses(c.poses);
+}
+
 RunRecord run(const RunConfig& c, const std::function<void(int, int)>& progress) {
   if (const std::string bad = c.validate(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
   RunRecord r;
   if (c.detections) {
-    r.telemetry = interpolates_detections(c) ? interpolated_poses(c) : per_frame_poses(c.poses);
+    r.telemetry = detection_poses(c);
     r.tracks = *c.detections;
     r.result = localize({*c.camera, r.telemetry, r.tracks, c.detections_source}, c.localize);
   } else {

@@ -35,26 +35,26 @@ struct RunAssumptions {
   std::string loss = "none";        ///< robust loss asked for
   double loss_scale = 2.0;          ///< sigmas
   double max_range_sigma_ratio = 1.0;
-  std::vector<int> frames;          ///< frames asked for (empty: the method's choice)
-  std::optional<int> at_frame;      ///< reference frame asked for
+  std::vector<int> frames{};          ///< frames asked for (empty: the method's choice)
+  std::optional<int> at_frame{};      ///< reference frame asked for
   /// The ground cue: "none", "constant" (agl_m for every frame) or "telemetry" (its agl_m column).
   std::string ground = "none";
-  std::optional<double> agl_m;      ///< the constant, when ground == "constant"
+  std::optional<double> agl_m{};      ///< the constant, when ground == "constant"
   double ground_slope_sigma_rad = 0.02;  ///< meaningful with a ground cue
-  std::optional<Vec2> size_prior_m; ///< (mean, sigma) of the object's height prior
+  std::optional<Vec2> size_prior_m{}; ///< (mean, sigma) of the object's height prior
   /// auto only: the undetected-motion allowances and the manoeuvre windows.
-  std::optional<double> speed_sigma_mps, velocity_change_sigma_mps;
-  std::optional<bool> manoeuvre_windows;
+  std::optional<double> speed_sigma_mps{}, velocity_change_sigma_mps{};
+  std::optional<bool> manoeuvre_windows{};
   /// How poses were matched to frames: "frame" (by frame number) or "time" (interpolated at the
   /// frame times, telemetry time = frame time - time_offset_s).
   std::string pose_sync = "frame";
   double time_offset_s = 0;
   /// Tail wind along the flight line that corrected calibrated baselines, m/s (baselines only).
-  std::optional<double> wind_mps;
+  std::optional<double> wind_mps{};
   /// Detections from pixels: the detector ("hog", "haar", "dnn", "mot"); empty for a detections
   /// file localized as it is.
-  std::string detector;
-  std::vector<RunSource> sources;
+  std::string detector{};
+  std::vector<RunSource> sources{};
 };
 
 struct LocalizeResult {

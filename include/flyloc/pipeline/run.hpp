@@ -89,6 +89,11 @@ struct RunRecord {
 /// What the configuration assumes, as the record keeps it (run() fills result.assumptions with it).
 [[nodiscard]] RunAssumptions assumptions_of(const RunConfig& config);
 
+/// The pose of each frame the detections need (config.detections set), as run() matches them:
+/// interpolated at the frame times, or a pose per frame (wind-corrected baselines). Throws
+/// InputError as run() does.
+[[nodiscard]] Telemetry detection_poses(const RunConfig& config);
+
 /// Runs the configuration. Throws InputError for a configuration validate() rejects (source
 /// "run configuration", the field in the message) and for bad data: a frame without a pose, a
 /// frame time outside the telemetry, a box outside the image. progress(done, total or 0) after
