@@ -69,3 +69,9 @@ set_tests_properties(mavlink_peers_npm_ci PROPERTIES FIXTURES_SETUP node_mavlink
 flyloc_test(NAME peers_test LABELS peers SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/mavlink_node_test.cpp
             DEPS flyloc::mavlink nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
 target_compile_definitions(peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")
+
+# What may include what (docs/architecture.md): a module including a header of a module it does
+# not depend on fails here, before it becomes a cycle.
+add_test(NAME architecture_includes
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/includes.cmake)
+set_tests_properties(architecture_includes PROPERTIES LABELS unit)

@@ -63,4 +63,14 @@ struct LocalizeResult {
   std::optional<RunAssumptions> assumptions;  ///< absent in results written before it existed
 };
 
+/// A target's answer at a frame of a stream (pipeline/stream.hpp; estimate lines flyloc.estimate/1):
+/// the batch estimate of its window, at that frame.
+struct StreamEstimate {
+  int frame = 0;
+  double time_s = 0;
+  int id = -1;
+  Estimate estimate;     ///< state at (frame, time_s), range_m from that frame's camera
+  int observations = 0;  ///< the frames in the window the estimate was solved on
+};
+
 }  // namespace flyloc

@@ -5,7 +5,7 @@
 #include <string_view>
 #include <vector>
 
-#include "flyloc/pipeline/stream.hpp"
+#include "flyloc/core/result.hpp"
 
 namespace flyloc::io {
 

@@ -42,15 +42,6 @@ struct TargetObservation {
   Observation observation;
 };
 
-/// A target's answer at a frame: the batch estimate of its window, at that frame.
-struct StreamEstimate {
-  int frame = 0;
-  double time_s = 0;
-  int id = -1;
-  Estimate estimate;     ///< state at (frame, time_s), range_m from that frame's camera
-  int observations = 0;  ///< the frames in the window the estimate was solved on
-};
-
 /// Keeps each target's window and re-solves it as frames are pushed.
 class StreamLocalizer {
  public:

@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+# What may include what (docs/architecture.md): each module's headers and sources may include the
+# public headers of the modules listed for it, and no others. Run by ctest (architecture_includes):
+#   cmake -DSOURCE_DIR=<repo> -P includes.cmake
+# The lists are the modules' link dependencies (src/<m>/CMakeLists.txt), transitively.
+set(allowed_core core)
+set(allowed_geometry core geometry)
+set(allowed_geodesy core geodesy)
+set(allowed_estimation core geometry estimation)
+set(allowed_sim core geometry sim)
+set(allowed_mavlink core mavlink)
+set(allowed_vehicle core geometry sim mavlink vehicle)
+set(allowed_render core geometry sim render)
+set(allowed_detection core detection)
+set(allowed_tracking core tracking)
+set(allowed_pipeline core geometry estimation geodesy tracking detection pipeline)
+# io reads and writes core's plain records; sim only for the scenario file, estimation privately
+# (the names of the losses).
+set(allowed_io core geometry geodesy sim estimation io)
+set(allowed_calibration core geometry geodesy sim estimation io calibration)
+set(allowed_eval core geometry estimation geodesy tracking detection pipeline sim io render eval)
+set(allowed_mission core geometry estimation geodesy tracking detection pipeline sim io render vehicle mavlink
+    eval mission)
+set(allowed_report core geometry estimation geodesy tracking detection pipeline sim io render eval report)
+
+set(failures "")
+file(GLOB modules LIST_DIRECTORIES true RELATIVE ${SOURCE_DIR}/src ${SOURCE_DIR}/src/*)
+foreach(m IN LISTS modules)
+  if(NOT IS_DIRECTORY ${SOURCE_DIR}/src/${m})
+    continue()
+  endif()
+  if(NOT DEFINED allowed_${m})
+    string(APPEND failures "module ${m} has no entry in tests/architecture/includes.cmake\n")
+    continue()
+  endif()
+  file(GLOB_RECURSE files ${SOURCE_DIR}/src/${m}/*.cpp ${SOURCE_DIR}/src/${m}/*.hpp
+       ${SOURCE_DIR}/include/flyloc/${m}/*.hpp)
+  foreach(f IN LISTS files)
+    file(STRINGS ${f} lines REGEX "^#include \"flyloc/[a-z_]+/")
+    foreach(line IN LISTS lines)
+      string(REGEX REPLACE "^#include \"flyloc/([a-z_]+)/.*" "\\1" to "${line}")
+      if(NOT to IN_LIST allowed_${m})
+        file(RELATIVE_PATH rel ${SOURCE_DIR} ${f})
+        string(APPEND failures "${rel}: module ${m} may not include flyloc/${to}/ (${line})\n")
+      endif()
+    endforeach()
+  endforeach()
+endforeach()
+if(failures)
+  message(FATAL_ERROR "includes against docs/architecture.md:\n${failures}")
+endif()
