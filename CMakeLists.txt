@@ -60,6 +60,7 @@ add_subdirectory(src/io)
 add_subdirectory(src/report)
 add_subdirectory(src/eval)
 add_subdirectory(src/mavlink)
+add_subdirectory(src/vehicle)
 add_subdirectory(apps/flyloc)
 
 if(FLYLOC_BUILD_TESTS)
