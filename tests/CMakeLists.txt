@@ -66,3 +66,10 @@ set_tests_properties(mavlink_peers_npm_ci PROPERTIES FIXTURES_SETUP node_mavlink
 flyloc_test(NAME peers_test LABELS peers SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/mavlink_node_test.cpp
             DEPS flyloc::mavlink nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
 target_compile_definitions(peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")
+
+# The MAVLink offboard vehicle against the node-mavlink autopilot on 127.0.0.1 (label peers;
+# docs/mavlink.md, "The test autopilot"), on the same fixture.
+flyloc_test(NAME vehicle_peers_test LABELS peers
+            SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/vehicle_node_test.cpp
+            DEPS flyloc::vehicle nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
+target_compile_definitions(vehicle_peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")

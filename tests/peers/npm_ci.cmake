@@ -1,12 +1,13 @@
 # Set-up fixture of the MAVLink cross tests (tests/CMakeLists.txt, docs/mavlink.md "Cross tests"):
-# copies the node peer (package.json, the committed lock, the script) into the build tree and
+# copies the node peers (package.json, the committed lock, the scripts) into the build tree and
 # installs node-mavlink there with `npm ci`, so the source tree stays clean. Skips the install while
 # the lock is the one last installed. Without npm or the registry it fails when CI=true and warns
 # elsewhere; the tests then fail or skip as FLYLOC_REQUIRE_INSTALLED does.
 #   cmake -DSOURCE_DIR=tests/peers/node -DBINARY_DIR=build/tests/peers/node -P npm_ci.cmake
 file(MAKE_DIRECTORY "${BINARY_DIR}")
-file(COPY "${SOURCE_DIR}/package.json" "${SOURCE_DIR}/package-lock.json"
-     "${SOURCE_DIR}/mavlink_peer.js" DESTINATION "${BINARY_DIR}")
+file(GLOB _scripts "${SOURCE_DIR}/*.js")  # mavlink_peer.js, autopilot.js
+file(COPY "${SOURCE_DIR}/package.json" "${SOURCE_DIR}/package-lock.json" ${_scripts}
+     DESTINATION "${BINARY_DIR}")
 
 set(_stamp "${BINARY_DIR}/node_modules/.flyloc-installed-lock")
 file(READ "${SOURCE_DIR}/package-lock.json" _lock)
