@@ -40,7 +40,14 @@ bool is_ipv4(std::string_view s) {
   return parts == 4;
 }
 
-std::string quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
+std::string quoted(std::string_view s) {
+  std::string out;  // appended, not "'" + s + "'", which GCC 12 wrongly warns about (-Wrestrict)
+  out.reserve(s.size() + 2);
+  out += '\'';
+  out += s;
+  out += '\'';
+  return out;
+}
 
 std::string address_text(std::uint32_t addr_net, std::uint16_t port_net) {
   std::array<char, INET_ADDRSTRLEN> buf{};
@@ -151,7 +158,8 @@ UdpLink::UdpLink(UdpLink&& other) noexcept
       has_peer_(other.has_peer_),
       peer_addr_(other.peer_addr_),
       peer_port_(other.peer_port_),
-      stats_(other.stats_) {}
+      stats_(other.stats_),
+      buffer_(std::move(other.buffer_)) {}
 
 UdpLink& UdpLink::operator=(UdpLink&& other) noexcept {
   if (this != &other) {
@@ -162,6 +170,7 @@ UdpLink& UdpLink::operator=(UdpLink&& other) noexcept {
     peer_addr_ = other.peer_addr_;
     peer_port_ = other.peer_port_;
     stats_ = other.stats_;
+    buffer_ = std::move(other.buffer_);
   }
   return *this;
 }
@@ -210,7 +219,8 @@ std::vector<Datagram> UdpLink::receive(double timeout_s, std::size_t max_datagra
     if (ready <= 0) return out;
     break;
   }
-  std::vector<std::uint8_t> buffer(65536);  // the largest UDP payload, so nothing is truncated
+  std::vector<std::uint8_t>& buffer = buffer_;
+  buffer.resize(65536);  // the largest UDP payload, so nothing is truncated
   while (out.size() < max_datagrams) {
     sockaddr_in from{};
     socklen_t len = sizeof from;

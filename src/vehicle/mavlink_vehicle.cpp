@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <utility>
 
 #include "flyloc/mavlink/udp.hpp"
@@ -422,17 +423,24 @@ void MavlinkVehicle::send_setpoint(double t) {
 
 // --- commands ------------------------------------------------------------------------------------
 
-CommandResult MavlinkVehicle::command(const std::string& what, mavlink::CommandLong cmd) {
-  if (!status_.seen) {
-    return {CommandStatus::kLinkLost,
-            what + ": no heartbeat from the vehicle yet (connect() first); nothing was sent"};
+std::optional<CommandResult> MavlinkVehicle::unavailable(const std::string& what) const {
+  if (!connected_ && !connecting_) {
+    // Without connect() no heartbeat loss is watched: nothing may fly.
+    return CommandResult{CommandStatus::kLinkLost,
+                         what + ": not connected (connect() first); nothing was sent"};
   }
   if (!link_ok_) {
-    return {CommandStatus::kLinkLost,
-            what + ": the vehicle's heartbeat stopped" +
-                (stats_.link_lost_at_s ? " at t = " + seconds_text(*stats_.link_lost_at_s) : "") +
-                "; nothing was sent"};
+    return CommandResult{
+        CommandStatus::kLinkLost,
+        what + ": the vehicle's heartbeat stopped" +
+            (stats_.link_lost_at_s ? " at t = " + seconds_text(*stats_.link_lost_at_s) : "") +
+            "; nothing was sent"};
   }
+  return std::nullopt;
+}
+
+CommandResult MavlinkVehicle::command(const std::string& what, mavlink::CommandLong cmd) {
+  if (auto r = unavailable(what)) return *r;
   cmd.target_system = status_.sysid;
   cmd.target_component = status_.compid;
   const int tries = options_.command_retries + 1;
@@ -511,6 +519,12 @@ CommandResult MavlinkVehicle::stop_streaming_and(const std::string& what,
 CommandResult MavlinkVehicle::connect() {
   const std::string where = options_.endpoint;
   if (connected_ && link_ok_) return {CommandStatus::kAccepted, "connect: already connected"};
+  connected_ = false;
+  connecting_ = true;  // its own commands may go out
+  struct Done {
+    bool& flag;
+    ~Done() { flag = false; }
+  } done{connecting_};
   const double deadline = now() + options_.connect_timeout_s;
   while (!have_target_ && now() < deadline) pass(deadline);
   if (!have_target_) {
@@ -589,7 +603,7 @@ CommandResult MavlinkVehicle::takeoff(double altitude_m) {
   if (!(altitude_m > 0) || !std::isfinite(altitude_m)) {
     return {CommandStatus::kRejected, "takeoff: altitude_m must be a positive number of metres"};
   }
-  if (!link_ok_) return command("takeoff", {});
+  if (auto r = unavailable("takeoff")) return *r;
   streaming_ = false;
   velocity_mode_ = false;
   if (options_.autopilot == AutopilotFlavour::kArduPilot) {
@@ -617,7 +631,7 @@ CommandResult MavlinkVehicle::takeoff(double altitude_m) {
 }
 
 CommandResult MavlinkVehicle::set_velocity(const VelocitySetpoint& setpoint) {
-  if (!link_ok_) return command("set_velocity", {});
+  if (auto r = unavailable("set_velocity")) return *r;
   if (!setpoint.v_world.allFinite() || (setpoint.yaw_rad && !std::isfinite(*setpoint.yaw_rad))) {
     return {CommandStatus::kRejected, "set_velocity: the setpoint is not finite"};
   }
@@ -669,6 +683,7 @@ CommandResult MavlinkVehicle::hold() {
 CommandResult MavlinkVehicle::land() { return stop_streaming_and("land", land_command()); }
 
 CommandResult MavlinkVehicle::stop(Failsafe failsafe) {
+  if (!connected_) return *unavailable("stop");
   if (!link_ok_) {
     // Nothing is sent: the heartbeat-loss failsafe went out when the link was lost.
     return {CommandStatus::kLinkLost,
@@ -682,7 +697,7 @@ CommandResult MavlinkVehicle::stop(Failsafe failsafe) {
 }
 
 bool MavlinkVehicle::send_tracking_status(const TrackedTarget& target) {
-  if (!link_ok_) return false;
+  if (!connected_ || !link_ok_) return false;
   return link_.send(tracking_geo_status(target));
 }
 

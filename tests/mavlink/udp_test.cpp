@@ -80,7 +80,8 @@ TEST(MavlinkEndpoint, NamesWhatIsWrong) {
     const EndpointParse p = parse_endpoint(c.text);
     ASSERT_FALSE(p.ok());
     EXPECT_NE(p.error.find(c.says), std::string::npos) << p.error;
-    EXPECT_EQ(p.error.rfind("'" + std::string(c.text) + "': ", 0), 0u) << p.error;  // names the text
+    const std::string named = std::string("'").append(c.text).append("': ");  // names the text
+    EXPECT_EQ(p.error.rfind(named, 0), 0u) << p.error;
   }
 }
 

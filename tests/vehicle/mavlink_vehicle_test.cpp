@@ -561,6 +561,17 @@ TEST(MavlinkVehicle, ConnectRefusesALinkTimeoutShorterThanTheHeartbeatGap) {
                            "MAV_RESULT_UNSUPPORTED (3)"),
             std::string::npos)
       << r.message;
+  // Not connected: nothing may fly, as no heartbeat loss would be watched.
+  const CommandResult arm = v->arm();
+  EXPECT_EQ(arm.status, CommandStatus::kLinkLost);
+  EXPECT_EQ(arm.message, "arm: not connected (connect() first); nothing was sent");
+  EXPECT_EQ(v->set_velocity(velocity({1, 0, 0})).status, CommandStatus::kLinkLost);
+  EXPECT_EQ(v->stop(Failsafe::kHold).status, CommandStatus::kLinkLost);
+  EXPECT_FALSE(v->send_tracking_status({}));
+  v->wait_until(v->now() + 0.1);
+  EXPECT_TRUE(commands(fake, 400).empty());
+  EXPECT_TRUE(commands(fake, 176).empty());
+  EXPECT_TRUE(fake.received_of<mavlink::SetPositionTargetLocalNed>().empty());
 }
 
 TEST(MavlinkVehicle, ConnectTimesOutWithoutAnAutopilot) {

@@ -97,6 +97,7 @@ class UdpLink {
   std::uint32_t peer_addr_ = 0;  // network byte order
   std::uint16_t peer_port_ = 0;  // network byte order
   UdpStats stats_;
+  std::vector<std::uint8_t> buffer_;  // 64 KiB once the first receive needs it
 };
 
 }  // namespace flyloc::mavlink

@@ -132,6 +132,8 @@ class MavlinkVehicle final : public Vehicle {
   /// if set), asks for the streams it needs (SET_MESSAGE_INTERVAL; a refusal is reported in the
   /// message, not fatal), then for a usable state (position and attitude) and three heartbeats to
   /// check link_timeout_s against. Bounded by 2 connect_timeout_s plus the commands' timeouts.
+  /// Until it succeeds every command answers kLinkLost and sends nothing (no heartbeat loss is
+  /// watched before).
   CommandResult connect();
 
   [[nodiscard]] VehicleState state() const override;
@@ -147,8 +149,8 @@ class MavlinkVehicle final : public Vehicle {
   CommandResult stop(Failsafe failsafe) override;
   [[nodiscard]] bool link_ok() const override { return link_ok_; }
 
-  /// Sends CAMERA_TRACKING_GEO_STATUS for one target (no answer expected). False when the link is
-  /// lost or the socket did not take it.
+  /// Sends CAMERA_TRACKING_GEO_STATUS for one target (no answer expected). False when not
+  /// connected, the link is lost, or the socket did not take it.
   bool send_tracking_status(const TrackedTarget& target);
 
   [[nodiscard]] const MavlinkVehicleStats& stats() const { return stats_; }
@@ -176,6 +178,8 @@ class MavlinkVehicle final : public Vehicle {
   void lose_link(double t_s);
   void send_heartbeat();
   void send_setpoint(double t_s);
+  // Why no command may go out now (not connected, heartbeat lost), or nullopt.
+  [[nodiscard]] std::optional<CommandResult> unavailable(const std::string& what) const;
   CommandResult command(const std::string& what, mavlink::CommandLong cmd);
   CommandResult set_mode(const std::string& what, FlightMode mode);
   mavlink::CommandLong failsafe_command(Failsafe failsafe) const;
@@ -188,7 +192,8 @@ class MavlinkVehicle final : public Vehicle {
 
   AutopilotStatus status_;
   bool have_target_ = false;
-  bool connected_ = false;  // connect() succeeded: heartbeat loss is watched from then on
+  bool connected_ = false;   // connect() succeeded: heartbeat loss is watched from then on
+  bool connecting_ = false;  // inside connect(): its interval requests may go out
   bool link_ok_ = false;    // true from the first heartbeat until one is missing for link_timeout_s
   double last_heartbeat_s_ = 0;
   bool recording_heartbeats_ = false;  // connect() measures the gaps between heartbeats
