@@ -1,7 +1,7 @@
 # One test executable per module folder; labels select what `make test` runs (all but `slow`).
 set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation flyloc::sim
     flyloc::render flyloc::detection flyloc::tracking flyloc::pipeline flyloc::io flyloc::report
-    flyloc::eval)
+    flyloc::eval flyloc::vehicle)
 
 # Each module's tests link only that module (and what it depends on), so one module's
 # half-finished change never blocks another's tests.
@@ -13,9 +13,12 @@ foreach(_dir core geometry geodesy estimation sim render detection calibration t
     if(_dir STREQUAL "pipeline" OR _dir STREQUAL "report")
       target_link_libraries(${_dir}_test PRIVATE flyloc::sim)  # scenarios for the tests
     endif()
+    if(_dir STREQUAL "io")
+      target_link_libraries(io_test PRIVATE flyloc::pipeline)  # streams read, then synced
+    endif()
     if(_dir STREQUAL "calibration")
-      # Baseline calibration is tested on rendered wall flights (tests/calibration/baseline_test.cpp).
-      target_link_libraries(calibration_test PRIVATE flyloc::render)
+      # Baseline calibration is tested on rendered wall flights, and localized (tests/calibration/baseline_test.cpp).
+      target_link_libraries(calibration_test PRIVATE flyloc::render flyloc::pipeline)
     endif()
     if(_dir STREQUAL "detection")
       # Real pedestrians from vtest.avi (videoio) and MOG2 foreground as a weak reference (video).
