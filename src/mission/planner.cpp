@@ -1,0 +1,227 @@
+// The planner's pieces: options, manoeuvre setpoints, burst prediction, the advisor, the limits
+// (docs/mission.md).
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/estimation/crlb.hpp"
+#include "flyloc/mission/mission.hpp"
+
+namespace flyloc::mission {
+namespace {
+
+bool positive(double x) { return std::isfinite(x) && x > 0; }
+bool non_negative(double x) { return std::isfinite(x) && x >= 0; }
+
+// Level camera pose at `p`, the body yawed to `yaw` (no roll: the planner ignores the tilt).
+Pose3 level_camera(const MissionOptions& o, const Vec3& p, double yaw) {
+  vehicle::VehicleState s;
+  s.p_world = p;
+  s.q_world_body = Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
+  return vehicle::camera_pose(s, o.mount);
+}
+
+}  // namespace
+
+std::string to_string(Pattern p) {
+  switch (p) {
+    case Pattern::kAccelerate: return "accelerate";
+    case Pattern::kSine: return "sine";
+    case Pattern::kConstant: return "constant";
+  }
+  return "?";
+}
+
+std::string Manoeuvre::name() const {
+  return to_string(pattern) + (side == FlightSide::kRight ? "-right" : "-left");
+}
+
+std::string to_string(Phase p) {
+  switch (p) {
+    case Phase::kGround: return "ground";
+    case Phase::kTakeoff: return "takeoff";
+    case Phase::kStabilise: return "stabilise";
+    case Phase::kRunup: return "runup";
+    case Phase::kBurst: return "burst";
+    case Phase::kReposition: return "reposition";
+    case Phase::kLand: return "land";
+    case Phase::kFailsafe: return "failsafe";
+  }
+  return "?";
+}
+
+std::string to_string(Outcome o) {
+  switch (o) {
+    case Outcome::kCompleted: return "completed";
+    case Outcome::kFailsafe: return "failsafe";
+    case Outcome::kAborted: return "aborted";
+  }
+  return "?";
+}
+
+std::string MissionOptions::validate() const {
+  if (cycles < 1 || cycles > 100) return "cycles must be in 1..100";
+  if (!positive(takeoff_altitude_m)) return "takeoff_altitude_m must be a positive number";
+  if (burst_frames < 3 || burst_frames > 10000) return "burst_frames must be in 3..10000";
+  if (!positive(frame_interval_s)) return "frame_interval_s must be a positive number";
+  if (!positive(control_interval_s) || control_interval_s > frame_interval_s)
+    return "control_interval_s must be positive and at most frame_interval_s";
+  const double ratio = frame_interval_s / control_interval_s;
+  if (std::abs(ratio - std::round(ratio)) > 1e-6)
+    return "control_interval_s must divide frame_interval_s into a whole number of steps";
+  if (!positive(pattern_speed_mps)) return "pattern_speed_mps must be a positive number";
+  if (!positive(sine_period_s)) return "sine_period_s must be a positive number";
+  if (!non_negative(constant_runup_s)) return "constant_runup_s must be >= 0";
+  if (!positive(vehicle_tau_s)) return "vehicle_tau_s must be a positive number";
+  if (!positive(stable_speed_mps)) return "stable_speed_mps must be a positive number";
+  if (!non_negative(stable_time_s)) return "stable_time_s must be >= 0";
+  if (!positive(stable_timeout_s)) return "stable_timeout_s must be a positive number";
+  if (!positive(reposition_range_m)) return "reposition_range_m must be a positive number";
+  if (!positive(reposition_speed_mps)) return "reposition_speed_mps must be a positive number";
+  if (!positive(reposition_tolerance_m)) return "reposition_tolerance_m must be a positive number";
+  if (!positive(reposition_timeout_s)) return "reposition_timeout_s must be a positive number";
+  if (!positive(first_guess_range_m)) return "first_guess_range_m must be a positive number";
+  if (!positive(limits.max_altitude_m)) return "limits.max_altitude_m must be a positive number";
+  if (takeoff_altitude_m >= limits.max_altitude_m) return "takeoff_altitude_m must be below limits.max_altitude_m";
+  if (!positive(limits.max_distance_m)) return "limits.max_distance_m must be a positive number";
+  if (!limits.geofence_center.allFinite()) return "limits.geofence_center must be finite";
+  if (!positive(limits.geofence_radius_m)) return "limits.geofence_radius_m must be a positive number";
+  if (limits.geofence_center.norm() >= limits.geofence_radius_m)
+    return "limits.geofence_radius_m must put the take-off point inside the geofence";
+  if (!non_negative(limits.lookahead_s)) return "limits.lookahead_s must be >= 0";
+  if (!non_negative(limits.breach_margin_m)) return "limits.breach_margin_m must be >= 0";
+  if (!non_negative(failsafe_observe_s)) return "failsafe_observe_s must be >= 0";
+  if (!positive(pixel_sigma)) return "pixel_sigma must be a positive number";
+  if (!positive(max_mission_time_s)) return "max_mission_time_s must be a positive number";
+  return "";
+}
+
+std::vector<Manoeuvre> advisor_candidates() {
+  std::vector<Manoeuvre> out;
+  for (Pattern p : {Pattern::kAccelerate, Pattern::kSine, Pattern::kConstant}) {
+    for (FlightSide s : {FlightSide::kLeft, FlightSide::kRight}) out.push_back({p, s});
+  }
+  return out;
+}
+
+Vec3 pattern_setpoint(const MissionOptions& o, Pattern p, double t, const Vec3& dir) {
+  const double v = o.pattern_speed_mps;
+  switch (p) {
+    case Pattern::kAccelerate: return t >= 0 ? Vec3(v * dir) : Vec3::Zero();
+    case Pattern::kConstant: return t >= -o.constant_runup_s ? Vec3(v * dir) : Vec3::Zero();
+    case Pattern::kSine: {
+      if (t < 0) return Vec3::Zero();
+      // v_sp = s + tau ds/dt makes the first-order response follow s(t) = v/2 (1 - cos(w t)).
+      const double w = 2 * kPi / o.sine_period_s;
+      return (v / 2 * (1 - std::cos(w * t)) + o.vehicle_tau_s * v / 2 * w * std::sin(w * t)) * dir;
+    }
+  }
+  return Vec3::Zero();
+}
+
+Vec3 across_line_of_sight(const Vec3& camera, const Vec3& target, FlightSide s) {
+  Vec3 los = target - camera;
+  los.z() = 0;
+  if (los.norm() < 1e-9) los = Vec3::UnitY();
+  los.normalize();
+  const Vec3 left(-los.y(), los.x(), 0);
+  return s == FlightSide::kRight ? Vec3(-left) : left;
+}
+
+namespace {
+
+double yaw_toward(const Vec3& from, const Vec3& to) { return std::atan2(to.y() - from.y(), to.x() - from.x()); }
+
+}  // namespace
+
+std::vector<CameraSample> predict_burst(const MissionOptions& o, const Manoeuvre& m, const Vec3& start,
+                                        double t_start, const TargetState& guess, int first_frame) {
+  const double h = o.control_interval_s, tau = o.vehicle_tau_s;
+  const int per_frame = static_cast<int>(std::lround(o.frame_interval_s / h));
+  const Vec3 dir = across_line_of_sight(start, guess.position_at(t_start), m.side);
+  const double t0 = m.pattern == Pattern::kConstant ? -o.constant_runup_s : 0.0;
+  const int runup_steps = static_cast<int>(std::lround(-t0 / h));
+  Vec3 p = start, v = Vec3::Zero();
+  std::vector<CameraSample> out;
+  const int steps = runup_steps + (o.burst_frames - 1) * per_frame;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = t0 + i * h;  // since the first frame
+    if (i >= runup_steps && (i - runup_steps) % per_frame == 0) {
+      const double ta = t_start + t;
+      const int k = (i - runup_steps) / per_frame;
+      out.push_back({first_frame + k, ta, level_camera(o, p, yaw_toward(p, guess.position_at(ta))), std::nullopt});
+    }
+    // Exact first-order step under a constant setpoint (as SimVehicle integrates in calm air).
+    const Vec3 sp = pattern_setpoint(o, m.pattern, t, dir);
+    const double e = std::exp(-h / tau);
+    p += sp * h + (v - sp) * tau * (1 - e);
+    v = sp + (v - sp) * e;
+  }
+  return out;
+}
+
+std::vector<CandidateScore> score_candidates(const MissionOptions& o, const CameraModel& camera,
+                                             const std::vector<Manoeuvre>& candidates, const Vec3& start,
+                                             double t_start, const TargetState& guess,
+                                             const std::vector<Observation>& past) {
+  std::vector<CandidateScore> out;
+  const int first_frame = 1 << 20;  // past the mission's frames; only distinct numbers matter
+  for (const Manoeuvre& m : candidates) {
+    std::vector<Observation> obs = past;
+    const auto poses = predict_burst(o, m, start, t_start, guess, first_frame);
+    for (const CameraSample& s : poses) {
+      const auto pc = camera.project(s.T_world_cam.inverse() * guess.position_at(s.time_s));
+      if (!pc || !camera.in_image(*pc)) continue;
+      if (auto ob = make_observation(camera, s.T_world_cam, s.frame, s.time_s, *pc, o.pixel_sigma)) obs.push_back(*ob);
+    }
+    CandidateScore score{m};
+    if (!poses.empty() && obs.size() >= 3) {
+      TargetState at = guess;
+      at.time_s = poses.back().time_s;
+      at.position = guess.position_at(at.time_s);
+      if (const auto bound = crlb(at, obs)) {
+        const double tr = bound->topLeftCorner<3, 3>().trace();
+        if (std::isfinite(tr) && tr > 0) score.position_trace_m2 = tr;
+      }
+    }
+    out.push_back(score);
+  }
+  return out;
+}
+
+LimitedSetpoint apply_limits(const vehicle::VehicleState& s, const vehicle::VelocitySetpoint& sp,
+                             const SafetyLimits& L) {
+  LimitedSetpoint out{sp, "", ""};
+  Vec3& v = out.setpoint.v_world;
+  const Vec3 stop = s.p_world + s.v_world * L.lookahead_s;
+  // Altitude.
+  if (s.p_world.z() > L.max_altitude_m + L.breach_margin_m) out.breach = "max_altitude_m";
+  if (s.p_world.z() > L.max_altitude_m) {
+    v.z() = std::min(v.z(), -1.0);
+    out.limit = "max_altitude_m";
+  } else if (stop.z() >= L.max_altitude_m && v.z() > 0) {
+    v.z() = 0;
+    out.limit = "max_altitude_m";
+  }
+  // Horizontal circles: distance from home, and the geofence.
+  const auto circle = [&](const Vec2& centre, double radius, const char* field) {
+    const Vec2 r = s.p_world.head<2>() - centre, rs = stop.head<2>() - centre;
+    if (r.norm() > radius + L.breach_margin_m && out.breach.empty()) out.breach = field;
+    const Vec2 n = (r.norm() > 1e-9 ? r : rs).normalized();
+    if (!n.allFinite()) return;
+    const double outward = v.head<2>().dot(n);
+    if (r.norm() > radius) {
+      v.head<2>() += (-outward - 1.0) * n;  // outward part removed, 1 m/s inward
+      out.limit = field;
+    } else if (rs.norm() >= radius && outward > 0) {
+      v.head<2>() -= outward * n;
+      out.limit = field;
+    }
+  };
+  circle(Vec2::Zero(), L.max_distance_m, "max_distance_m");
+  circle(L.geofence_center, L.geofence_radius_m, "geofence_radius_m");
+  return out;
+}
+
+}  // namespace flyloc::mission

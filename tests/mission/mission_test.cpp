@@ -1,0 +1,302 @@
+// The mission loop's pieces (include/flyloc/mission/mission.hpp, docs/mission.md).
+#include "flyloc/mission/mission.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/estimation/crlb.hpp"
+#include "flyloc/vehicle/sim_vehicle.hpp"
+
+namespace flyloc::mission {
+namespace {
+
+vehicle::SimVehicleOptions north() {
+  vehicle::SimVehicleOptions o;
+  o.initial_yaw_rad = kPi / 2;  // the paper world's target is north of the take-off point
+  return o;
+}
+
+MissionOptions measurement(std::uint64_t seed) {
+  MissionOptions o;
+  o.measurement_level = true;
+  o.seed = seed;
+  return o;
+}
+
+TEST(mission_options, DefaultsAreValidAndMessagesNameTheField) {
+  EXPECT_EQ(MissionOptions{}.validate(), "");
+  const auto starts = [](const std::string& s, const std::string& field) { return s.rfind(field + " ", 0) == 0; };
+  MissionOptions o;
+  o.cycles = 0;
+  EXPECT_TRUE(starts(o.validate(), "cycles")) << o.validate();
+  o = {};
+  o.frame_interval_s = 0.2;
+  o.control_interval_s = 0.03;  // 0.2 / 0.03 is not whole
+  EXPECT_TRUE(starts(o.validate(), "control_interval_s")) << o.validate();
+  o = {};
+  o.limits.max_altitude_m = 1.0;  // below the take-off altitude
+  EXPECT_TRUE(starts(o.validate(), "takeoff_altitude_m")) << o.validate();
+  o = {};
+  o.limits.geofence_center = Vec2(500, 0);  // home outside the fence
+  EXPECT_TRUE(starts(o.validate(), "limits.geofence_radius_m")) << o.validate();
+  o = {};
+  o.pixel_sigma = -1;
+  EXPECT_TRUE(starts(o.validate(), "pixel_sigma")) << o.validate();
+  o = {};
+  o.limits.max_distance_m = NAN;
+  EXPECT_TRUE(starts(o.validate(), "limits.max_distance_m")) << o.validate();
+}
+
+TEST(mission_planner, PatternSetpointsFollowThePaper) {
+  const MissionOptions o;
+  const Vec3 dir(-1, 0, 0);
+  // Accelerate: a step v_max from the first frame on, nothing before.
+  EXPECT_EQ(pattern_setpoint(o, Pattern::kAccelerate, -0.1, dir), Vec3::Zero());
+  EXPECT_LT((pattern_setpoint(o, Pattern::kAccelerate, 3.0, dir) - o.pattern_speed_mps * dir).norm(), 1e-12);
+  // Constant: the step starts constant_runup_s before the first frame.
+  EXPECT_LT((pattern_setpoint(o, Pattern::kConstant, -o.constant_runup_s + 0.01, dir) - o.pattern_speed_mps * dir)
+                .norm(), 1e-12);
+  // Sine: s + tau ds/dt with s = v/2 (1 - cos w t); at t = T/4, s = v/2 and ds/dt = v w / 2.
+  const double w = 2 * kPi / o.sine_period_s, t = o.sine_period_s / 4;
+  const double expected = o.pattern_speed_mps / 2 * (1 + o.vehicle_tau_s * w);
+  EXPECT_NEAR(pattern_setpoint(o, Pattern::kSine, t, dir).x(), -expected, 1e-12);
+}
+
+TEST(mission_planner, PredictedAccelerateBurstIsTheFirstOrderResponse) {
+  // From hover, s(t) = v (t - tau (1 - exp(-t/tau))): the flight model's kAccelerate.
+  const MissionOptions o;
+  TargetState guess;
+  guess.position = Vec3(0, 10, 1.5);
+  const auto poses = predict_burst(o, {Pattern::kAccelerate, FlightSide::kLeft}, Vec3(0, 0, 1.5), 0, guess, 1);
+  ASSERT_EQ(poses.size(), 40U);
+  EXPECT_EQ(poses.front().T_world_cam.t, Vec3(0, 0, 1.5));  // frame 1 before any translation
+  const double tau = o.vehicle_tau_s, v = o.pattern_speed_mps;
+  for (const auto& s : poses) {
+    const double t = s.time_s, dist = v * (t - tau * (1 - std::exp(-t / tau)));
+    // Left of a line of sight pointing north is west.
+    EXPECT_NEAR(s.T_world_cam.t.x(), -dist, 1e-9) << s.frame;
+    EXPECT_NEAR(s.T_world_cam.t.y(), 0, 1e-12);
+  }
+  EXPECT_NEAR(-poses.back().T_world_cam.t.x(), 15.5, 0.1);  // the paper's 15.5 m
+}
+
+TEST(mission_advisor, PicksTheSmallestPredictedBoundAndRejectsTheConstantPass) {
+  const MissionOptions o;
+  const CameraModel cam = CameraModel::paper(1280, 720, 516.49);
+  TargetState guess;
+  guess.position = Vec3(0, 10, 1.5);
+  guess.velocity = Vec3(-1, 1, 0);
+  const auto scores = score_candidates(o, cam, advisor_candidates(), Vec3(0, 0, 1.5), 0, guess, {});
+  ASSERT_EQ(scores.size(), 6U);
+  double best = INFINITY;
+  for (const auto& s : scores) {
+    best = std::min(best, s.position_trace_m2);
+    // Each score is the trace of crlb() of the predicted burst, recomputed here.
+    std::vector<Observation> obs;
+    for (const auto& p : predict_burst(o, s.manoeuvre, Vec3(0, 0, 1.5), 0, guess, 1 << 20)) {
+      const auto px = cam.project(p.T_world_cam.inverse() * guess.position_at(p.time_s));
+      ASSERT_TRUE(px);
+      obs.push_back(*make_observation(cam, p.T_world_cam, p.frame, p.time_s, *px, o.pixel_sigma));
+    }
+    TargetState at = guess;
+    at.time_s = obs.back().time_s;
+    at.position = guess.position_at(at.time_s);
+    const auto bound = crlb(at, obs);
+    if (s.manoeuvre.pattern == Pattern::kConstant) {
+      // Nearly constant speed after 4 tau of run-up: at best weakly observable (checked below).
+      if (bound) {
+        const double tr = bound->topLeftCorner<3, 3>().trace();
+        EXPECT_NEAR(s.position_trace_m2, tr, 1e-9 * tr) << s.manoeuvre.name();
+      }
+    } else {
+      ASSERT_TRUE(bound) << s.manoeuvre.name();
+      const double tr = bound->topLeftCorner<3, 3>().trace();
+      EXPECT_NEAR(s.position_trace_m2, tr, 1e-9 * tr);
+    }
+  }
+  // What the loop picks: the minimum; it is an accelerating pattern.
+  const auto it = std::min_element(scores.begin(), scores.end(),
+                                   [](const auto& a, const auto& b) { return a.position_trace_m2 < b.position_trace_m2; });
+  EXPECT_EQ(it->position_trace_m2, best);
+  EXPECT_NE(it->manoeuvre.pattern, Pattern::kConstant);
+  for (const auto& s : scores) {
+    if (s.manoeuvre.pattern == Pattern::kConstant) {
+      EXPECT_GT(s.position_trace_m2, 10 * best);
+    }
+  }
+}
+
+TEST(mission_safety, LimitsRemoveTheOutwardPart) {
+  SafetyLimits L;
+  L.max_altitude_m = 10;
+  L.max_distance_m = 50;
+  L.geofence_center = Vec2(0, 100);
+  L.geofence_radius_m = 120;
+  L.lookahead_s = 2;
+  vehicle::VehicleState s;
+  s.p_world = Vec3(0, 0, 5);
+  // Well inside: unchanged.
+  auto r = apply_limits(s, {Vec3(1, 2, 0.5), 0.3}, L);
+  EXPECT_EQ(r.limit, "");
+  EXPECT_EQ(r.setpoint.v_world, Vec3(1, 2, 0.5));
+  EXPECT_EQ(r.setpoint.yaw_rad, 0.3);
+  // Climbing toward the ceiling: the stopping point (z + 2 vz) crosses it, so no more climb.
+  s.p_world = Vec3(0, 0, 9);
+  s.v_world = Vec3(0, 0, 1);
+  r = apply_limits(s, {Vec3(1, 0, 1), {}}, L);
+  EXPECT_EQ(r.limit, "max_altitude_m");
+  EXPECT_EQ(r.setpoint.v_world, Vec3(1, 0, 0));
+  // Above the ceiling: descend.
+  s.p_world = Vec3(0, 0, 11);
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_LE(r.setpoint.v_world.z(), -1.0);
+  EXPECT_EQ(r.breach, "");
+  s.p_world.z() = 16;  // past the ceiling by more than breach_margin_m
+  EXPECT_EQ(apply_limits(s, {Vec3::Zero(), {}}, L).breach, "max_altitude_m");
+  // Near the distance limit, flying out (west): the radial part goes; the tangential stays.
+  s = {};
+  s.p_world = Vec3(-48, 0, 5);
+  s.v_world = Vec3(-2, 0, 0);
+  r = apply_limits(s, {Vec3(-3, 1, 0), {}}, L);
+  EXPECT_EQ(r.limit, "max_distance_m");
+  EXPECT_NEAR(r.setpoint.v_world.x(), 0, 1e-12);
+  EXPECT_NEAR(r.setpoint.v_world.y(), 1, 1e-12);
+  // Flying back in is left alone.
+  r = apply_limits(s, {Vec3(3, 0, 0), {}}, L);
+  EXPECT_EQ(r.setpoint.v_world, Vec3(3, 0, 0));
+  // The geofence (centre (0, 100), radius 120): at (0, -19) flying south crosses it.
+  s = {};
+  s.p_world = Vec3(0, -19, 5);
+  s.v_world = Vec3(0, -1, 0);
+  r = apply_limits(s, {Vec3(0, -2, 0), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_radius_m");
+  EXPECT_NEAR(r.setpoint.v_world.y(), 0, 1e-12);
+  // Past the fence: pushed back in at 1 m/s.
+  s.p_world = Vec3(0, -22, 5);
+  s.v_world = Vec3::Zero();
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_NEAR(r.setpoint.v_world.y(), 1.0, 1e-12);
+}
+
+// A SimVehicle that cuts its link (or raises the operator's stop) at a vehicle time, and counts
+// the setpoints it is sent afterwards.
+class CuttingVehicle final : public vehicle::Vehicle {
+ public:
+  CuttingVehicle(vehicle::SimVehicle& v, double at, std::atomic<bool>* stop = nullptr) : v_(v), at_(at), stop_(stop) {}
+  [[nodiscard]] vehicle::VehicleState state() const override { return v_.state(); }
+  [[nodiscard]] double now() const override { return v_.now(); }
+  bool wait_until(double t) override {
+    if (!cut_ && t >= at_) {
+      v_.wait_until(at_);
+      cut_ = true;
+      if (stop_) {
+        stop_->store(true);
+      } else {
+        v_.cut_link();
+      }
+    }
+    return v_.wait_until(t);
+  }
+  vehicle::CommandResult arm() override { return v_.arm(); }
+  vehicle::CommandResult takeoff(double a) override { return v_.takeoff(a); }
+  vehicle::CommandResult set_velocity(const vehicle::VelocitySetpoint& s) override {
+    if (cut_) last_after_cut_ = v_.now(), ++after_cut_;
+    return v_.set_velocity(s);
+  }
+  vehicle::CommandResult hold() override { return v_.hold(); }
+  vehicle::CommandResult land() override { return v_.land(); }
+  vehicle::CommandResult stop(vehicle::Failsafe f) override {
+    stop_calls_.push_back(v_.now());
+    return v_.stop(f);
+  }
+  [[nodiscard]] bool link_ok() const override { return v_.link_ok(); }
+
+  int after_cut_ = 0;
+  double last_after_cut_ = -1;
+  std::vector<double> stop_calls_;
+
+ private:
+  vehicle::SimVehicle& v_;
+  double at_;
+  std::atomic<bool>* stop_;
+  bool cut_ = false;
+};
+
+TEST(mission_failsafe, CutLinkStopsCommandsWithinOneSecondAndTheVehicleLands) {
+  auto vo = north();
+  vo.link_loss_failsafe = vehicle::Failsafe::kLand;
+  vehicle::SimVehicle sim(vo);
+  const double cut = 9.03;  // during the first burst
+  CuttingVehicle v(sim, cut);
+  MissionOptions o = measurement(3);
+  o.failsafe = vehicle::Failsafe::kLand;
+  o.failsafe_observe_s = 20;
+  const MissionRecord r = run_mission(v, o, paper_world(3));
+  EXPECT_EQ(r.outcome, Outcome::kFailsafe) << r.message;
+  EXPECT_LE(v.after_cut_, 1);  // at most the setpoint of the step the cut fell in
+  if (v.after_cut_ > 0) {
+    EXPECT_LT(v.last_after_cut_ - cut, 1.0);
+  }
+  ASSERT_FALSE(v.stop_calls_.empty());
+  EXPECT_LT(v.stop_calls_.front() - cut, 1.0);
+  bool logged = false;
+  for (const auto& e : r.events) {
+    if (e.kind == "failsafe") {
+      logged = true;
+      EXPECT_LT(e.time_s - cut, 1.0);
+    }
+  }
+  EXPECT_TRUE(logged);
+  // The vehicle lands on its own: the log, watched after the failsafe, ends on the ground.
+  ASSERT_FALSE(r.log.empty());
+  EXPECT_FALSE(r.log.back().in_air);
+}
+
+TEST(mission_failsafe, OperatorStopHoldsWithinOneSecond) {
+  vehicle::SimVehicle sim(north());
+  std::atomic<bool> stop{false};
+  const double at = 6.0;
+  CuttingVehicle v(sim, at, &stop);
+  MissionOptions o = measurement(4);
+  o.failsafe = vehicle::Failsafe::kHold;
+  o.failsafe_observe_s = 3;
+  const MissionRecord r = run_mission(v, o, paper_world(4), {}, &stop);
+  EXPECT_EQ(r.outcome, Outcome::kFailsafe);
+  EXPECT_EQ(r.message, "operator stop");
+  EXPECT_LE(v.after_cut_, 1);
+  ASSERT_FALSE(v.stop_calls_.empty());
+  EXPECT_LT(v.stop_calls_.front() - at, 1.0);
+  EXPECT_TRUE(r.log.back().in_air);  // holding, not landing
+}
+
+TEST(mission_loop, MeasurementLevelMissionFliesThreeCyclesAndLands) {
+  vehicle::SimVehicle sim(north());
+  const MissionRecord r = run_mission(sim, measurement(1), paper_world(1));
+  ASSERT_EQ(r.outcome, Outcome::kCompleted) << r.message;
+  ASSERT_EQ(r.cycles.size(), 3U);
+  for (const auto& c : r.cycles) {
+    EXPECT_EQ(c.last_frame - c.first_frame + 1, 40);
+    EXPECT_EQ(c.candidates.size(), 6U);
+    ASSERT_FALSE(c.record.result.targets.empty());
+    EXPECT_TRUE(c.record.result.targets.front().estimate.ok()) << c.record.result.targets.front().estimate.message;
+    EXPECT_TRUE(c.truth.has_value());
+  }
+  EXPECT_EQ(r.telemetry.samples.size(), 120U);
+  EXPECT_EQ(r.truth.size(), 120U);
+  EXPECT_FALSE(r.log.back().in_air);
+  EXPECT_FALSE(r.events.empty());
+  // The covariance shrinks from cycle to cycle (each localizes every burst so far).
+  double prev = INFINITY;
+  for (const auto& c : r.cycles) {
+    const double tr = c.record.result.targets.front().estimate.state.covariance.topLeftCorner<3, 3>().trace();
+    EXPECT_LT(tr, prev);
+    prev = tr;
+  }
+  // The target stays in the limits' world: the vehicle never left the distance circle.
+  for (const auto& row : r.log) EXPECT_LT(row.p_world.head<2>().norm(), MissionOptions{}.limits.max_distance_m + 5);
+}
+
+}  // namespace
+}  // namespace flyloc::mission
