@@ -121,5 +121,6 @@ void add_simulate(CLI::App& app);
 void add_eval(CLI::App& app);
 void add_demo(CLI::App& app);
 void add_calibrate(CLI::App& app);
+void add_mission(CLI::App& app);
 
 }  // namespace flyloc::cli

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   flyloc::cli::add_calibrate(app);
   flyloc::cli::add_eval(app);
   flyloc::cli::add_demo(app);
+  flyloc::cli::add_mission(app);
   flyloc::cli::add_report(app);
   try {
     app.parse(argc, argv);

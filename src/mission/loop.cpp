@@ -331,9 +331,18 @@ class Mission {
       c.burst = run(rc, [&](int done, int total) {
         if (progress_) progress_(fmt::format("cycle {}: detect, track", k), done, total);
       });
-      for (Detection d : c.burst->tracks) {
-        d.id = 1;
-        rec_.detections.push_back(d);
+      // The longest confirmed track is the target; one detection per frame.
+      if (!c.burst->result.targets.empty()) {
+        const int id = c.burst->result.targets.front().id;
+        for (Detection d : c.burst->tracks) {
+          if (d.id != id) continue;
+          d.id = 1;
+          if (!rec_.detections.empty() && rec_.detections.back().frame == d.frame) {
+            if (d.confidence > rec_.detections.back().confidence) rec_.detections.back() = d;
+            continue;
+          }
+          rec_.detections.push_back(d);
+        }
       }
     } else {
       rec_.detections.insert(rec_.detections.end(), pending_.begin(), pending_.end());

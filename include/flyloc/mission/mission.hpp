@@ -211,6 +211,10 @@ using MissionProgress = std::function<void(const std::string&, int, int)>;
                                         const sim::Scenario& world, const MissionProgress& progress = {},
                                         const std::atomic<bool>* operator_stop = nullptr);
 
+/// The flight log as CSV text (flight_log.csv, docs/formats.md "Flight log"): a header, then one
+/// row per control step. Formatting only; the CLI writes the file.
+[[nodiscard]] std::string flight_log_csv(const std::vector<FlightLogRow>& log);
+
 /// The world the CLI flies in: the paper's pedestrian (1.4 m/s at 45 deg, left and away) starting
 /// `range_m` ahead (north) of the take-off point, the paper's 1280x720 camera; seeded.
 [[nodiscard]] sim::Scenario paper_world(std::uint64_t seed, double range_m = 12);
