@@ -1,0 +1,81 @@
+// flyloc mission --sim end to end (docs/mission.md): the real binary flies the loop on rendered
+// frames and writes its files.
+#include <Eigen/Dense>
+
+#include "e2e_util.hpp"
+
+namespace flyloc::e2e {
+namespace {
+
+TEST(MissionCli, SimFliesThreeCyclesOnRenderedFramesLandsAndWritesItsFiles) {
+  Sandbox sb;
+  const std::string out = sb.path("mission");
+  const Outcome r = sb.run({"mission", "--sim", "--seed", "1", "--out", out});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
+  for (const char* name : {"result.json", "truth.csv", "flight_log.csv", "report.html", "telemetry.csv",
+                           "detections.txt", "camera.yaml"}) {
+    EXPECT_TRUE(fs::exists(out + "/" + name)) << name;
+  }
+  // The result: the last cycle's estimate, at a frame of the third burst.
+  const Json result = Json::parse(read_text(out + "/result.json"));
+  EXPECT_EQ(result.at("schema"), "flyloc.localization/1");
+  const Json& t = result.at("targets").at(0);
+  ASSERT_EQ(t.at("status"), "ok") << t.dump();
+  const int frame = t.at("frame").get<int>();
+  EXPECT_GT(frame, 80);
+  EXPECT_LE(frame, 120);
+  // Against the truth the mission wrote (simulate's format): within the estimate's own 99.9 %
+  // ellipsoid (chi-square(3) 16.27).
+  const Vec p = vec(t.at("position_m")), q = truth_position(out + "/truth.csv", 1, frame);
+  Eigen::Matrix3d P;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) P(i, j) = t.at("position_cov_m2").at(i).at(j).get<double>();
+  }
+  const Eigen::Vector3d e(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+  EXPECT_LE(e.dot(P.ldlt().solve(e)), 16.27) << "error " << e.transpose();
+  // The flight log: its header, the phases flown, on the ground at the end.
+  const auto log = read_lines(out + "/flight_log.csv");
+  ASSERT_GT(log.size(), 100U);
+  EXPECT_EQ(log.front(), "time_s,phase,cycle,frame,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,yaw_deg,sp_vx_mps,sp_vy_mps,"
+                         "sp_vz_mps,armed,in_air,limited");
+  int frames = 0;
+  bool burst = false, land = false;
+  for (std::size_t i = 1; i < log.size(); ++i) {
+    const auto f = split(log[i]);
+    burst = burst || f[1] == "burst";
+    land = land || f[1] == "land";
+    frames += f[3] != "0";
+  }
+  EXPECT_TRUE(burst && land);
+  EXPECT_EQ(frames, 120);
+  EXPECT_EQ(split(log.back())[15], "0");  // not in the air
+  const std::string html = read_text(out + "/report.html");
+  EXPECT_TRUE(contains(html, "class='topdown'"));
+  EXPECT_TRUE(contains(html, "cycle 3"));
+  EXPECT_TRUE(contains(html, "data:image/jpeg;base64,"));
+}
+
+TEST(MissionCli, FlagsAreCheckedBeforeFlying) {
+  Sandbox sb;
+  const Outcome help = sb.run({"mission", "--help"});
+  ASSERT_EQ(help.code, 0) << help;
+  for (const char* flag : {"--sim", "--seed", "--out", "--measurement-level", "--cycles", "--no-advisor", "--pattern",
+                           "--failsafe"}) {
+    EXPECT_TRUE(contains(help.out, flag)) << flag;
+  }
+  EXPECT_EQ(sb.run({"mission", "--out", sb.path("a")}).code, 2);  // --sim is required for now
+  EXPECT_EQ(sb.run({"mission", "--sim", "--pattern", "sine", "--out", sb.path("b")}).code, 2);  // needs --no-advisor
+  EXPECT_EQ(sb.run({"mission", "--sim", "--no-advisor", "--pattern", "zigzag", "--out", sb.path("c")}).code, 2);
+  EXPECT_EQ(sb.run({"mission", "--sim", "--cycles", "0", "--out", sb.path("d")}).code, 2);
+  EXPECT_FALSE(fs::exists(sb.path("d")));
+  // At measurement level, the sine pattern without the advisor.
+  const Outcome m = sb.run({"mission", "--sim", "--measurement-level", "--no-advisor", "--pattern", "sine", "--cycles",
+                            "2", "--out", sb.path("e")});
+  ASSERT_EQ(m.code, 0) << m;
+  EXPECT_TRUE(contains(m.out, "sine-left")) << m;
+  EXPECT_EQ(Json::parse(read_text(sb.path("e") + "/result.json")).at("targets").at(0).at("status"), "ok");
+}
+
+}  // namespace
+}  // namespace flyloc::e2e
