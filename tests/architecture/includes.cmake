@@ -19,9 +19,9 @@ set(allowed_pipeline core geometry estimation geodesy tracking detection pipelin
 set(allowed_io core geometry geodesy sim estimation io)
 set(allowed_calibration core geometry geodesy sim estimation io calibration)
 set(allowed_eval core geometry estimation geodesy tracking detection pipeline sim io render eval)
-set(allowed_mission core geometry estimation geodesy tracking detection pipeline sim io render vehicle mavlink
-    eval mission)
-set(allowed_report core geometry estimation geodesy tracking detection pipeline sim io render eval report)
+set(allowed_mission core geometry estimation geodesy tracking detection pipeline sim render vehicle mavlink mission)
+set(allowed_report core geometry estimation geodesy tracking detection pipeline sim io render eval vehicle mavlink
+    mission report)
 
 set(failures "")
 file(GLOB modules LIST_DIRECTORIES true RELATIVE ${SOURCE_DIR}/src ${SOURCE_DIR}/src/*)
