@@ -175,6 +175,10 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
                                                         "for; --detector {} has no such setting", a.detector));
     }
     if (!a.video.empty()) reject_if_given(c, "--fps", "gives the frame times of --images; a --video has its own");
+    if (!a.video.empty() && io::is_live_video(a.video)) {
+      reject_if_given(c, "--report", "reads the --video again for its frames, and a live camera or stream cannot be "
+                                     "read twice: write --detections-out and run flyloc report on a recording");
+    }
   }
   if (a.baselines.empty()) {
     reject_if_given(c, "--direction", "is the flight direction of --baselines; --telemetry and --gps give the "

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <charconv>
+#include <chrono>
 #include <filesystem>
 #include <fmt/format.h>
 #include <opencv2/core/utils/logger.hpp>
@@ -34,32 +35,63 @@ ImageBGR to_image(const cv::Mat& m) {
   return out;
 }
 
+// A camera device ("0", "/dev/video0") or a stream URL ("rtsp://...") rather than a file.
+enum class VideoKind { kFile, kDevice, kUrl };
+VideoKind video_kind(const std::string& name) {
+  if (!name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) { return std::isdigit(c); })) {
+    return VideoKind::kDevice;
+  }
+  if (name.rfind("/dev/", 0) == 0) return VideoKind::kDevice;
+  if (name.find("://") != std::string::npos) return VideoKind::kUrl;
+  return VideoKind::kFile;
+}
+
 class VideoSource : public FrameSource {
  public:
-  VideoSource(const std::string& path, int first_frame) : path_(path), first_(first_frame) {
-    if (!std::filesystem::exists(path)) throw InputError(path, 0, "", "no such video file");
-    // OpenCV's backends print their own warnings for unreadable files: our error says it once.
+  VideoSource(const std::string& name, int first_frame) : path_(name), first_(first_frame), kind_(video_kind(name)) {
+    if (kind_ == VideoKind::kFile && !std::filesystem::exists(name)) {
+      throw InputError(name, 0, "", "no such video file");
+    }
+    // OpenCV's backends print their own warnings for unreadable inputs: our error says it once.
     const auto level = cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
-    const bool opened = cap_.open(path, cv::CAP_FFMPEG) || cap_.open(path, cv::CAP_ANY);
+    bool opened = false;
+    if (kind_ == VideoKind::kDevice && std::isdigit(static_cast<unsigned char>(name[0]))) {
+      int index = 0;
+      const auto [p, ec] = std::from_chars(name.data(), name.data() + name.size(), index);
+      opened = ec == std::errc() && p == name.data() + name.size() && cap_.open(index, cv::CAP_ANY);
+    } else if (kind_ == VideoKind::kDevice) {
+      opened = cap_.open(name, cv::CAP_V4L2) || cap_.open(name, cv::CAP_ANY);
+    } else {
+      opened = cap_.open(name, cv::CAP_FFMPEG) || cap_.open(name, cv::CAP_ANY);
+    }
     cv::utils::logging::setLogLevel(level);
     if (!opened || !cap_.isOpened()) {
-      throw InputError(path, 0, "", "cannot open the video (unknown format or codec)");
+      throw InputError(name, 0, "",
+                       kind_ == VideoKind::kDevice ? "cannot open the camera device"
+                       : kind_ == VideoKind::kUrl  ? "cannot open the stream (unreachable, or unknown protocol or codec)"
+                                                   : "cannot open the video (unknown format or codec)");
     }
     fps_ = cap_.get(cv::CAP_PROP_FPS);
     const double n = cap_.get(cv::CAP_PROP_FRAME_COUNT);
-    if (n > 0) count_ = static_cast<int>(n);
+    if (kind_ == VideoKind::kFile && n > 0) count_ = static_cast<int>(n);
   }
   std::optional<Frame> next() override {
     cv::Mat m;
-    if (!cap_.read(m) || m.empty()) {
-      if (index_ == 0) throw InputError(path_, 0, "", "the video has no readable frames");
-      return std::nullopt;
-    }
+    if (!cap_.grab()) return end();
+    // A live source's frame time is the capture clock's (steady, from its first frame); a file's
+    // is its position at the container's rate.
+    const auto grabbed = std::chrono::steady_clock::now();
+    if (!cap_.retrieve(m) || m.empty()) return end();
     Frame f;
     f.index = index_;
     f.frame = first_ + index_;
-    const double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
-    f.time_s = fps_ > 0 ? index_ / fps_ : ms / 1000.0;
+    if (kind_ == VideoKind::kFile) {
+      const double ms = cap_.get(cv::CAP_PROP_POS_MSEC);
+      f.time_s = fps_ > 0 ? index_ / fps_ : ms / 1000.0;
+    } else {
+      if (index_ == 0) start_ = grabbed;
+      f.time_s = std::chrono::duration<double>(grabbed - start_).count();
+    }
     f.image = to_image(m);
     ++index_;
     return f;
@@ -67,11 +99,18 @@ class VideoSource : public FrameSource {
   std::optional<int> count() const override { return count_; }
 
  private:
+  std::optional<Frame> end() const {
+    if (index_ == 0) throw InputError(path_, 0, "", "the video has no readable frames");
+    return std::nullopt;
+  }
+
   std::string path_;
   cv::VideoCapture cap_;
   int first_ = 1, index_ = 0;
+  VideoKind kind_ = VideoKind::kFile;
   double fps_ = 0;
   std::optional<int> count_;
+  std::chrono::steady_clock::time_point start_{};
 };
 
 class ImageSource : public FrameSource {
@@ -168,6 +207,8 @@ std::vector<NumberedFile> image_sequence(const std::string& pattern, const std::
   }
   return out;
 }
+
+bool is_live_video(const std::string& name) { return video_kind(name) != VideoKind::kFile; }
 
 std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame) {
   return std::make_unique<VideoSource>(path, first_frame);

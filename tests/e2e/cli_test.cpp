@@ -827,6 +827,28 @@ TEST_F(PixelsBadInput, UnreadableVideo) {
   EXPECT_FALSE(fs::exists(box_->path("out.json")));
 }
 
+// A live source (a device or a stream URL) is read once: the report, which reads the video again
+// for its frames, cannot take one; an unreachable device names itself.
+TEST_F(PixelsBadInput, LiveVideoCannotBeReadTwiceAndAMissingDeviceNamesItself) {
+  const std::vector<std::string> common{"--camera", box_->path("flight") + "/camera.yaml", "--telemetry",
+                                        box_->path("flight") + "/telemetry.csv", "--out", box_->path("out.json")};
+  std::vector<std::string> args{"localize", "--video", "file:///nonexistent/stream.avi", "--report",
+                                box_->path("r.html")};
+  args.insert(args.end(), common.begin(), common.end());
+  Outcome r = box_->run(args);
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "--report")) << r;
+  EXPECT_TRUE(contains(r.err, "read twice")) << r;
+  args = {"localize", "--video", "/dev/video99"};
+  args.insert(args.end(), common.begin(), common.end());
+  r = box_->run(args);
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "/dev/video99")) << r;
+  EXPECT_TRUE(contains(r.err, "cannot open the camera device")) << r;
+  EXPECT_FALSE(fs::exists(box_->path("out.json")));
+  EXPECT_FALSE(fs::exists(box_->path("r.html")));
+}
+
 TEST_F(PixelsBadInput, FramesWithoutTelemetryRows) {
   const std::string tele = read_text(box_->path("flight") + "/telemetry.csv");
   write_text(box_->path("tele3.csv"), tele.substr(0, tele.find('\n', tele.find("\n3,") + 1) + 1));  // frames 1-3

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
+
 #include <filesystem>
 #include <fstream>
 
@@ -66,6 +68,42 @@ TEST(Frames, ReadsARealVideo) {
     EXPECT_EQ(f->frame, i + 1);
     EXPECT_EQ(f->image.width, 768);
     EXPECT_EQ(f->image.height, 576);
+  }
+}
+
+// Live sources (a device, a stream URL) open as VideoCapture does and are timed by the capture
+// clock; the same video through FFmpeg's file: protocol is such a stream.
+TEST(Frames, AStreamUrlIsTimedByTheCaptureClock) {
+  const std::string vtest = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  ASSERT_TRUE(fs::exists(vtest)) << "scripts/install-deps.sh installs opencv-doc";
+  auto src = open_video("file://" + vtest, 1);
+  EXPECT_FALSE(src->count());  // a live source has no length
+  const auto before = std::chrono::steady_clock::now();
+  double last = -1;
+  for (int i = 0; i < 3; ++i) {
+    const auto f = src->next();
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->frame, i + 1);
+    EXPECT_EQ(f->image.width, 768);
+    if (i == 0) {
+      EXPECT_EQ(f->time_s, 0.0);
+    }
+    EXPECT_GE(f->time_s, last);  // the steady clock never goes back
+    last = f->time_s;
+  }
+  // Every time lies within the wall time the reads took (the clock is the capture's, not 1/fps).
+  EXPECT_LE(last, std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count());
+  EXPECT_TRUE(is_live_video("file://" + vtest));
+  EXPECT_TRUE(is_live_video("0"));
+  EXPECT_TRUE(is_live_video("/dev/video0"));
+  EXPECT_FALSE(is_live_video(vtest));
+  for (const std::string& bad : {std::string("99"), std::string("/dev/video99"), std::string("nosuch://x")}) {
+    try {
+      (void)open_video(bad);
+      FAIL() << bad;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.source(), bad);
+    }
   }
 }
 

@@ -8,9 +8,15 @@
 
 namespace flyloc::io {
 
-/// A video file: frame numbers first_frame, first_frame + 1, ...; time index / fps of the
-/// container (its timestamps when it has no frame rate). Throws InputError if it cannot be opened.
+/// A video as OpenCV's VideoCapture opens it: a file, a camera device (an index "0" or a path
+/// "/dev/video0") or a stream URL ("rtsp://host/path", "http://...", "udp://@:5000", anything
+/// with "://" that FFmpeg reads). Frame numbers first_frame, first_frame + 1, ...; a file's time
+/// is index / fps of the container (its timestamps when it has no frame rate), a live source's
+/// the capture clock (steady, 0 at its first frame), and only a file has a count. Throws
+/// InputError naming it if it cannot be opened or gives no frame.
 [[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame = 1);
+/// True for what open_video reads as a live source (a device or a URL): it cannot be read twice.
+[[nodiscard]] bool is_live_video(const std::string& name);
 
 /// The regular files a POSIX glob pattern matches (glob(3): `*`, `?`, `[...]`, as the shell),
 /// sorted by name; a pattern without wildcards names one file. Every `--images` goes through
