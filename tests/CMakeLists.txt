@@ -77,6 +77,15 @@ flyloc_test(NAME vehicle_peers_test LABELS peers
             DEPS flyloc::vehicle nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
 target_compile_definitions(vehicle_peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")
 
+# flyloc mission --mavlink, the real binary, against the same autopilot (label peers;
+# docs/mission.md, "Next to an autopilot (MAVLink)").
+flyloc_test(NAME mission_peers_test LABELS peers
+            SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/mission_node_test.cpp
+            DEPS nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
+target_compile_definitions(mission_peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}"
+                           FLYLOC_BINARY="$<TARGET_FILE:flyloc>")
+add_dependencies(mission_peers_test flyloc)
+
 # What may include what (docs/architecture.md): a module including a header of a module it does
 # not depend on fails here, before it becomes a cycle.
 add_test(NAME architecture_includes

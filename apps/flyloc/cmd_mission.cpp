@@ -1,6 +1,7 @@
-// flyloc mission --sim: the paper's mission loop on the simulated quadrotor, the camera rendered at
-// the poses the vehicle reports (docs/mission.md). Thin: parse, call mission::run_mission, print a
-// per-cycle table, write the files together (io::OutputTransaction).
+// flyloc mission --sim | --mavlink URL: the paper's mission loop on the simulated quadrotor or on a
+// PX4/ArduPilot autopilot over MAVLink, the camera simulated at the poses the vehicle reports
+// (docs/mission.md). Thin: parse, call mission::run_mission, send each cycle's estimate as
+// CAMERA_TRACKING_GEO_STATUS (--mavlink), print a per-cycle table, write the files together.
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <cmath>
@@ -13,6 +14,7 @@
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
+#include "flyloc/geodesy/local_frame.hpp"
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
@@ -21,6 +23,8 @@
 #include "flyloc/io/truth.hpp"
 #include "flyloc/mission/mission.hpp"
 #include "flyloc/report/mission_report.hpp"
+#include "flyloc/mavlink/udp.hpp"
+#include "flyloc/vehicle/mavlink_vehicle.hpp"
 #include "flyloc/vehicle/sim_vehicle.hpp"
 
 namespace flyloc::cli {
@@ -28,6 +32,8 @@ namespace {
 
 struct MissionArgs {
   bool sim = false;
+  std::string mavlink;  // endpoint; empty = not given
+  std::string autopilot = "px4";
   std::string out = "flyloc-mission";
   std::uint64_t seed = 1;
   bool measurement_level = false;
@@ -59,9 +65,30 @@ std::string table(const mission::MissionRecord& r) {
   return s;
 }
 
+// The cycle's estimate for CAMERA_TRACKING_GEO_STATUS, at its reference time: geodetic through the
+// tangent frame at home, the covariance blocks as they are (ENU).
+vehicle::TrackedTarget tracked_target(const Estimate& e, const LocalFrame& frame, const vehicle::VehicleState& now,
+                                      const vehicle::CameraMount& mount) {
+  vehicle::TrackedTarget t;
+  t.position = frame.to_geodetic(e.state.position);
+  t.P_world = e.state.covariance.topLeftCorner<3, 3>();
+  t.v_world = e.state.velocity;
+  t.P_v_world = e.state.covariance.bottomRightCorner<3, 3>();
+  t.distance_m = (e.state.position_at(now.time_s) - vehicle::camera_pose(now, mount).t).norm();
+  return t;
+}
+
 void run(const MissionArgs& a, const CLI::App& c) {
-  if (!a.sim) {
-    throw InputError("--sim", 0, "", "is required: only the simulated vehicle is implemented (MAVLink: not yet)");
+  const bool mav = given(c, "--mavlink");
+  if (a.sim == mav) throw InputError(mav ? "--mavlink" : "--sim", 0, "", "exactly one of --sim and --mavlink URL");
+  if (given(c, "--autopilot") && !mav) throw InputError("--autopilot", 0, "", "needs --mavlink");
+  vehicle::MavlinkVehicleOptions mo;
+  if (mav) {
+    const auto parsed = mavlink::parse_endpoint(a.mavlink);
+    if (!parsed.ok()) throw InputError("--mavlink", 0, "", parsed.error);
+    if (a.autopilot != "px4" && a.autopilot != "ardupilot") throw InputError("--autopilot", 0, "", "must be px4 or ardupilot");
+    mo.endpoint = a.mavlink;
+    mo.autopilot = a.autopilot == "px4" ? vehicle::AutopilotFlavour::kPx4 : vehicle::AutopilotFlavour::kArduPilot;
   }
   mission::MissionOptions o;
   o.seed = a.seed;
@@ -86,33 +113,66 @@ void run(const MissionArgs& a, const CLI::App& c) {
   check_valid(o.validate(), {{"cycles", "--cycles"}, {"pixel_sigma", "--pixel-sigma"}, {"seed", "--seed"}});
   check_output_folder("--out", a.out);
 
-  vehicle::SimVehicleOptions vo;
-  vo.initial_yaw_rad = kPi / 2;  // facing the target, north
-  vo.link_loss_failsafe = o.failsafe;
-  vehicle::SimVehicle vehicle(vo);
-  const sim::Scenario world = mission::paper_world(a.seed);
+  sim::Scenario world = mission::paper_world(a.seed);
+  std::unique_ptr<vehicle::Vehicle> owned;
+  vehicle::MavlinkVehicle* mavlink_vehicle = nullptr;
+  std::optional<LocalFrame> frame;  // --mavlink: the tangent frame at home
+  if (mav) {
+    mo.failsafe = o.failsafe;
+    auto opened = vehicle::MavlinkVehicle::open(mo);
+    if (!opened.vehicle) throw std::runtime_error("--mavlink " + a.mavlink + ": " + opened.error);
+    std::printf("flyloc mission --mavlink %s: waiting for the autopilot (%s)\n", a.mavlink.c_str(),
+                a.autopilot.c_str());
+    std::fflush(stdout);
+    const auto r = opened.vehicle->connect();
+    if (!r.ok()) throw std::runtime_error("--mavlink " + a.mavlink + ": " + r.message);
+    const auto home = opened.vehicle->state().home;
+    if (home) {
+      world.origin = *home;
+      frame.emplace(*home);
+      std::printf("  connected; home %.7f, %.7f, %.1f m\n", home->lat_deg, home->lon_deg, home->alt_m);
+    } else {
+      std::printf("  connected; home unknown: no CAMERA_TRACKING_GEO_STATUS will be sent\n");
+    }
+    mavlink_vehicle = opened.vehicle.get();
+    owned = std::move(opened.vehicle);
+  } else {
+    vehicle::SimVehicleOptions vo;
+    vo.initial_yaw_rad = kPi / 2;  // facing the target, north
+    vo.link_loss_failsafe = o.failsafe;
+    owned = std::make_unique<vehicle::SimVehicle>(vo);
+  }
+  vehicle::Vehicle& vehicle = *owned;
 
-  std::printf("flyloc mission --sim: take-off, %d cycles of a %d-frame burst at %.0f ms, localize, reposition; land\n",
-              o.cycles, o.burst_frames, 1000 * o.frame_interval_s);
+  std::printf("flyloc mission %s: take-off, %d cycles of a %d-frame burst at %.0f ms, localize, reposition; land\n",
+              mav ? "--mavlink" : "--sim", o.cycles, o.burst_frames, 1000 * o.frame_interval_s);
   std::printf("  target: a pedestrian 12 m north of home walking 1.4 m/s at 45 deg, left and away; %s; %s\n",
               o.measurement_level ? "measurement level (simulated detections)" : "rendered frames, HOG + tracking",
               o.advisor ? "the advisor picks each manoeuvre" : ("fixed pattern " + a.pattern).c_str());
   g_operator_stop.store(false);
   const auto previous = std::signal(SIGINT, on_sigint);
   mission::MissionRecord r;
+  int sent = 0;
+  const mission::CycleCallback on_cycle = [&](const mission::CycleRecord& cycle) {
+    if (!mavlink_vehicle || !frame || cycle.record.result.targets.empty()) return;
+    const Estimate& e = cycle.record.result.targets.front().estimate;
+    if (!e.ok()) return;
+    if (mavlink_vehicle->send_tracking_status(tracked_target(e, *frame, vehicle.state(), o.mount))) ++sent;
+  };
   {
     std::optional<Progress> progress;
     std::string stage;
     r = mission::run_mission(vehicle, o, world, [&](const std::string& now, int done, int total) {
       if (now != stage) progress.emplace(now), stage = now;
       progress->update(done, total);
-    }, &g_operator_stop);
+    }, &g_operator_stop, on_cycle);
   }
   std::signal(SIGINT, previous);
   std::printf("\n");
   std::fputs(table(r).c_str(), stdout);
   std::printf("\noutcome: %s (%s); %.1f s of flight\n", mission::to_string(r.outcome).c_str(), r.message.c_str(),
               r.log.empty() ? 0.0 : r.log.back().time_s);
+  if (mav) std::printf("sent %d CAMERA_TRACKING_GEO_STATUS\n", sent);
 
   namespace fs = std::filesystem;
   const auto p = [&](const std::string& n) { return (fs::path(a.out) / n).string(); };
@@ -125,7 +185,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
   files.add(p("detections.txt"), io::detections_to_csv(r.detections));
   files.add(p("camera.yaml"), io::camera_to_yaml(r.camera));
   files.add(p("report.html"),
-            report::mission_report_html(r, "flyloc mission (simulation)",
+            report::mission_report_html(r, mav ? "flyloc mission (MAVLink)" : "flyloc mission (simulation)",
                                         fmt::format("seed {}, {} cycles, {}, {}", a.seed, o.cycles,
                                                     o.measurement_level ? "measurement level" : "rendered frames",
                                                     o.advisor ? "advisor" : "fixed pattern " + a.pattern)));
@@ -139,7 +199,11 @@ void run(const MissionArgs& a, const CLI::App& c) {
 void add_mission(CLI::App& app) {
   auto a = std::make_shared<MissionArgs>();
   auto* c = app.add_subcommand("mission", "Fly the paper's mission loop (take-off, bursts, localize, reposition, land)");
-  c->add_flag("--sim", a->sim, "fly the simulated quadrotor with a simulated camera (required for now)");
+  c->add_flag("--sim", a->sim, "fly the simulated quadrotor with a simulated camera (or --mavlink)");
+  c->add_option("--mavlink", a->mavlink,
+                "fly a PX4/ArduPilot autopilot at this endpoint (udp://:14540 listen, udpout://host:port), "
+                "the camera simulated at its reported poses");
+  c->add_option("--autopilot", a->autopilot, "with --mavlink: px4 or ardupilot")->capture_default_str();
   c->add_option("--out", a->out, "output folder")->capture_default_str();
   c->add_option("--seed", a->seed, "random seed (target, pixel noise, rendering)")->capture_default_str();
   c->add_flag("--measurement-level", a->measurement_level,
@@ -147,7 +211,7 @@ void add_mission(CLI::App& app) {
   c->add_option("--cycles", a->cycles, "localize cycles")->capture_default_str();
   c->add_flag("--no-advisor", a->no_advisor, "fly --pattern every cycle instead of the advisor's choice");
   c->add_option("--pattern", a->pattern, "with --no-advisor: accelerate, sine or constant")->capture_default_str();
-  c->add_option("--failsafe", a->failsafe, "on link loss or Ctrl-C: hold or land")->capture_default_str();
+  c->add_option("--failsafe", a->failsafe, "on link loss (--mavlink: heartbeat loss) or Ctrl-C: hold or land")->capture_default_str();
   c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise, px (simulated and assumed)")->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
 }

@@ -51,9 +51,9 @@ double wrap(double a) { return std::remainder(a, 2 * kPi); }
 class Mission {
  public:
   Mission(vehicle::Vehicle& v, const MissionOptions& o, const sim::Scenario& world, const MissionProgress& progress,
-          const std::atomic<bool>* stop)
+          const std::atomic<bool>* stop, const CycleCallback& on_cycle)
       : v_(v), o_(o), world_(render::ground_targets(world)), truth_(world_, o.max_mission_time_s),
-        progress_(progress), stop_(stop), rng_(mix64(o.seed ^ 0x6d697373696f6eULL)) {
+        progress_(progress), stop_(stop), on_cycle_(on_cycle), rng_(mix64(o.seed ^ 0x6d697373696f6eULL)) {
     rec_.camera = world_.camera;
     steps_per_frame_ = static_cast<int>(std::lround(o.frame_interval_s / o.control_interval_s));
     if (!o.measurement_level) {
@@ -253,6 +253,7 @@ class Mission {
     if (!command(Vec3::Zero(), yaw_toward(state_.p_world, guess_.position_at(state_.time_s)))) return false;
 
     localize(c, std::move(frames));
+    if (on_cycle_) on_cycle_(c);
     rec_.cycles.push_back(std::move(c));
     return true;
   }
@@ -424,6 +425,7 @@ class Mission {
   TruthTable truth_;
   MissionProgress progress_;
   const std::atomic<bool>* stop_;
+  CycleCallback on_cycle_;
   SeededRandom rng_;
   std::optional<render::Renderer> renderer_;
   std::unique_ptr<detection::Detector> detector_;
@@ -444,11 +446,12 @@ class Mission {
 }  // namespace
 
 MissionRecord run_mission(vehicle::Vehicle& vehicle, const MissionOptions& options, const sim::Scenario& world,
-                          const MissionProgress& progress, const std::atomic<bool>* operator_stop) {
+                          const MissionProgress& progress, const std::atomic<bool>* operator_stop,
+                          const CycleCallback& on_cycle) {
   const std::string problem = options.validate();
   FLYLOC_CHECK(problem.empty(), problem.c_str());
   FLYLOC_CHECK(!world.targets.empty(), "run_mission: the world needs a target");
-  Mission m(vehicle, options, world, progress, operator_stop);
+  Mission m(vehicle, options, world, progress, operator_stop, on_cycle);
   return m.fly();
 }
 

@@ -60,11 +60,16 @@ TEST(MissionCli, FlagsAreCheckedBeforeFlying) {
   Sandbox sb;
   const Outcome help = sb.run({"mission", "--help"});
   ASSERT_EQ(help.code, 0) << help;
-  for (const char* flag : {"--sim", "--seed", "--out", "--measurement-level", "--cycles", "--no-advisor", "--pattern",
+  for (const char* flag : {"--sim", "--mavlink", "--autopilot", "--seed", "--out", "--measurement-level", "--cycles", "--no-advisor", "--pattern",
                            "--failsafe"}) {
     EXPECT_TRUE(contains(help.out, flag)) << flag;
   }
-  EXPECT_EQ(sb.run({"mission", "--out", sb.path("a")}).code, 2);  // --sim is required for now
+  EXPECT_EQ(sb.run({"mission", "--out", sb.path("a")}).code, 2);  // one of --sim, --mavlink
+  EXPECT_EQ(sb.run({"mission", "--sim", "--mavlink", "udp://:14540", "--out", sb.path("a")}).code, 2);
+  const Outcome bad_url = sb.run({"mission", "--mavlink", "tcp://x:1", "--out", sb.path("a")});
+  EXPECT_EQ(bad_url.code, 2) << bad_url;
+  EXPECT_TRUE(contains(bad_url.err, "--mavlink")) << bad_url;
+  EXPECT_EQ(sb.run({"mission", "--sim", "--autopilot", "px4", "--out", sb.path("a")}).code, 2);
   EXPECT_EQ(sb.run({"mission", "--sim", "--pattern", "sine", "--out", sb.path("b")}).code, 2);  // needs --no-advisor
   EXPECT_EQ(sb.run({"mission", "--sim", "--no-advisor", "--pattern", "zigzag", "--out", sb.path("c")}).code, 2);
   EXPECT_EQ(sb.run({"mission", "--sim", "--cycles", "0", "--out", sb.path("d")}).code, 2);

@@ -201,15 +201,21 @@ struct LimitedSetpoint {
 
 /// progress(stage, done, total): stage "cycle k: burst" (frames) or "cycle k: localize" (pixels).
 using MissionProgress = std::function<void(const std::string&, int, int)>;
+/// Called once per cycle, after its localization (before the reposition): where a caller sends
+/// the estimate on (flyloc mission --mavlink: CAMERA_TRACKING_GEO_STATUS). It runs on the
+/// mission's thread, so it must be quick: the vehicle is between control steps.
+using CycleCallback = std::function<void(const CycleRecord&)>;
 
 /// Flies the mission (docs/mission.md, "The loop") on `vehicle` in the simulated `world` (its
 /// first target, put on the ground, is the target; its camera is the drone's; the target's time
 /// 0 is the vehicle clock's 0). Requires options.validate() empty and world.targets non-empty
 /// (aborts otherwise). `operator_stop`, if set and true, is an operator's stop signal: commanding
-/// stops and options.failsafe applies. Throws what the renderer throws (sprites missing).
+/// stops and options.failsafe applies. `on_cycle`, if set, gets each cycle's record once it is
+/// localized. Throws what the renderer throws (sprites missing).
 [[nodiscard]] MissionRecord run_mission(vehicle::Vehicle& vehicle, const MissionOptions& options,
                                         const sim::Scenario& world, const MissionProgress& progress = {},
-                                        const std::atomic<bool>* operator_stop = nullptr);
+                                        const std::atomic<bool>* operator_stop = nullptr,
+                                        const CycleCallback& on_cycle = {});
 
 /// The flight log as CSV text (flight_log.csv, docs/formats.md "Flight log"): a header, then one
 /// row per control step. Formatting only; the CLI writes the file.
