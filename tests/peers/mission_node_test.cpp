@@ -122,6 +122,11 @@ TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
   EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
   EXPECT_TRUE(contains(r.out, "sent 1 CAMERA_TRACKING_GEO_STATUS")) << r;
   EXPECT_LT(wall_s, 35.0);
+  // flyloc's landing ends once the vehicle is below its in-air height; the autopilot touches
+  // down (and logs "landed") a moment later: give it up to 3 s.
+  for (int i = 0; i < 300 && !contains(read_text(sb.root() / "log.jsonl"), "\"landed\""); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
   const std::vector<Json> log = ap.finish();
 
   // Arm, take off, velocity control, land, in that order.
