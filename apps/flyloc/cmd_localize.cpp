@@ -264,7 +264,8 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   check_valid(rc.validate(), {{"poses.fps", "--fps"}, {"poses.first_frame_time_s", "--first-frame-time-s"},
                               {"poses.frame_times", "--frame-times"}, {"poses.time_offset_s", "--time-offset-s"},
                               {"poses.sync", "--sync"}, {"poses.wind_mps", "--wind-mps"},
-                              {"poses.baselines", "--baselines"}, {"localize.target", "--target"}},
+                              {"poses.baselines", "--baselines"}, {"localize.target", "--target"},
+                              {"longest_track_only", "--target"}},
               "localize");
   if (a.stream) {
     const Telemetry poses = detection_poses(rc);

@@ -78,7 +78,7 @@ std::string RunConfig::validate() const {
     if (pixels->full_frame_every < 1) return "pixels.full_frame_every must be at least 1";
     if (auto bad = pixels->tracker.validate(); !bad.empty()) return "pixels.tracker." + bad;
   } else if (longest_track_only) {
-    return "longest_track_only picks among tracks from pixels; detections are localized by id";
+    return "longest_track_only picks the longest track tracked in pixels; detections are localized by their ids";
   }
   if (auto bad = localize.validate(); !bad.empty()) return "localize." + bad;
   return {};

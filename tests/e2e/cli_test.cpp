@@ -767,6 +767,18 @@ TEST(SimulateBadInput, AFileThatCannotBeWrittenLeavesNoPartialOutput) {
   EXPECT_EQ(entries(dir), std::vector<std::string>{"truth.csv"});  // nothing else, no temporaries
 }
 
+// --target auto picks the longest of the tracks pixels give; detections have ids: exit 2, not "all".
+TEST(LocalizeFlags, TargetAutoIsForPixels) {
+  Sandbox sb;
+  const std::string d = sb.simulate("paper", 1);
+  const Outcome r = sb.run({"localize", "--camera", d + "/camera.yaml", "--telemetry", d + "/telemetry.csv",
+                            "--detections", d + "/detections.txt", "--target", "auto", "--out", sb.path("r.json")});
+  EXPECT_EQ(r.code, 2) << r;
+  EXPECT_TRUE(contains(r.err, "--target")) << r;
+  EXPECT_TRUE(contains(r.err, "longest track")) << r;
+  EXPECT_FALSE(fs::exists(sb.path("r.json")));
+}
+
 // ---------------------------------------------------------------------------------------------
 // 8. Determinism
 
