@@ -7,7 +7,7 @@
 /// Time is the vehicle's: a simulated vehicle advances its clock only in wait_until(), a MAVLink
 /// vehicle runs on the steady clock and reads and writes its link while waiting. Commands return
 /// a CommandResult instead of throwing: a refused arm or a lost link is an outcome the loop
-/// handles (safety: docs/mission.md, "Failsafe"). Bad configuration is Options::validate()'s.
+/// handles (docs/mission.md, "Safety"). Bad configuration is Options::validate()'s.
 #include <optional>
 #include <string>
 
