@@ -16,21 +16,19 @@
 #include <thread>
 
 #include "e2e/e2e_util.hpp"
-#include "support/require_installed.hpp"
+#include "peers/node_log.hpp"
 
 extern char** environ;
 
 namespace flyloc::e2e {
 namespace {
 
-const fs::path kPeerDir = FLYLOC_NODE_PEER_DIR;
+const fs::path kPeerDir = peers::kNodePeerDir;
+using peers::commands;
+using peers::messages;
 // autopilot.js's HOME (its HOME constant): the geodetic origin flyloc takes from HOME_POSITION.
 constexpr double kHomeLatDeg = 47.3977419, kHomeLonDeg = 8.5455938;
 
-#define FLYLOC_REQUIRE_NODE_MAVLINK()                                                   \
-  FLYLOC_REQUIRE_INSTALLED("node", "nodejs");                                           \
-  FLYLOC_REQUIRE_INSTALLED(kPeerDir / "node_modules" / "node-mavlink" / "package.json", \
-                           "npm: the fixture mavlink_peers_npm_ci runs `npm ci` in the build tree")
 
 // autopilot.js --listen 0 as a child; port() waits (bounded) for its ready line. The destructor
 // ends it (SIGTERM, then SIGKILL after 3 s).
@@ -91,21 +89,6 @@ class ListeningAutopilot {
   fs::path dir_;
   pid_t pid_ = -1;
 };
-
-std::vector<Json> messages(const std::vector<Json>& log, const std::string& name) {
-  std::vector<Json> out;
-  for (const Json& j : log) {
-    if (j.is_object() && j.value("name", "") == name) out.push_back(j);
-  }
-  return out;
-}
-std::vector<Json> commands(const std::vector<Json>& log, int id) {
-  std::vector<Json> out;
-  for (const Json& j : messages(log, "COMMAND_LONG")) {
-    if (j["fields"]["command"] == id) out.push_back(j);
-  }
-  return out;
-}
 
 TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
   FLYLOC_REQUIRE_NODE_MAVLINK();

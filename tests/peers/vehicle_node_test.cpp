@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "flyloc/vehicle/mavlink_vehicle.hpp"
-#include "support/require_installed.hpp"
+#include "peers/node_log.hpp"
 
 extern char** environ;
 
@@ -32,12 +32,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const fs::path kPeerDir = FLYLOC_NODE_PEER_DIR;
-
-#define FLYLOC_REQUIRE_NODE_MAVLINK()                                                      \
-  FLYLOC_REQUIRE_INSTALLED("node", "nodejs");                                              \
-  FLYLOC_REQUIRE_INSTALLED(kPeerDir / "node_modules" / "node-mavlink" / "package.json",    \
-                           "npm: the fixture mavlink_peers_npm_ci runs `npm ci` in the build tree")
+const fs::path kPeerDir = peers::kNodePeerDir;
+using peers::commands;
+using peers::messages;
 
 // autopilot.js as a child process; its log is read once it has ended. The destructor ends it
 // (SIGTERM, which makes it flush and exit; SIGKILL if it has not after 3 s): no test leaves it.
@@ -137,23 +134,6 @@ bool fly_until(MavlinkVehicle& v, const std::function<bool(const VehicleState&)>
     v.wait_until(std::min(end, v.now() + 0.05));
   }
   return done(v.state());
-}
-
-// The log's lines of one message name (from flyloc: system 1, component 191).
-std::vector<json> messages(const std::vector<json>& log, const std::string& name) {
-  std::vector<json> out;
-  for (const json& j : log) {
-    if (j.is_object() && j.value("name", json()).is_string() && j["name"] == name) out.push_back(j);
-  }
-  return out;
-}
-
-std::vector<json> commands(const std::vector<json>& log, int id) {
-  std::vector<json> out;
-  for (const json& j : messages(log, "COMMAND_LONG")) {
-    if (j["fields"]["command"] == id) out.push_back(j);
-  }
-  return out;
 }
 
 TEST(MavlinkVehicleNodePeer, FliesAgainstTheNodeAutopilot) {
