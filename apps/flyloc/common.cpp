@@ -164,10 +164,6 @@ Vec2 parse_size_prior(const std::string& text) {
   return {v[0], v[1]};
 }
 
-// The likelihood methods take a robust loss; those of the upright-object model also take cues.
-bool robust(Method m) { return m != Method::kPaper && m != Method::kStereo && m != Method::kParallel && m != Method::kLinear; }
-bool takes_cues(Method m) { return robust(m) && m != Method::kMle; }
-
 }  // namespace
 
 LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
@@ -178,7 +174,7 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
                      fmt::format("unknown method '{}' (one of: {})", f.method, fmt::join(method_names(), ", ")));
   }
   opt.method = *method;
-  if (!robust(opt.method)) {
+  if (!takes_loss(opt.method)) {
     reject_if_given(c, "--loss", "is the robust loss of the likelihood methods (mle, static, bearing-angle, "
                                  "ground, auto)");
   }

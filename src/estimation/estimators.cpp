@@ -40,6 +40,12 @@ std::optional<Method> parse_method(std::string_view name) {
 
 std::vector<std::string> method_names() { return {kMethodNames.begin(), kMethodNames.end()}; }
 
+bool takes_loss(Method m) {
+  return m != Method::kPaper && m != Method::kStereo && m != Method::kParallel && m != Method::kLinear;
+}
+
+bool takes_cues(Method m) { return takes_loss(m) && m != Method::kMle; }
+
 int min_frames(Method m) {
   switch (m) {
     case Method::kPaper: return 4;

@@ -102,9 +102,7 @@ RunAssumptions assumptions_of(const RunConfig& c) {
   } else if (c.poses.streams) {
     for (const PositionSample& s : c.poses.streams->positions) column = column || s.agl_m.has_value();
   }
-  const bool cues = o.method != Method::kPaper && o.method != Method::kStereo && o.method != Method::kParallel &&
-                    o.method != Method::kLinear && o.method != Method::kMle;
-  if (cues) {
+  if (takes_cues(o.method)) {
     a.ground = column ? "telemetry" : o.agl_m ? "constant" : "none";
     if (!column) a.agl_m = o.agl_m;
     a.ground_slope_sigma_rad = e.ground_slope_sigma_rad;

@@ -29,6 +29,12 @@ enum class Method {
 [[nodiscard]] std::vector<std::string> method_names();
 /// Fewest frames the method accepts.
 [[nodiscard]] int min_frames(Method m);
+/// Whether the method is a likelihood method, which takes a robust loss (not the closed forms
+/// paper, stereo, parallel, nor linear).
+[[nodiscard]] bool takes_loss(Method m);
+/// Whether the method uses the upright-object cues (ground, size prior): the likelihood methods
+/// but mle, which uses the bearings alone.
+[[nodiscard]] bool takes_cues(Method m);
 
 enum class RobustLoss { kNone, kHuber, kCauchy };
 /// "none", "huber", "cauchy" (the --loss values).
