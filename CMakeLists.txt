@@ -62,6 +62,7 @@ add_subdirectory(src/report)
 add_subdirectory(src/eval)
 add_subdirectory(src/mavlink)
 add_subdirectory(src/vehicle)
+add_subdirectory(src/flightlog)
 add_subdirectory(apps/flyloc)
 
 if(FLYLOC_BUILD_TESTS)

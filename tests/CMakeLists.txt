@@ -1,12 +1,12 @@
 # One test executable per module folder; labels select what `make test` runs (all but `slow`).
 set(_all_libs flyloc::core flyloc::geometry flyloc::geodesy flyloc::estimation flyloc::sim
     flyloc::render flyloc::detection flyloc::tracking flyloc::pipeline flyloc::io flyloc::report
-    flyloc::eval flyloc::vehicle flyloc::mission)
+    flyloc::eval flyloc::vehicle flyloc::mission flyloc::flightlog)
 
 # Each module's tests link only that module (and what it depends on), so one module's
 # half-finished change never blocks another's tests.
 foreach(_dir core geometry geodesy estimation sim render detection calibration tracking pipeline io report eval
-             mavlink vehicle mission)
+             mavlink vehicle mission flightlog)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${_dir}/*_test.cpp)
   if(_srcs)
     flyloc_test(NAME ${_dir}_test LABELS unit SOURCES ${_srcs} DEPS flyloc::${_dir})
