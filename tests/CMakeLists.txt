@@ -31,6 +31,11 @@ target_compile_definitions(io_test PRIVATE FLYLOC_TEST_DATA_DIR="${CMAKE_CURRENT
 set(FLYLOC_KITTI_DEV_DIR "${PROJECT_SOURCE_DIR}/../shared/data/kitti-dev" CACHE PATH
     "The KITTI dev cases for the eval cases tests (tests/eval/synthetic_control_test.cpp, tests/e2e/eval_cases_test.cpp)")
 target_compile_definitions(eval_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
+# The flight-log samples, read in place like the dev cases (tests/flightlog/; their README has the
+# decoded first records the readers are checked against).
+set(FLYLOC_FLIGHTLOGS_DIR "${PROJECT_SOURCE_DIR}/../shared/data/flightlogs" CACHE PATH
+    "The flight-log samples for the readers' tests (tests/flightlog/)")
+target_compile_definitions(flightlog_test PRIVATE FLYLOC_FLIGHTLOGS_DIR="${FLYLOC_FLIGHTLOGS_DIR}")
 
 file(GLOB _stat CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/statistical/*_test.cpp)
 if(_stat)
