@@ -100,6 +100,7 @@ Json assumptions_json(const RunAssumptions& a) {
   j["detector"] = a.detector.empty() ? Json(nullptr) : Json(a.detector);
   j["sources"] = Json::array();
   for (const RunSource& s : a.sources) j["sources"].push_back({{"role", s.role}, {"name", s.name}});
+  if (!a.pose_notes.empty()) j["pose_notes"] = a.pose_notes;
   return j;
 }
 
@@ -290,6 +291,13 @@ class Reader : public JsonFields {
         if (!list[i].is_object()) throw InputError(path_, 0, ws, "must be {\"role\", \"name\"}");
         a.sources.push_back({string(at(list[i], "role", ws + "."), ws + ".role"),
                              string(at(list[i], "name", ws + "."), ws + ".name")});
+      }
+    }
+    if (present(v, "pose_notes")) {
+      const Json& list = v["pose_notes"];
+      if (!list.is_array()) throw InputError(path_, 0, w + "pose_notes", "must be an array of strings");
+      for (std::size_t i = 0; i < list.size(); ++i) {
+        a.pose_notes.push_back(string(list[i], w + "pose_notes[" + std::to_string(i) + "]"));
       }
     }
     return a;

@@ -72,9 +72,6 @@ std::string RunConfig::validate() const {
   if (pixels) {
     if (!pixels->frames) return "pixels.frames must be set";
     if (!pixels->detector) return "pixels.detector must be set";
-    if (poses.streams) {
-      return "poses.streams: frames are matched to a pose per frame (sync time interpolates it)";
-    }
     if (pixels->full_frame_every < 1) return "pixels.full_frame_every must be at least 1";
     if (auto bad = pixels->tracker.validate(); !bad.empty()) return "pixels.tracker." + bad;
   } else if (longest_track_only) {
@@ -118,6 +115,7 @@ RunAssumptions assumptions_of(const RunConfig& c) {
   a.time_offset_s = c.poses.time_offset_s;
   a.wind_mps = c.poses.wind_mps;
   if (c.pixels) a.detector = c.pixels->detector_name;
+  a.pose_notes = c.poses.notes;
   a.sources.push_back({"camera", c.camera_source});
   if (c.poses.streams) {
     a.sources.push_back({"positions", c.poses.streams->position_source});
@@ -198,12 +196,12 @@ RunRecord run(const RunConfig& c, const std::function<void(int, int)>& progress)
     TrackLocalizeOptions to;
     to.localize = c.localize;
     to.tracker = c.pixels->tracker;
-    to.sync = c.poses.sync;
+    to.sync = c.poses.streams ? FrameSync::kTime : c.poses.sync;  // frames bring their own times
     to.time_offset_s = c.poses.time_offset_s;
     to.restrict_to_predictions = c.pixels->restrict_to_predictions;
     to.full_frame_every = c.pixels->full_frame_every;
     to.longest_track_only = c.longest_track_only;
-    const Telemetry poses = per_frame_poses(c.poses);
+    const Telemetry poses = c.poses.streams ? streams_as_samples(*c.poses.streams) : per_frame_poses(c.poses);
     TrackLocalizeResult t = track_and_localize(*c.pixels->frames, *c.pixels->detector, *c.camera, poses, to, progress);
     r.result = std::move(t.result);
     r.telemetry = std::move(t.telemetry);

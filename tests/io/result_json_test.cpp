@@ -318,6 +318,7 @@ TEST(ResultJson, AssumptionsRoundTripAndNameTheirField) {
   a.wind_mps = 1.5;
   a.detector = "hog";
   a.sources = {{"camera", "cam.yaml"}, {"telemetry", "run/telemetry.csv"}};
+  a.pose_notes = {"camera attitude: gimbal (earth)", "height is above take-off"};
   r.assumptions = a;
   const TempDir dir;
   const std::string path = dir.write("r.json", result_to_json(r));
@@ -346,6 +347,7 @@ TEST(ResultJson, AssumptionsRoundTripAndNameTheirField) {
   ASSERT_EQ(b.sources.size(), 2u);
   EXPECT_EQ(b.sources[1].role, "telemetry");
   EXPECT_EQ(b.sources[1].name, "run/telemetry.csv");
+  EXPECT_EQ(b.pose_notes, a.pose_notes);
   EXPECT_EQ(result_to_json(back), result_to_json(r));
   // Unset optionals are null and read back unset; a result without assumptions has none.
   r.assumptions = RunAssumptions{.method = "mle"};

@@ -55,6 +55,9 @@ struct RunAssumptions {
   /// file localized as it is.
   std::string detector{};
   std::vector<RunSource> sources{};
+  /// What the pose source says of itself: for a flight log, how the camera's attitude was made
+  /// and what its reader noted ("camera attitude: gimbal (earth)").
+  std::vector<std::string> pose_notes{};
 };
 
 struct LocalizeResult {

@@ -45,6 +45,9 @@ struct PoseConfig {
   std::optional<double> wind_mps;
   Vec3 flight_direction = Vec3(-1, 0, 0);
   std::string source = "telemetry";             ///< names the poses in messages and the record
+  /// What the pose source says of itself (a flight log: how the camera's attitude was made);
+  /// kept in the record's assumptions.
+  std::vector<std::string> notes;
   std::string frame_times_source = "frame times";
 };
 
