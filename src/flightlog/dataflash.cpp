@@ -324,7 +324,7 @@ class Parser {
       if (d.role == Role::kPos && !d.relative_alt.present()) d.relative_alt = optional("RelAlt");
       if (d.role == Role::kGps) {
         d.status = need("Status");
-        d.instance = optional("I");  // since 2020 both receivers log as GPS, told apart by I
+        d.instance = optional("I");  // ArduPilot 4.x logs both receivers as GPS, told apart by I
       }
     }
     if (!missing.empty() && d.problem.empty()) {

@@ -30,7 +30,7 @@ enum class DataflashPositionSource {
 /// Which message gives the body attitude.
 enum class DataflashAttitudeSource {
   kAtt,   ///< ATT: the attitude the autopilot flies by (its primary estimator)
-  kAhr2,  ///< AHR2: the secondary estimate (the DCM backup, or the other EKF), same Euler columns
+  kAhr2,  ///< AHR2: the secondary estimate (ArduPilot's "backup AHRS"), the same Euler columns
 };
 
 struct DataflashOptions {
