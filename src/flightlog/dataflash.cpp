@@ -152,9 +152,10 @@ class Parser {
     }
     choose_positions();
     if (log_.positions.empty() && log_.attitudes.empty()) {
-      throw InputError(source_, 0, "",
-                       fmt::format("no usable position (POS, or GPS with a 3D fix) and no {} attitude in {} records",
-                                   attitude_name(), record_));
+      throw InputError(
+          source_, 0, "",
+          fmt::format("no usable position (POS, or GPS with a 3D fix) and no {} attitude in {} records",
+                      attitude_name(), record_));
     }
     return std::move(log_);
   }
@@ -212,7 +213,8 @@ class Parser {
     d.count = 0;
   }
 
-  [[nodiscard]] InputError fmt_error(std::size_t offset, const std::string& field, const std::string& message) const {
+  [[nodiscard]] InputError fmt_error(std::size_t offset, const std::string& field,
+                                     const std::string& message) const {
     return InputError(source_, to_line(record_), field, fmt::format("FMT at byte {}: {}", offset, message));
   }
 
@@ -229,8 +231,9 @@ class Parser {
       return;  // FMT's layout is fixed; its own definition says nothing new
     }
     if (length < kHeaderSize) {
-      throw fmt_error(offset, "Length",
-                      fmt::format("type {} has Length {}, less than the {}-byte header", type, length, kHeaderSize));
+      throw fmt_error(
+          offset, "Length",
+          fmt::format("type {} has Length {}, less than the {}-byte header", type, length, kHeaderSize));
     }
     Definition& d = definitions_[type];
     flush_count(d);
@@ -263,13 +266,15 @@ class Parser {
     }
     if (size != length) {
       d.problem_field = "Length";
-      d.problem = fmt::format("Length {} is not the {} bytes of the header and Format '{}'", length, size, format);
+      d.problem =
+          fmt::format("Length {} is not the {} bytes of the header and Format '{}'", length, size, format);
       return;
     }
     const auto names = split_columns(columns_text);
     if (names.size() != format.size()) {
       d.problem_field = "Columns";
-      d.problem = fmt::format("{} column names for the {} values of Format '{}'", names.size(), format.size(), format);
+      d.problem = fmt::format("{} column names for the {} values of Format '{}'", names.size(), format.size(),
+                              format);
       return;
     }
     if (d.role != Role::kNone) resolve_columns(d, format, names);
@@ -280,7 +285,8 @@ class Parser {
     auto find = [&](std::string_view wanted) {
       std::size_t offset = kHeaderSize;
       for (std::size_t k = 0; k < names.size(); ++k) {
-        if (names[k] == wanted) return Column{.type = format[k], .offset = static_cast<std::uint16_t>(offset)};
+        if (names[k] == wanted)
+          return Column{.type = format[k], .offset = static_cast<std::uint16_t>(offset)};
         offset += value_size(format[k]);
       }
       return Column{};
@@ -341,8 +347,8 @@ class Parser {
     }
     if (!d.problem.empty()) {
       throw InputError(source_, to_line(d.fmt_record), d.problem_field,
-                       fmt::format("FMT at byte {} (used by {} at record {}): {}", d.fmt_offset, d.name, record_,
-                                   d.problem));
+                       fmt::format("FMT at byte {} (used by {} at record {}): {}", d.fmt_offset, d.name,
+                                   record_, d.problem));
     }
     const double time_s = value(r, d.time) * d.time_scale;
     const LogPlace place{.message = d.name, .index = record_};
@@ -354,7 +360,8 @@ class Parser {
         return;
       }
       append(log_, LogAttitude{.time_s = time_s,
-                               .q_ned_frd = vehicle::q_ned_frd_from_euler(deg2rad(roll), deg2rad(pitch), deg2rad(yaw)),
+                               .q_ned_frd =
+                                   vehicle::q_ned_frd_from_euler(deg2rad(roll), deg2rad(pitch), deg2rad(yaw)),
                                .place = place});
       return;
     }

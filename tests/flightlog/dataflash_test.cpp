@@ -321,7 +321,8 @@ class LogBuilder {
     return *this;
   }
   /// FMT with the Length its Format needs.
-  LogBuilder& define(std::uint8_t type, const std::string& name, const std::string& format, const std::string& columns) {
+  LogBuilder& define(std::uint8_t type, const std::string& name, const std::string& format,
+                     const std::string& columns) {
     std::size_t size = 3;
     for (const char c : format) size += std::string("bBM").find(c) != std::string::npos        ? 1
                                         : std::string("hHcCg").find(c) != std::string::npos    ? 2
@@ -360,18 +361,32 @@ class LogBuilder {
   // ATT as spark404 has it, trimmed: 'QccC' TimeUS,Roll,Pitch,Yaw.
   LogBuilder& define_att() { return define(1, "ATT", "QccC", "TimeUS,Roll,Pitch,Yaw"); }
   LogBuilder& att(std::uint64_t time_us, int roll_cdeg, int pitch_cdeg, unsigned yaw_cdeg) {
-    return header(1).le(time_us, 8).le(static_cast<std::uint16_t>(roll_cdeg), 2).le(static_cast<std::uint16_t>(pitch_cdeg), 2).le(yaw_cdeg, 2);
+    return header(1)
+        .le(time_us, 8)
+        .le(static_cast<std::uint16_t>(roll_cdeg), 2)
+        .le(static_cast<std::uint16_t>(pitch_cdeg), 2)
+        .le(yaw_cdeg, 2);
   }
   // POS: 'QLLff' TimeUS,Lat,Lng,Alt,RelHomeAlt.
   LogBuilder& define_pos() { return define(2, "POS", "QLLff", "TimeUS,Lat,Lng,Alt,RelHomeAlt"); }
   LogBuilder& pos(std::uint64_t time_us, std::int32_t lat_e7, std::int32_t lon_e7, float alt, float rel) {
-    return header(2).le(time_us, 8).le(static_cast<std::uint32_t>(lat_e7), 4).le(static_cast<std::uint32_t>(lon_e7), 4).f32(alt).f32(rel);
+    return header(2)
+        .le(time_us, 8)
+        .le(static_cast<std::uint32_t>(lat_e7), 4)
+        .le(static_cast<std::uint32_t>(lon_e7), 4)
+        .f32(alt)
+        .f32(rel);
   }
   // GPS as ArduPilot 4.x logs it, trimmed: 'QBBLLe' TimeUS,I,Status,Lat,Lng,Alt.
   LogBuilder& define_gps() { return define(3, "GPS", "QBBLLe", "TimeUS,I,Status,Lat,Lng,Alt"); }
   LogBuilder& gps(std::uint64_t time_us, std::uint8_t instance, std::uint8_t status, std::int32_t lat_e7,
                   std::int32_t lon_e7, std::int32_t alt_cm) {
-    return header(3).le(time_us, 8).raw({instance, status}).le(static_cast<std::uint32_t>(lat_e7), 4).le(static_cast<std::uint32_t>(lon_e7), 4).le(static_cast<std::uint32_t>(alt_cm), 4);
+    return header(3)
+        .le(time_us, 8)
+        .raw({instance, status})
+        .le(static_cast<std::uint32_t>(lat_e7), 4)
+        .le(static_cast<std::uint32_t>(lon_e7), 4)
+        .le(static_cast<std::uint32_t>(alt_cm), 4);
   }
   LogBuilder& fmt_of_fmt() { return fmt(128, 89, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns"); }
 
@@ -407,7 +422,9 @@ TEST(DataflashParse, AMinimalLogEveryWhichWay) {
   ASSERT_EQ(log.attitudes.size(), 2u);
   EXPECT_DOUBLE_EQ(log.attitudes[0].time_s, 1.0);
   EXPECT_EQ(log.attitudes[0].place.index, 5);  // 4 FMT records before it
-  EXPECT_LT(log.attitudes[0].q_ned_frd.angularDistance(vehicle::q_ned_frd_from_euler(deg2rad(1), deg2rad(-2), deg2rad(90))), 1e-12);
+  EXPECT_LT(log.attitudes[0].q_ned_frd.angularDistance(
+                vehicle::q_ned_frd_from_euler(deg2rad(1), deg2rad(-2), deg2rad(90))),
+            1e-12);
   ASSERT_EQ(log.positions.size(), 1u);  // POS wins over GPS
   EXPECT_DOUBLE_EQ(log.positions[0].time_s, 1.0001);
   EXPECT_NEAR(log.positions[0].geodetic->lat_deg, 45.0, 1e-12);
@@ -608,7 +625,10 @@ TEST(DataflashParse, BadFmtRecordsOfUsedMessagesAreInputErrors) {
     EXPECT_EQ(e.field(), c.field) << c.what;
     // Unused (no ATT record), the same FMT is harmless.
     LogBuilder unused;
-    unused.fmt_of_fmt().define_pos().fmt(1, c.length, "ATT", c.format, c.columns).pos(1, 450000000, 70000000, 0, 0);
+    unused.fmt_of_fmt()
+        .define_pos()
+        .fmt(1, c.length, "ATT", c.format, c.columns)
+        .pos(1, 450000000, 70000000, 0, 0);
     EXPECT_EQ(parse(unused.bytes).positions.size(), 1u) << c.what;
   }
   {  // GPS of the TimeMS era without `T`: its TimeMS is the GPS time of week, not the boot clock

@@ -63,7 +63,8 @@ struct DataflashCounts {
                                         DataflashCounts* counts = nullptr);
 
 /// Reads a `.bin` file and parses it (parse_dataflash); InputError when it cannot be read.
-[[nodiscard]] FlightLog read_dataflash(const std::filesystem::path& path, const DataflashOptions& options = {},
+[[nodiscard]] FlightLog read_dataflash(const std::filesystem::path& path,
+                                       const DataflashOptions& options = {},
                                        DataflashCounts* counts = nullptr);
 
 }  // namespace flyloc::flightlog
