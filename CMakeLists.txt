@@ -18,6 +18,7 @@ option(FLYLOC_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see make f
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
 include(FlylocWarnings)
 include(FlylocModule)
+include(FlylocPython)  # option FLYLOC_PYTHON; before the libraries: they need -fPIC for it
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc imgcodecs videoio video objdetect dnn)
@@ -70,6 +71,10 @@ if(FLYLOC_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+endif()
+
+if(FLYLOC_PYTHON)
+  add_subdirectory(python)  # after enable_testing: it adds the pytest suite
 endif()
 
 if(FLYLOC_FUZZ)

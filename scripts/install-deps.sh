@@ -22,6 +22,8 @@ packages=(
   libxml2-utils          # xmllint: validates our KML and SVG (tests/io/geo_output_test.cpp)
   clang libfuzzer-14-dev # make fuzz: libFuzzer targets for every parser (fuzz/)
   nodejs npm             # node-mavlink, the MAVLink cross tests' peer (tests/peers/, docs/mavlink.md)
+  python3-dev python3-numpy pybind11-dev  # the flyloc Python module (python/, docs/python.md; FLYLOC_PYTHON)
+  python3-pytest         # its tests (python/tests/, ctest label python)
 )
 
 missing=()

@@ -1,0 +1,32 @@
+// The readers of the fixed formats (docs/formats.md), returning numpy arrays and dicts.
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "flyloc/io/camera_file.hpp"
+#include "flyloc/io/detections.hpp"
+#include "flyloc/io/result_json.hpp"
+#include "flyloc/io/telemetry.hpp"
+#include "flyloc/io/truth.hpp"
+
+namespace flyloc::python {
+
+void bind_io(py::module_& m) {
+  m.def("read_camera", [](const std::string& path) { return camera_dict(io::read_camera_file(path)); }, py::arg("path"),
+        "A camera file as a dict {width, height, fx, fy, cx, cy, distortion}.");
+  m.def(
+      "read_telemetry",
+      [](const std::string& path, const py::object& origin) {
+        return telemetry_dict(io::read_telemetry(path, {.origin = geodetic_arg(origin, "read_telemetry", "origin")}));
+      },
+      py::arg("path"), py::arg("origin") = py::none(),
+      "A telemetry file as a dict {frame, time_s, position, R_world_cam, ypr_deg[, agl_m], origin}.");
+  m.def("read_detections", [](const std::string& path) { return detections_array(io::read_detections(path)); },
+        py::arg("path"), "A MOT detections file as an (N, 7) array: frame, id, left, top, width, height, conf.");
+  m.def("read_truth", [](const std::string& path) { return truth_array(io::read_truth(path)); }, py::arg("path"),
+        "A truth file as an (N, 9) array: frame, id, time_s, x, y, z, vx, vy, vz.");
+  m.def("read_frame_times", [](const std::string& path) { return frame_times_array(io::read_frame_times(path)); },
+        py::arg("path"), "A frames file as an (N, 2) array: frame, time_s.");
+  m.def("read_result", [](const std::string& path) { return io::result_to_json(io::read_result_file(path)); },
+        py::arg("path"), "A result file read and checked by the library, written back as result JSON text.");
+}
+
+}  // namespace flyloc::python

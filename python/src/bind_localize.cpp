@@ -1,0 +1,234 @@
+// flyloc.localize: the keywords of flyloc/__init__.py's localize() -> a RunConfig, filled as
+// apps/flyloc/cmd_localize.cpp fills it from its flags, run by the library's run(), the result
+// written by io::result_to_json (the bytes `flyloc localize --out` writes).
+#include <pybind11/stl.h>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "bindings.hpp"
+#include "common.hpp"
+#include "convert.hpp"
+#include "flyloc/core/error.hpp"
+#include "flyloc/core/rotation.hpp"
+#include "flyloc/estimation/estimators.hpp"
+#include "flyloc/io/result_json.hpp"
+#include "flyloc/io/telemetry.hpp"
+#include "flyloc/pipeline/run.hpp"
+
+namespace flyloc::python {
+namespace {
+
+// The CLI's --size-prior-m MEAN,SIGMA: two positive finite numbers.
+Vec2 size_prior(Kwargs& k) {
+  const auto v = k.opt<std::vector<double>>("size_prior_m");
+  if (!v || v->size() != 2 || !std::all_of(v->begin(), v->end(), [](double x) { return std::isfinite(x) && x > 0; })) {
+    throw InputError(k.function(), 0, "size_prior_m", "must be (mean, sigma): two positive numbers of metres, e.g. (1.7, 0.1)");
+  }
+  return {(*v)[0], (*v)[1]};
+}
+
+// The estimation keywords (method, pixel_sigma, loss, ...), checked as cli::localize_options
+// (apps/flyloc/common.cpp) checks the flags: a keyword that cannot take effect is an error.
+LocalizeOptions localize_options(Kwargs& k) {
+  const std::string& fn = k.function();
+  LocalizeOptions opt;
+  const auto name = k.req<std::string>("method");
+  const auto method = parse_method(name);
+  if (!method) {
+    throw InputError(fn, 0, "method", fmt::format("unknown method '{}' (one of: {})", name, fmt::join(method_names(), ", ")));
+  }
+  opt.method = *method;
+  // An option that cannot take effect with the method is an error, as the CLI's flags are.
+  const auto reject = [&](const char* key, const std::string& why) {
+    if (k.given(key)) throw InputError(fn, 0, key, why);
+  };
+  if (!takes_loss(opt.method)) reject("loss", "is the robust loss of the likelihood methods (mle, static, bearing-angle, ground, auto)");
+  const std::string loss = k.opt<std::string>("loss").value_or("none");
+  if (loss == "none") reject("loss_scale", "scales loss huber or cauchy");
+  if (!takes_cues(opt.method)) {
+    const std::string why = fmt::format("is a cue of method static, bearing-angle, ground and auto; method {} uses the "
+                                        "bearings alone", name);
+    for (const char* key : {"agl_m", "size_prior_m", "ground_slope_deg"}) reject(key, why);
+  }
+  if (opt.method != Method::kAuto) {
+    reject("speed_sigma_mps", "is the undetected motion of auto's static answers; give method='auto'");
+    reject("velocity_change_sigma_mps", "is the undetected velocity change of auto's moving answers; give method='auto'");
+    reject("manoeuvre_windows", "is auto's manoeuvre test; give method='auto'");
+  }
+  if (const auto frames = k.opt<std::vector<int>>("frames")) opt.estimate.frames = *frames;
+  opt.at_frame = k.opt<int>("at_frame");
+  opt.target = k.opt<int>("target");
+  opt.pixel_sigma = k.req<double>("pixel_sigma");
+  opt.estimate.max_range_sigma_ratio = k.req<double>("max_range_sigma_ratio");
+  if (const auto s = k.opt<double>("loss_scale")) opt.estimate.loss_scale = *s;
+  const auto l = parse_loss(loss);
+  if (!l) throw InputError(fn, 0, "loss", fmt::format("unknown loss '{}' (none, huber, cauchy)", loss));
+  opt.estimate.loss = *l;
+  opt.agl_m = k.opt<double>("agl_m");
+  if (k.given("size_prior_m")) opt.estimate.size_prior_m = size_prior(k);
+  if (const auto slope = k.opt<double>("ground_slope_deg")) {
+    if (!(*slope >= 0 && *slope < 45)) {
+      throw InputError(fn, 0, "ground_slope_deg", fmt::format("{} deg: the slope's 1-sigma must be at least 0 and below 45 deg", *slope));
+    }
+    opt.estimate.ground_slope_sigma_rad = deg2rad(*slope);
+  }
+  if (const auto s = k.opt<double>("speed_sigma_mps")) opt.estimate.speed_sigma_mps = *s;
+  if (const auto s = k.opt<double>("velocity_change_sigma_mps")) opt.estimate.velocity_change_sigma_mps = *s;
+  opt.estimate.manoeuvre_windows = k.opt<bool>("manoeuvre_windows").value_or(true);
+  check_valid(opt.validate(),
+              {{"pixel_sigma", "pixel_sigma"}, {"loss_scale", "loss_scale"}, {"max_range_sigma_ratio", "max_range_sigma_ratio"},
+               {"frames", "frames"}, {"agl_m", "agl_m"}, {"size_prior_m", "size_prior_m"},
+               {"ground_slope_sigma_rad", "ground_slope_deg"}, {"speed_sigma_mps", "speed_sigma_mps"},
+               {"velocity_change_sigma_mps", "velocity_change_sigma_mps"}, {"target", "target"}},
+              fn);
+  return opt;
+}
+
+// The camera poses, as cmd_localize's pose_config reads them from its flags.
+PoseConfig pose_config(Kwargs& k) {
+  const std::string& fn = k.function();
+  const py::object telemetry = k.get("telemetry"), baselines = k.get("baselines"), gps = k.get("gps"),
+                   attitude = k.get("attitude"), frame_times = k.get("frame_times");
+  const auto sync = k.opt<std::string>("sync");
+  const auto fps = k.opt<double>("fps");
+  const auto first_frame_time_s = k.opt<double>("first_frame_time_s");
+  const auto time_offset_s = k.opt<double>("time_offset_s");
+  const auto direction = k.opt<std::string>("direction");
+  const auto wind_mps = k.opt<double>("wind_mps");
+  const std::optional<Geodetic> origin = geodetic_arg(k.get("origin"), fn, "origin");
+
+  const int sources = !telemetry.is_none() + !baselines.is_none() + (!gps.is_none() || !attitude.is_none());
+  if (sources == 0) {
+    throw InputError(fn, 0, "telemetry", "camera poses are needed: give telemetry, baselines, or gps and attitude");
+  }
+  if (sources > 1) {
+    throw InputError(fn, 0, !baselines.is_none() ? "baselines" : "gps",
+                     "give one source of camera poses: telemetry, baselines, or gps and attitude");
+  }
+  if (gps.is_none() != attitude.is_none()) {
+    throw InputError(fn, 0, gps.is_none() ? "attitude" : "gps", "gps (positions) and attitude (orientations) go together");
+  }
+  if (sync && *sync != "frame" && *sync != "time") {
+    throw InputError(fn, 0, "sync", fmt::format("unknown sync '{}' (frame, time)", *sync));
+  }
+  if (baselines.is_none()) {
+    if (direction) throw InputError(fn, 0, "direction", "is the flight direction of baselines; telemetry and gps give the camera's pose");
+    if (wind_mps) throw InputError(fn, 0, "wind_mps", "corrects calibrated baselines for the wind; measured positions already include it");
+  } else if (sync) {
+    throw InputError(fn, 0, "sync", "chooses how telemetry is matched to the frames; baselines are per frame");
+  }
+  const bool by_time = !gps.is_none() || !frame_times.is_none() || sync == "time";
+  if ((!gps.is_none() || !frame_times.is_none()) && sync == "frame") {
+    throw InputError(fn, 0, "sync", "gps/attitude and frame_times interpolate by time: drop sync='frame'");
+  }
+  if (!by_time && (fps || first_frame_time_s || time_offset_s)) {
+    throw InputError(fn, 0, fps ? "fps" : first_frame_time_s ? "first_frame_time_s" : "time_offset_s",
+                     "frame times and the time offset are for interpolated telemetry: add sync='time' (or give gps "
+                     "and attitude)");
+  }
+  if (by_time && !baselines.is_none()) {
+    throw InputError(fn, 0, "baselines", "baselines are per frame; interpolating needs telemetry, or gps and attitude");
+  }
+
+  PoseConfig p;
+  if (by_time) {
+    if (!frame_times.is_none() && fps) throw InputError(fn, 0, "fps", "give either frame_times or fps, not both");
+    if (frame_times.is_none() && !fps) {
+      throw InputError(fn, 0, "frame_times", "interpolating the telemetry needs each frame's time: give frame_times or fps");
+    }
+    if (!gps.is_none()) {
+      p.streams = streams_arg(gps, attitude, origin);
+    } else if (is_path(telemetry)) {
+      // As the CLI: a file may leave the position or the attitude of a row empty (streams in one file).
+      p.streams = io::read_telemetry_streams(telemetry.cast<std::string>(), io::StreamContent::kBoth, {.origin = origin});
+    } else {
+      p.per_frame = telemetry_arg(telemetry, "telemetry", origin);  // run() interpolates it
+    }
+    p.sync = FrameSync::kTime;
+    if (!frame_times.is_none()) p.frame_times = frame_times_arg(frame_times, "frame_times");
+    p.frame_times_source = frame_times.is_none() ? "fps" : source_name(frame_times, "frame_times");
+    p.fps = fps;
+    p.first_frame_time_s = first_frame_time_s;
+  } else if (!telemetry.is_none()) {
+    p.per_frame = telemetry_arg(telemetry, "telemetry", origin);
+  } else {
+    if (!is_path(baselines)) throw InputError(fn, 0, "baselines", "must be a baselines file's path");
+    const std::string dir = direction.value_or("left");
+    if (dir != "left" && dir != "right") throw InputError(fn, 0, "direction", "must be 'left' or 'right'");
+    const bool left = dir == "left";
+    p.per_frame = io::read_baselines(baselines.cast<std::string>(), left ? FlightSide::kLeft : FlightSide::kRight);
+    p.per_frame->origin = origin;
+    p.baselines = true;
+    p.wind_mps = wind_mps;
+    p.flight_direction = left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0);
+  }
+  p.time_offset_s = time_offset_s.value_or(0.0);
+  p.source = !telemetry.is_none() ? source_name(telemetry, "telemetry")
+             : !gps.is_none()     ? source_name(gps, "gps")
+                                  : source_name(baselines, "baselines");
+  return p;
+}
+
+// The CLI's check_ground_flags: the camera's height above the ground is given one way, and the
+// slope's sigma only with a ground cue.
+void check_ground(Kwargs& k, const PoseConfig& p) {
+  bool column = false;
+  if (p.per_frame) {
+    for (const CameraSample& s : p.per_frame->samples) column = column || s.agl_m.has_value();
+  } else {
+    for (const PositionSample& s : p.streams->positions) column = column || s.agl_m.has_value();
+  }
+  if (column && k.given("agl_m")) {
+    throw InputError(k.function(), 0, "agl_m",
+                     fmt::format("the telemetry {} has agl_m; give the camera's height above the ground one way, not both",
+                                 p.source));
+  }
+  if (!column && !k.given("agl_m") && k.given("ground_slope_deg")) {
+    throw InputError(k.function(), 0, "ground_slope_deg",
+                     "is the ground's slope uncertainty of the ground cue, which needs agl_m or an agl_m column in "
+                     "the telemetry");
+  }
+}
+
+py::tuple localize(const py::kwargs& kwargs) {
+  Kwargs k("localize", kwargs);
+  RunConfig rc;
+  rc.localize = localize_options(k);
+  const py::object camera_arg_ = k.get("camera");
+  const CameraModel camera = camera_arg(camera_arg_, "camera");
+  rc.camera = &camera;
+  rc.camera_source = source_name(camera_arg_, "camera");
+  rc.poses = pose_config(k);
+  check_ground(k, rc.poses);
+  const py::object detections = k.get("detections");
+  if (detections.is_none()) throw InputError("localize", 0, "detections", "must be given");
+  rc.detections = detections_arg(detections, "detections");
+  rc.detections_source = source_name(detections, "detections");
+  k.finish();
+  check_valid(rc.validate(),
+              {{"poses.fps", "fps"}, {"poses.first_frame_time_s", "first_frame_time_s"}, {"poses.frame_times", "frame_times"},
+               {"poses.time_offset_s", "time_offset_s"}, {"poses.sync", "sync"}, {"poses.wind_mps", "wind_mps"},
+               {"poses.baselines", "baselines"}, {"localize.target", "target"}, {"localize.frames", "frames"},
+               {"localize.pixel_sigma", "pixel_sigma"}},
+              "localize");
+  RunRecord record;
+  {
+    py::gil_scoped_release nogil;
+    record = flyloc::run(rc);
+  }
+  return py::make_tuple(io::result_to_json(record.result), telemetry_dict(record.telemetry));
+}
+
+}  // namespace
+
+void bind_localize(py::module_& m) {
+  m.def("localize", &localize,
+        "localize(**keywords) -> (result JSON text, poses used): flyloc.localize's engine; call flyloc.localize.");
+  m.def("method_names", &method_names, "The estimators, in the order of the library's Method enum.");
+}
+
+}  // namespace flyloc::python
