@@ -4,7 +4,9 @@
 # uninstrumented python3). When on, every static library is compiled as position-independent code,
 # which the shared extension needs.
 set(_flyloc_python_found OFF)
+set(_flyloc_python_searched OFF)
 if(NOT DEFINED FLYLOC_PYTHON OR FLYLOC_PYTHON)
+  set(_flyloc_python_searched ON)
   # Debian's numpy and pybind11 belong to Debian's interpreter: prefer it to a python3 that comes
   # first on PATH (pyenv, a locally built one) unless the interpreter is chosen explicitly.
   if(NOT DEFINED Python3_EXECUTABLE AND NOT DEFINED Python3_ROOT_DIR AND EXISTS /usr/bin/python3)
@@ -29,4 +31,6 @@ if(FLYLOC_PYTHON)
   endif()
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   message(STATUS "flyloc Python module: on (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+elseif(_flyloc_python_searched AND NOT _flyloc_python_found AND NOT FLYLOC_SANITIZE AND NOT FLYLOC_FUZZ)
+  message(STATUS "flyloc Python module: off (python3-dev, python3-numpy and pybind11-dev not all found)")
 endif()
