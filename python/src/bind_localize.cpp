@@ -216,9 +216,18 @@ py::tuple localize(const py::kwargs& kwargs) {
                {"localize.pixel_sigma", "pixel_sigma"}},
               "localize");
   RunRecord record;
-  {
+  try {
     py::gil_scoped_release nogil;
     record = flyloc::run(rc);
+  } catch (const InputError& e) {
+    // pipeline/localize.cpp names the CLI's flags (--target, --at-frame) for a target without
+    // detections or a reference frame without a pose: here they are keywords.
+    if (e.source().rfind("--", 0) != 0) throw;
+    std::string keyword = e.source().substr(2);
+    std::replace(keyword.begin(), keyword.end(), '-', '_');
+    const std::string prefix = e.source() + ": ";
+    const std::string what = e.what();
+    throw InputError("localize", 0, keyword, what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
   }
   return py::make_tuple(io::result_to_json(record.result), telemetry_dict(record.telemetry));
 }

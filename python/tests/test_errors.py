@@ -97,7 +97,10 @@ def test_a_keyword_out_of_range_or_without_effect_names_the_keyword(paper_run):
              ({"fps": 5.0}, "fps"),
              ({"direction": "left"}, "direction"),
              ({"gps": paper_run / "gps.csv"}, "gps"),
-             ({"sync": "sometimes"}, "sync")]
+             ({"sync": "sometimes"}, "sync"),
+             ({"pixel_sigma": "three"}, "pixel_sigma"),
+             ({"target": 7}, "target"),  # no detections of it
+             ({"at_frame": 99}, "at_frame")]  # no pose there
     for extra, field in cases:
         with pytest.raises(flyloc.InputError) as caught:
             flyloc.localize(**{**f, **extra})

@@ -144,6 +144,28 @@ def test_telemetry_array_gives_the_result_of_its_csv(paper_run, tmp_path):
                 rel=1e-9)
 
 
+def test_telemetry_columns_with_quaternions_give_the_result_of_the_file(paper_run, tmp_path):
+    # The file's own columns: a dict with quaternion (N, 4) is read as the reader reads qw..qz.
+    header = (paper_run / "telemetry.csv").read_text().splitlines()[0].split(",")
+    rows = np.loadtxt(paper_run / "telemetry.csv", delimiter=",", skiprows=1)
+    col = {name: rows[:, i] for i, name in enumerate(header)}
+    telemetry = {"frame": col["frame"], "time_s": col["time_s"],
+                 "position": np.column_stack([col["x_m"], col["y_m"], col["z_m"]]),
+                 "quaternion": np.column_stack([col["qw"], col["qx"], col["qy"], col["qz"]]),
+                 "agl_m": col["z_m"]}  # the camera's height above flat ground at z = 0
+    csv = tmp_path / "with_agl.csv"
+    csv.write_text("\n".join([",".join(header + ["agl_m"])] +
+                               [line + f",{z!r}" for line, z in zip((paper_run / "telemetry.csv").read_text()
+                                                                     .splitlines()[1:], col["z_m"].tolist())]) + "\n")
+    by_file = flyloc.localize(**files(paper_run), telemetry=csv)
+    by_dict = flyloc.localize(**files(paper_run), telemetry=telemetry)
+    assert without_sources(by_dict) == without_sources(by_file)
+    assert by_dict.assumptions["ground"] == "telemetry"
+    with pytest.raises(flyloc.InputError) as caught:  # the height given twice
+        flyloc.localize(**files(paper_run), telemetry=telemetry, agl_m=1.5)
+    assert caught.value.field == "agl_m"
+
+
 def test_stream_arrays_give_the_result_of_the_stream_files(paper_run):
     by_files = flyloc.localize(**files(paper_run), gps=paper_run / "gps.csv", attitude=paper_run / "attitude.csv",
                                frame_times=paper_run / "frames.csv")
