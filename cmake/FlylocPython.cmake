@@ -31,6 +31,11 @@ if(FLYLOC_PYTHON)
   endif()
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
   message(STATUS "flyloc Python module: on (${Python3_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+elseif(_flyloc_python_searched AND NOT _flyloc_python_found AND NOT FLYLOC_SANITIZE AND NOT FLYLOC_FUZZ
+       AND "$ENV{CI}" STREQUAL "true")
+  # CI installs the packages (make deps): a module quietly left out would skip its tests there.
+  message(FATAL_ERROR "CI=true: the flyloc Python module's packages (python3-dev, python3-numpy, pybind11-dev) "
+                      "were not found; run scripts/install-deps.sh")
 elseif(_flyloc_python_searched AND NOT _flyloc_python_found AND NOT FLYLOC_SANITIZE AND NOT FLYLOC_FUZZ)
   message(STATUS "flyloc Python module: off (python3-dev, python3-numpy and pybind11-dev not all found)")
 endif()
