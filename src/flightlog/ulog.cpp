@@ -700,6 +700,9 @@ class Reader {
       if (!log_.positions.empty()) {
         log_.notes.push_back(fmt::format("positions from {} (local NED{})", local_topic_,
                                          origin_ ? ", origin from ref_lat/ref_lon/ref_alt" : ", no origin"));
+      } else {
+        log_.notes.push_back(fmt::format("no positions: {} has no usable sample and {} none valid",
+                                         global_topic_, local_topic_));
       }
     }
     if (options_.ground_truth) log_.notes.push_back("the simulator's ground truth (*_groundtruth topics)");
