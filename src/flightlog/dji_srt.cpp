@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -72,7 +73,7 @@ struct Cue {
   int line = 0;  // the cue number's line
   double time_s = 0;
   std::optional<DateTime> date;  // kDateLine: the date line
-  bool has_position = false, no_fix = false;
+  bool has_position = false, no_fix = false, no_height = false;
   const char* position_message = "";
   Geodetic geodetic{};
   std::optional<double> relative_alt_m;
@@ -192,7 +193,8 @@ class SrtReader {
     std::optional<double> latitude, longitude, gb_yaw, gb_pitch, gb_roll;
     int latitude_line = 0, longitude_line = 0, gimbal_line = 0, position_line = 0;
     std::optional<std::array<double, 3>> gps;
-    bool gps_lat_first = false, gps_na = false;
+    bool gps_lat_first = false;
+    bool fix_na = false, height_na = false, gimbal_na = false;  // a value that reads N/A
     for (std::size_t i = first_text; i < block.size(); ++i) {
       const std::string_view s = block[i].text;
       const int ln = block[i].number;
@@ -234,6 +236,16 @@ class SrtReader {
         if (slot == nullptr || slot->has_value()) continue;  // unknown key, or a repeat: the first wins
         if (key.starts_with("gb_") && gimbal_line == 0) gimbal_line = ln;
         std::size_t pos = skip_blanks(s, c + 1);
+        if (is_na(s, pos)) {
+          if (slot == &latitude || slot == &longitude) {
+            fix_na = true;
+          } else if (key.starts_with("gb_")) {
+            gimbal_na = true;
+          } else {
+            height_na = true;
+          }
+          continue;
+        }
         const double v = number_at(s, pos, ln, key);
         if (height && pos < s.size() && (s[pos] == 'M' || s[pos] == 'm')) ++pos;
         if (pos < s.size() && !is_blank(s[pos]) && s[pos] != ']' && s[pos] != ',') {
@@ -247,10 +259,12 @@ class SrtReader {
         const auto t = tuple_at(s, at, ln, "GPS", 2, &metres);
         // GPS(N/A,N/A,3) before a lock (mavic_pro_buggy.SRT): no fix, like 0, 0
         gps = std::array<double, 3>{t[0].value_or(0.0), t[1].value_or(0.0), t[2].value_or(0.0)};
-        if (!t[0] || !t[1]) gps_na = true;
+        if (!t[0] || !t[1]) fix_na = true;
         gps_lat_first = metres;  // Matrice 300: GPS(lat,lon,altM)
         position_line = ln;
-        if (const auto hat = find_height_h(s); hat != kNpos) {  // family 2: ", H 85.80m,"
+        if (const auto hat = find_height_h(s); hat != kNpos && is_na(s, hat)) {
+          height_na = true;
+        } else if (hat != kNpos) {  // family 2: ", H 85.80m,"
           std::size_t pos = hat;
           h = number_at(s, pos, ln, "H");
           if (pos < s.size() && (s[pos] == 'm' || s[pos] == 'M')) ++pos;
@@ -272,11 +286,12 @@ class SrtReader {
     }
 
     // The position: bracket keys first, else the GPS tuple.
-    if (latitude || longitude) {
-      if (!latitude) fail(longitude_line, "latitude", "a longitude without a latitude");
-      if (!longitude) fail(latitude_line, "longitude", "a latitude without a longitude");
-      cue.geodetic.lat_deg = *latitude;
-      cue.geodetic.lon_deg = *longitude;
+    const bool bracket = latitude || longitude || fix_na;
+    if (bracket) {
+      if (!fix_na && !latitude) fail(longitude_line, "latitude", "a longitude without a latitude");
+      if (!fix_na && !longitude) fail(latitude_line, "longitude", "a latitude without a longitude");
+      cue.geodetic.lat_deg = latitude.value_or(0.0);
+      cue.geodetic.lon_deg = longitude.value_or(0.0);
       cue.position_message = "latitude";
       position_line = latitude_line;
       cue.relative_alt_m = rel_alt;
@@ -302,11 +317,13 @@ class SrtReader {
         cue.altitude_ref = AltitudeRef::kAboveTakeoff;
       }
     }
-    if (latitude || gps) {
+    if (bracket || gps) {
       cue.kinds |= kPosition;
-      if (cue.altitude_ref != AltitudeRef::kNone) cue.kinds |= kAltitude;
-      if (gps_na || (cue.geodetic.lat_deg == 0 && cue.geodetic.lon_deg == 0)) {
-        cue.no_fix = true;  // DJI writes 0, 0 before a GPS lock
+      if (cue.altitude_ref != AltitudeRef::kNone || height_na) cue.kinds |= kAltitude;
+      if (fix_na || (cue.geodetic.lat_deg == 0 && cue.geodetic.lon_deg == 0)) {
+        cue.no_fix = true;  // DJI writes 0, 0 (or N/A) before a GPS lock
+      } else if (height_na) {
+        cue.no_height = true;  // a height of N/A: the position would sit at another altitude
       } else {
         if (const auto bad = geodetic_problem(cue.geodetic); !bad.field.empty()) {
           const char* field = bad.field == "lat_deg" ? "latitude" : bad.field == "lon_deg" ? "longitude" : "altitude";
@@ -318,7 +335,7 @@ class SrtReader {
         cue.has_position = true;
       }
     }
-    if (gb_yaw || gb_pitch || gb_roll) {
+    if ((gb_yaw || gb_pitch || gb_roll) && !gimbal_na) {
       if (!gb_yaw || !gb_pitch) fail(gimbal_line, "gb_yaw", "gimbal angles need gb_yaw and gb_pitch");
       if (!cue.gimbal_pry_deg) {
         cue.gimbal_pry_deg = angles({{*gb_pitch, gb_roll.value_or(0.0), *gb_yaw}}, gimbal_line, "gb_yaw");
@@ -340,6 +357,8 @@ class SrtReader {
     }
     if (cue.no_fix) {
       count_skip(log_, "no_fix");
+    } else if (cue.no_height) {
+      count_skip(log_, "no_height");
     } else if (cue.has_position) {
       if (append(log_, LogPosition{.time_s = t,
                                    .geodetic = cue.geodetic,
@@ -475,6 +494,12 @@ class SrtReader {
     return v;
   }
 
+  // DJI writes N/A (or n/a) for a value it does not have.
+  static bool is_na(std::string_view s, std::size_t pos) {
+    const std::string_view v = s.substr(std::min(pos, s.size()), 3);
+    return v == "N/A" || v == "n/a";
+  }
+
   // Where `name` followed by optional blanks and '(' starts in s (at the '('), as a word.
   static std::size_t find_tuple(std::string_view s, std::string_view name) {
     for (std::size_t at = s.find(name); at != kNpos; at = s.find(name, at + 1)) {
@@ -490,7 +515,7 @@ class SrtReader {
     for (std::size_t at = s.find("H "); at != kNpos; at = s.find("H ", at + 1)) {
       if (at > 0 && (is_ident(s[at - 1]) || s[at - 1] == '.')) continue;
       const std::size_t num = skip_blanks(s, at + 1);
-      if (num < s.size() && (is_digit(s[num]) || s[num] == '-' || s[num] == '+')) return num;
+      if (num < s.size() && (is_digit(s[num]) || s[num] == '-' || s[num] == '+' || is_na(s, num))) return num;
     }
     return kNpos;
   }
@@ -505,7 +530,7 @@ class SrtReader {
     for (;;) {
       pos = skip_blanks(s, pos);
       if (count == 3) fail(ln, field, "more than 3 numbers in '" + excerpt(s.substr(open)) + "'");
-      if (s.substr(pos).starts_with("N/A") || s.substr(pos).starts_with("n/a")) {
+      if (is_na(s, pos)) {
         pos += 3;
       } else {
         v[static_cast<std::size_t>(count)] = number_at(s, pos, ln, field);

@@ -446,5 +446,30 @@ TEST(DjiSrtText, LegacyTokensWithoutSpacesBeforeColons) {
   EXPECT_TRUE(x_axis(log.gimbal[0].q).isApprox(Vec3(0, 0, 1), 1e-12));  // straight down
 }
 
+TEST(DjiSrtText, NotAvailableInsideTuples) {
+  // GPS(N/A,N/A,n) is no fix; an attitude tuple with N/A is no attitude for that cue.
+  const FlightLog log = parse_dji_srt(
+      "1\n00:00:00,000 --> 00:00:01,000\nGPS (N/A, N/A, 3), H 5.0m, F.PRY (1.0\xC2\xB0, 2.0\xC2\xB0, 3.0\xC2\xB0)\n\n"
+      "2\n00:00:01,000 --> 00:00:02,000\nGPS (7.5, 45.5, 9), H 6.0m, F.PRY (n/a, n/a, n/a), G.PRY (-90\xC2\xB0, 0\xC2\xB0, 10\xC2\xB0)\n\n",
+      "t.srt");
+  EXPECT_EQ(skipped(log, "no_fix"), 1);
+  ASSERT_EQ(log.positions.size(), 1u);
+  EXPECT_EQ(log.positions[0].geodetic->lat_deg, 45.5);
+  ASSERT_EQ(log.attitudes.size(), 1u);
+  EXPECT_EQ(log.attitudes[0].time_s, 0.0);
+  ASSERT_EQ(log.gimbal.size(), 1u);
+  EXPECT_EQ(log.gimbal[0].time_s, 1.0);
+  // a height of N/A: no position (it would sit at another altitude), counted
+  const FlightLog h = parse_dji_srt(then_good("1\n00:00:00,000 --> 00:00:01,000\nGPS (7.5, 45.5, 9), H n/a, H.S n/a") +
+                                        "10\n00:00:10,000 --> 00:00:11,000\n[latitude: 1.5] [longitude: 2.0] [rel_alt: N/A abs_alt: 5]"
+                                        " [gb_yaw: n/a gb_pitch: 0]\n\n"
+                                        "11\n00:00:11,000 --> 00:00:12,000\n[latitude: n/a] [longitude: n/a]\n\n",
+                                    "t.srt");
+  EXPECT_EQ(skipped(h, "no_height"), 2);
+  EXPECT_EQ(skipped(h, "no_fix"), 1);
+  EXPECT_EQ(h.positions.size(), 1u);  // cue 9
+  EXPECT_TRUE(h.gimbal.empty());
+}
+
 }  // namespace
 }  // namespace flyloc::flightlog

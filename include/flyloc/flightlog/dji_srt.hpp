@@ -41,8 +41,9 @@ struct DjiSrtOptions {
 /// relative_alt_m where the cue gives a height above take-off or home; an aircraft attitude from
 /// F.PRY (q_ned_frd); a gimbal attitude from G.PRY or gb_yaw/gb_pitch/gb_roll (relative to north
 /// and the horizon, GimbalReference::kEarth). Skipped and counted: `no_fix` (lat = lon = 0, or
-/// n/a), `no_position` (a cue with no position: exposure only), `truncated` (the file's last cue,
-/// cut short), and the shared `time_back` / `bad_time`. Throws InputError naming the source,
+/// N/A), `no_height` (a height of N/A), `no_position` (a cue with no position: exposure only),
+/// `truncated` (a cue cut short: a line ending inside a bracket, or the last cue incomplete), and
+/// the shared `time_back` / `bad_time`. Throws InputError naming the source,
 /// the line and the field for a malformed cue (timecode, number, a value out of range), and for
 /// text with no complete cue. A file without any position is not an error here.
 [[nodiscard]] FlightLog parse_dji_srt(std::string_view text, const std::string& source,
