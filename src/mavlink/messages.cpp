@@ -1,7 +1,7 @@
 // Wire order of each message (docs/mavlink.md, "Wire order"): MAVLink sorts the base fields by the
 // size of their element type, largest first, keeping declaration order among equals (an array
 // sorts by its element), then appends the extension fields in declaration order. The lists below
-// are that order for common.xml, checked against node-mavlink by tests/peers/.
+// are that order for common.xml (and ardupilotmega.xml for MOUNT_STATUS), checked against node-mavlink by tests/peers/.
 #include "flyloc/mavlink/messages.hpp"
 
 #include <algorithm>
@@ -55,6 +55,9 @@ void wire_fields(M& m, F&& f) {
         f(m.angular_velocity_z), f(m.failure_flags), f(m.flags), f(m.target_system),
         f(m.target_component);
     f(m.delta_yaw), f(m.delta_yaw_velocity), f(m.gimbal_device_id);  // extensions
+  } else if constexpr (std::is_same_v<T, MountStatus>) {
+    f(m.pointing_a), f(m.pointing_b), f(m.pointing_c), f(m.target_system), f(m.target_component);
+    f(m.mount_mode);  // extension
   } else {
     static_assert(!sizeof(T), "no wire order for this message");
   }
@@ -157,6 +160,7 @@ std::optional<Message> decode_message(const Frame& frame) {
     case HomePosition::kId: return decode_as<HomePosition>(frame);
     case CameraTrackingGeoStatus::kId: return decode_as<CameraTrackingGeoStatus>(frame);
     case GimbalDeviceAttitudeStatus::kId: return decode_as<GimbalDeviceAttitudeStatus>(frame);
+    case MountStatus::kId: return decode_as<MountStatus>(frame);
     default: return std::nullopt;
   }
 }
@@ -176,6 +180,7 @@ FLYLOC_MAVLINK_INSTANTIATE(SetPositionTargetLocalNed)
 FLYLOC_MAVLINK_INSTANTIATE(HomePosition)
 FLYLOC_MAVLINK_INSTANTIATE(CameraTrackingGeoStatus)
 FLYLOC_MAVLINK_INSTANTIATE(GimbalDeviceAttitudeStatus)
+FLYLOC_MAVLINK_INSTANTIATE(MountStatus)
 #undef FLYLOC_MAVLINK_INSTANTIATE
 
 }  // namespace flyloc::mavlink

@@ -62,6 +62,10 @@ inline GimbalDeviceAttitudeStatus full_gimbal_device_attitude_status() {
           .angular_velocity_y = -0.25f, .angular_velocity_z = 0.5f, .failure_flags = 0x101,
           .delta_yaw = -1.5f, .delta_yaw_velocity = 0.0625f, .gimbal_device_id = 2};
 }
+inline MountStatus full_mount_status() {
+  return {.target_system = 255, .target_component = 190, .pointing_a = -2090,
+          .pointing_b = 4864, .pointing_c = -17999, .mount_mode = 3};
+}
 
 /// The message with its extension fields zero (what a v1 frame or an older sender carries).
 template <class M>
@@ -75,6 +79,7 @@ M without_extensions(M m) {
   if constexpr (std::is_same_v<M, GimbalDeviceAttitudeStatus>) {
     m.delta_yaw = 0, m.delta_yaw_velocity = 0, m.gimbal_device_id = 0;
   }
+  if constexpr (std::is_same_v<M, MountStatus>) m.mount_mode = 0;
   return m;
 }
 
@@ -85,7 +90,7 @@ inline auto all_samples() {
                          full_command_long(), full_command_ack(),
                          full_set_position_target_local_ned(), full_home_position(),
                          full_camera_tracking_geo_status(),
-                         full_gimbal_device_attitude_status());
+                         full_gimbal_device_attitude_status(), full_mount_status());
 }
 
 }  // namespace flyloc::mavlink::testing

@@ -70,6 +70,15 @@ TEST(MavlinkMessages, ExtensionsFollowTheBaseFieldsUnsorted) {
   EXPECT_EQ((Bytes{a.begin(), a.end()}), (Bytes{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
 }
 
+TEST(MavlinkMessages, MountStatusWireOrderByHand) {
+  // ardupilotmega.xml: the three int32 pointing angles, then the target ids; mount_mode extends.
+  const auto p = pack(MountStatus{.target_system = 0x0D, .target_component = 0x0E,
+                                  .pointing_a = 0x04030201, .pointing_b = 0x08070605,
+                                  .pointing_c = 0x0C0B0A09, .mount_mode = 0x0F});
+  EXPECT_EQ((Bytes{p.begin(), p.end()}),
+            (Bytes{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15}));
+}
+
 TEST(MavlinkMessages, FloatsAreLittleEndianIeee) {
   const auto p = pack(Attitude{.time_boot_ms = 0, .roll = 1.0f});  // 0x3F800000
   EXPECT_EQ((Bytes{p.begin() + 4, p.begin() + 8}), (Bytes{0x00, 0x00, 0x80, 0x3F}));
@@ -152,6 +161,12 @@ TEST(MavlinkMessages, InfoTableMatchesTheStructs) {
   EXPECT_EQ(info->base_length, 40);
   EXPECT_EQ(info->length, 49);
   EXPECT_EQ(find_message_info(1), nullptr);  // SYS_STATUS: not one flyloc knows
+  const MessageInfo* mount = find_message_info(MountStatus::kId);
+  ASSERT_NE(mount, nullptr);
+  EXPECT_STREQ(mount->name, "MOUNT_STATUS");
+  EXPECT_EQ(mount->crc_extra, 134);  // ardupilotmega.xml; the dronekit tlog's frames pass with it
+  EXPECT_EQ(mount->base_length, 14);
+  EXPECT_EQ(mount->length, 15);
 }
 
 }  // namespace

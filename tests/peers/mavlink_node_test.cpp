@@ -1,7 +1,8 @@
 // flyloc's MAVLink codec against node-mavlink 2.3.0 (tests/peers/node, docs/mavlink.md "Cross
-// tests"), both ways, for every message flyloc reads or sends, with extension fields set and zero:
-// node-mavlink encodes and flyloc decodes (and must produce the same bytes), flyloc encodes and
-// node-mavlink decodes. The fixture mavlink_peers_npm_ci installs node-mavlink into the build tree.
+// tests"), both ways, for every message flyloc reads or sends (common.xml, and ardupilotmega.xml
+// for MOUNT_STATUS), with extension fields set and zero: node-mavlink encodes and flyloc decodes
+// (and must produce the same bytes), flyloc encodes and node-mavlink decodes. The fixture
+// mavlink_peers_npm_ci installs node-mavlink into the build tree.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -90,6 +91,11 @@ json fields_of(const GimbalDeviceAttitudeStatus& m) {
           {"angular_velocity_z", m.angular_velocity_z}, {"failure_flags", m.failure_flags},
           {"delta_yaw", m.delta_yaw}, {"delta_yaw_velocity", m.delta_yaw_velocity},
           {"gimbal_device_id", m.gimbal_device_id}};
+}
+json fields_of(const MountStatus& m) {
+  return {{"target_system", m.target_system}, {"target_component", m.target_component},
+          {"pointing_a", m.pointing_a}, {"pointing_b", m.pointing_b},
+          {"pointing_c", m.pointing_c}, {"mount_mode", m.mount_mode}};
 }
 
 std::string to_hex(const Bytes& bytes) {

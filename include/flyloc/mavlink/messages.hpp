@@ -1,9 +1,10 @@
 #pragma once
-/// The MAVLink messages flyloc reads and sends (common.xml), as plain structs whose fields keep
-/// their MAVLink names, types and units (docs/mavlink.md, "Messages"). Field order here is the
-/// declaration order of common.xml; the wire order (base fields by type size, largest first, then
-/// the extensions as declared) lives in messages.cpp. Fields marked [ext] are MAVLink 2 extensions:
-/// a v1 frame or an older sender leaves them out, and they decode as zero.
+/// The MAVLink messages flyloc reads and sends (common.xml; MOUNT_STATUS from ardupilotmega.xml),
+/// as plain structs whose fields keep their MAVLink names, types and units (docs/mavlink.md,
+/// "Messages"). Field order here is the declaration order of the XML; the wire order (base fields
+/// by type size, largest first, then the extensions as declared) lives in messages.cpp. Fields
+/// marked [ext] are MAVLink 2 extensions: a v1 frame or an older sender leaves them out, and they
+/// decode as zero.
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -193,10 +194,28 @@ struct GimbalDeviceAttitudeStatus {
   bool operator==(const GimbalDeviceAttitudeStatus&) const = default;
 };
 
+/// MOUNT_STATUS (158, ArduPilot dialect ardupilotmega.xml): a camera mount's angles, read from
+/// flight logs. Which frame the angles are in depends on the autopilot's mount driver
+/// (docs/formats.md, "MAVLink tlog").
+struct MountStatus {
+  static constexpr std::uint32_t kId = 158;
+  static constexpr const char* kName = "MOUNT_STATUS";
+  static constexpr std::uint8_t kCrcExtra = 134;
+  static constexpr std::size_t kBaseLength = 14, kLength = 15;
+
+  std::uint8_t target_system = 0, target_component = 0;
+  std::int32_t pointing_a = 0;  ///< cdeg, pitch
+  std::int32_t pointing_b = 0;  ///< cdeg, roll
+  std::int32_t pointing_c = 0;  ///< cdeg, yaw
+  std::uint8_t mount_mode = 0;  ///< [ext] MAV_MOUNT_MODE
+  bool operator==(const MountStatus&) const = default;
+};
+
 /// Every message above; decode_message picks one by id.
 using Message = std::variant<Heartbeat, Attitude, AttitudeQuaternion, LocalPositionNed,
                              GlobalPositionInt, CommandLong, CommandAck, SetPositionTargetLocalNed,
-                             HomePosition, CameraTrackingGeoStatus, GimbalDeviceAttitudeStatus>;
+                             HomePosition, CameraTrackingGeoStatus, GimbalDeviceAttitudeStatus,
+                             MountStatus>;
 
 /// The message's full payload (M::kLength bytes) in wire order, little-endian.
 template <class M>

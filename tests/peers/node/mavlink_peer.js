@@ -8,11 +8,12 @@
 // lose their low bits); arrays are JSON arrays.
 'use strict';
 const {
-  minimal, common, MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSplitter,
+  minimal, common, ardupilotmega, MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSplitter,
   MavLinkPacketParser, MavLinkPacketSignature,
 } = require('node-mavlink');
 
-const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
+// ardupilotmega for MOUNT_STATUS, which flyloc reads from ArduPilot tlogs.
+const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY, ...ardupilotmega.REGISTRY };
 const BY_NAME = Object.fromEntries(Object.values(REGISTRY).map((c) => [c.MSG_NAME, c]));
 const is64 = (type) => /^u?int64_t/.test(type);
 
