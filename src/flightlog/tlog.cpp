@@ -293,7 +293,8 @@ FlightLog parse_tlog(std::span<const std::uint8_t> bytes, const std::string& sou
                          ? "the file is empty"
                          : "no MAVLink record (an 8-byte stamp, then a frame): not a tlog");
   }
-  const auto [sysid, compid] = choose_vehicle(records, options, st, source);
+  const std::pair<int, int> vehicle = choose_vehicle(records, options, st, source);
+  const int sysid = vehicle.first, compid = vehicle.second;  // (lambdas capture them: no binding)
   st.sysid = sysid, st.compid = compid;
 
   FlightLog log;

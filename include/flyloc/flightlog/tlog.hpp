@@ -28,9 +28,9 @@ struct TlogOptions {
   /// (ATTITUDE when none does). A file holds vehicle, ground-station and radio traffic.
   std::optional<int> sysid{};
   /// What MOUNT_STATUS angles are relative to. ArduPilot's servo mount driver reports the angles
-  /// it drives the servos to, relative to the airframe (kBody, what the sample logs hold); its
+  /// it drives the servos to, relative to the airframe (kBody, as in the dronekit sample); its
   /// Solo and MAVLink gimbal drivers report earth-frame targets instead. The file does not say
-  /// which driver sent them.
+  /// which driver sent them (docs/formats.md, "MAVLink tlog").
   GimbalReference mount_status_reference = GimbalReference::kBody;
   /// Empty when valid, else a sentence naming the field.
   [[nodiscard]] std::string validate() const;
