@@ -294,7 +294,8 @@ FlightLog parse_tlog(std::span<const std::uint8_t> bytes, const std::string& sou
                          : "no MAVLink record (an 8-byte stamp, then a frame): not a tlog");
   }
   const std::pair<int, int> vehicle = choose_vehicle(records, options, st, source);
-  const int sysid = vehicle.first, compid = vehicle.second;  // (lambdas capture them: no binding)
+  // Plain variables, not a structured binding: clang 14 cannot capture one in a lambda.
+  const int sysid = vehicle.first, compid = vehicle.second;
   st.sysid = sysid, st.compid = compid;
 
   FlightLog log;
