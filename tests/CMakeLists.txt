@@ -61,6 +61,7 @@ if(_e2e)
                              FLYLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(e2e_test flyloc)
   target_compile_definitions(e2e_test PRIVATE FLYLOC_KITTI_DEV_DIR="${FLYLOC_KITTI_DEV_DIR}")
+  target_compile_definitions(e2e_test PRIVATE FLYLOC_FLIGHTLOGS_DIR="${FLYLOC_FLIGHTLOGS_DIR}")
 endif()
 
 # The MAVLink codec against node-mavlink, both ways (label peers; docs/mavlink.md, "Cross tests").

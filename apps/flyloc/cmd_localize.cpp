@@ -1,6 +1,7 @@
 // flyloc localize: camera + telemetry (or baselines) + detections -> result JSON.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
@@ -10,6 +11,7 @@
 #include "common.hpp"
 #include "localize_stream.hpp"
 #include "flyloc/core/error.hpp"
+#include "flyloc/core/rotation.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
 #include "flyloc/io/result_json.hpp"
@@ -18,7 +20,10 @@
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "flyloc/flightlog/read.hpp"
+#include "flyloc/flightlog/telemetry.hpp"
 #include "flyloc/pipeline/run.hpp"
+#include "flyloc/pipeline/telemetry_sync.hpp"
 #include "flyloc/report/html.hpp"
 
 namespace flyloc::cli {
@@ -34,6 +39,9 @@ struct LocalizeArgs {
   std::optional<double> fps, first_frame_time_s;  // --fps also times --images (default 5)
   std::optional<std::string> sync;                // frame | time; default below
   std::optional<double> time_offset_s;            // camera clock minus telemetry clock (default 0)
+  // A flight log as the pose source (docs/formats.md, "Flight logs"), with the camera's mounting.
+  std::string ulog, tlog, dataflash, dji_srt, camera_mount, camera_attitude = "auto", tlog_clock = "receive";
+  bool agl_from_log = false;  // the log's height above home as the camera's height above the ground
   // Pixels in: a video or images, a detector, the tracker.
   std::string video, images, detector = "hog", model, detections_out, target = "all";
   double min_height_px = 60.0;
@@ -48,15 +56,31 @@ struct LocalizeArgs {
 constexpr double kImagesFps = 5.0;  // --fps default for --images
 
 // Which flags give the camera poses: exactly one source, and flags that belong together.
-void check_pose_flags(const LocalizeArgs& a) {
-  const int sources = !a.telemetry.empty() + !a.baselines.empty() + (!a.gps.empty() || !a.attitude.empty());
-  if (sources == 0) {
-    throw InputError("--telemetry", 0, "",
-                     "camera poses are needed: give --telemetry, --baselines, or --gps and --attitude");
+// The flight-log flag given, or empty.
+std::string log_flag(const LocalizeArgs& a) {
+  for (const auto& [flag, file] : {std::pair<const char*, const std::string&>{"--ulog", a.ulog}, {"--tlog", a.tlog},
+                                   {"--dataflash", a.dataflash}, {"--dji-srt", a.dji_srt}}) {
+    if (!file.empty()) return flag;
   }
+  return {};
+}
+
+int log_sources(const LocalizeArgs& a) {
+  return !a.ulog.empty() + !a.tlog.empty() + !a.dataflash.empty() + !a.dji_srt.empty();
+}
+
+void check_pose_flags(const LocalizeArgs& a) {
+  const int sources =
+      !a.telemetry.empty() + !a.baselines.empty() + (!a.gps.empty() || !a.attitude.empty()) + log_sources(a);
+  constexpr const char* kSources = "--telemetry, --baselines, --gps and --attitude, or a flight log (--ulog, "
+                                   "--tlog, --dataflash, --dji-srt)";
+  if (sources == 0) throw InputError("--telemetry", 0, "", fmt::format("camera poses are needed: give {}", kSources));
   if (sources > 1) {
-    throw InputError(!a.baselines.empty() ? "--baselines" : "--gps", 0, "",
-                     "give one source of camera poses: --telemetry, --baselines, or --gps and --attitude");
+    const std::string flag = !log_flag(a).empty() ? log_flag(a) : !a.baselines.empty() ? "--baselines" : "--gps";
+    throw InputError(flag, 0, "", fmt::format("give one source of camera poses: {}", kSources));
+  }
+  if (!log_flag(a).empty() && a.sync == "frame") {
+    throw InputError("--sync", 0, "", fmt::format("{} is interpolated at the frame times: drop --sync frame", log_flag(a)));
   }
   if (a.gps.empty() != a.attitude.empty()) {
     throw InputError(a.gps.empty() ? "--attitude" : "--gps", 0, "",
@@ -77,7 +101,7 @@ void check_pose_flags(const LocalizeArgs& a) {
     throw InputError("--first-frame-time-s", 0, "", "must be finite");
   }
   const bool pixels = !a.video.empty() || !a.images.empty();
-  if (pixels && (!a.gps.empty() || !a.frame_times.empty() || a.first_frame_time_s)) {
+  if (pixels && log_flag(a).empty() && (!a.gps.empty() || !a.frame_times.empty() || a.first_frame_time_s)) {
     throw InputError(!a.gps.empty() ? "--gps" : !a.frame_times.empty() ? "--frame-times" : "--first-frame-time-s",
                      0, "", "works with --detections; with --video or --images give --telemetry "
                             "(and --sync time to interpolate it)");
@@ -87,7 +111,7 @@ void check_pose_flags(const LocalizeArgs& a) {
 // The detections path interpolates streams at frame times when given streams or frame times, or
 // --sync time; it matches telemetry rows by frame number otherwise.
 bool interpolates(const LocalizeArgs& a) {
-  const bool by_time = !a.gps.empty() || !a.frame_times.empty();
+  const bool by_time = !a.gps.empty() || !a.frame_times.empty() || !log_flag(a).empty();
   if (by_time && a.sync == "frame") {
     throw InputError("--sync", 0, "", "--gps/--attitude and --frame-times interpolate by time: drop --sync frame");
   }
@@ -104,20 +128,82 @@ bool interpolates(const LocalizeArgs& a) {
   return yes;
 }
 
-// The file the camera poses came from, for messages.
-std::string pose_source(const LocalizeArgs& a) {
-  return !a.telemetry.empty() ? a.telemetry : !a.gps.empty() ? a.gps : a.baselines;
-}
-
 std::optional<Geodetic> origin_flag(const LocalizeArgs& a) {
   if (a.origin.empty()) return std::nullopt;
   return parse_origin(a.origin, "--origin");
+}
+
+// The file the camera poses came from, for messages.
+std::string pose_source(const LocalizeArgs& a) {
+  for (const std::string* f : {&a.telemetry, &a.gps, &a.ulog, &a.tlog, &a.dataflash, &a.dji_srt}) {
+    if (!f->empty()) return *f;
+  }
+  return a.baselines;
+}
+
+// --camera-mount yaw,pitch,roll in degrees (docs/formats.md, "Camera poses from a flight log"):
+// yaw clockwise from the nose, pitch up, roll about the optical axis.
+vehicle::CameraMount parse_camera_mount(const std::string& text) {
+  const auto items = split_commas(text);
+  double v[3];
+  bool ok = items.size() == 3;
+  for (std::size_t i = 0; ok && i < 3; ++i) {
+    const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
+    ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]);
+  }
+  if (!ok) throw InputError("--camera-mount", 0, "", fmt::format("'{}' is not yaw,pitch,roll in degrees", text));
+  if (std::abs(v[1]) > 90) throw InputError("--camera-mount", 0, "", fmt::format("pitch {} is outside [-90, 90] degrees", v[1]));
+  // CameraMount's yaw turns counter-clockwise (toward the left wing), the flag's clockwise.
+  return {.yaw_rad = -deg2rad(v[0]), .pitch_rad = deg2rad(v[1]), .roll_rad = deg2rad(v[2])};
+}
+
+// The flight log's camera-pose streams, and what they rest on for the record.
+TelemetryStreams log_streams(const LocalizeArgs& a, std::vector<std::string>& notes) {
+  const std::string flag = log_flag(a);
+  flightlog::LogReadOptions read;
+  if (a.tlog_clock != "receive" && a.tlog_clock != "boot") {
+    throw InputError("--tlog-clock", 0, "", fmt::format("unknown clock '{}' (receive, boot)", a.tlog_clock));
+  }
+  read.tlog.clock = a.tlog_clock == "boot" ? flightlog::TlogClock::kBoot : flightlog::TlogClock::kReceive;
+  const flightlog::LogFormat format = flag == "--ulog"        ? flightlog::LogFormat::kUlog
+                                      : flag == "--tlog"      ? flightlog::LogFormat::kTlog
+                                      : flag == "--dataflash" ? flightlog::LogFormat::kDataflash
+                                                              : flightlog::LogFormat::kDjiSrt;
+  const FlightLog log = flightlog::read_flight_log(format, pose_source(a), read);
+  flightlog::LogPoseOptions o;
+  if (!a.camera_mount.empty()) o.mount = parse_camera_mount(a.camera_mount);
+  if (a.camera_attitude == "auto") o.attitude = flightlog::CameraAttitudeSource::kAuto;
+  else if (a.camera_attitude == "gimbal") o.attitude = flightlog::CameraAttitudeSource::kGimbal;
+  else if (a.camera_attitude == "mount") o.attitude = flightlog::CameraAttitudeSource::kMount;
+  else throw InputError("--camera-attitude", 0, "", fmt::format("unknown source '{}' (auto, gimbal, mount)", a.camera_attitude));
+  o.origin = origin_flag(a);
+  o.agl_from_relative_alt = a.agl_from_log;
+  flightlog::LogPoseSummary summary;
+  TelemetryStreams streams = flightlog::telemetry_from_log(log, o, &summary);
+  if (summary.attitude_source != "mount" && !a.camera_mount.empty()) {
+    throw InputError("--camera-mount", 0, "", fmt::format("the camera's attitude comes from the gimbal samples of {}; "
+                                                          "add --camera-attitude mount to use the mount instead",
+                                                          pose_source(a)));
+  }
+  notes.push_back("camera attitude: " + (summary.attitude_source == "mount"
+                                             ? fmt::format("mount {}", a.camera_mount.empty() ? "0,0,0" : a.camera_mount) +
+                                                   " (yaw,pitch,roll deg)"
+                                             : summary.attitude_source));
+  notes.insert(notes.end(), log.notes.begin(), log.notes.end());
+  return streams;
 }
 
 // The files that give the camera poses, read; how they are matched to the frames is the
 // pipeline's (pipeline/run.hpp).
 PoseConfig pose_config(const LocalizeArgs& a, bool pixels) {
   PoseConfig p;
+  if (pixels && !log_flag(a).empty()) {  // the frames bring their own times
+    p.streams = log_streams(a, p.notes);
+    p.sync = FrameSync::kTime;
+    p.time_offset_s = a.time_offset_s.value_or(0.0);
+    p.source = pose_source(a);
+    return p;
+  }
   const io::TelemetryReadOptions read{.origin = origin_flag(a)};
   const bool by_time = !pixels && interpolates(a);
   if (by_time) {
@@ -128,8 +214,9 @@ PoseConfig pose_config(const LocalizeArgs& a, bool pixels) {
                                                "give --frame-times FILE or --fps F");
     }
     // Streams may leave the position or the attitude of a row empty.
-    p.streams = a.gps.empty() ? io::read_telemetry_streams(a.telemetry, io::StreamContent::kBoth, read)
-                              : io::read_telemetry_streams(a.gps, a.attitude, read);
+    p.streams = !log_flag(a).empty() ? log_streams(a, p.notes)
+                : a.gps.empty()      ? io::read_telemetry_streams(a.telemetry, io::StreamContent::kBoth, read)
+                                     : io::read_telemetry_streams(a.gps, a.attitude, read);
     p.sync = FrameSync::kTime;
     if (!a.frame_times.empty()) p.frame_times = io::read_frame_times(a.frame_times);
     p.frame_times_source = a.frame_times.empty() ? "--fps" : a.frame_times;
@@ -180,6 +267,13 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
                                      "read twice: write --detections-out and run flyloc report on a recording");
     }
   }
+  if (log_flag(a).empty()) {
+    for (const char* flag : {"--camera-mount", "--camera-attitude", "--agl-from-log"}) {
+      reject_if_given(c, flag, "makes the camera's attitude from a flight log (--ulog, --tlog, --dataflash, "
+                               "--dji-srt); --telemetry and --gps/--attitude give the camera's own attitude");
+    }
+  }
+  if (a.tlog.empty()) reject_if_given(c, "--tlog-clock", "chooses the clock of a --tlog");
   if (a.baselines.empty()) {
     reject_if_given(c, "--direction", "is the flight direction of --baselines; --telemetry and --gps give the "
                                       "camera's pose");
@@ -224,8 +318,9 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   std::unique_ptr<detection::Detector> detector;
   std::unique_ptr<FrameSource> frames;
   if (pixels) {
-    check_geo_flags(a, *rc.poses.per_frame);  // before minutes of frames
-    check_ground_flags(a.est, c, *rc.poses.per_frame, pose_source(a));
+    const Telemetry poses = rc.poses.streams ? streams_as_samples(*rc.poses.streams) : *rc.poses.per_frame;
+    check_geo_flags(a, poses);  // before minutes of frames
+    check_ground_flags(a.est, c, poses, pose_source(a));
     if (!a.video.empty() && !a.images.empty()) {
       throw InputError("--images", 0, "", "give either --video or --images, not both");
     }
@@ -306,7 +401,8 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     ri.subtitle = fmt::format("flyloc localize, method {}", a.est.method);
     for (const auto& [what, file] : {std::pair<std::string, std::string>{"camera", a.camera},
                                      {"telemetry", a.telemetry}, {"baselines", a.baselines},
-                                     {"gps", a.gps}, {"attitude", a.attitude},
+                                     {"gps", a.gps}, {"attitude", a.attitude}, {"ulog", a.ulog},
+                                     {"tlog", a.tlog}, {"dataflash", a.dataflash}, {"dji-srt", a.dji_srt},
                                      {"detections", a.detections}, {"video", a.video},
                                      {"images", a.images}, {"truth", a.truth}}) {
       if (!file.empty()) ri.inputs.emplace_back(what, file);
@@ -340,6 +436,19 @@ void add_localize(CLI::App& app) {
   c->add_option("--gps", a->gps, "position stream CSV (time_s + x/y/z or lat/lon/alt), with --attitude");
   c->add_option("--attitude", a->attitude,
                 "attitude stream CSV (time_s + quaternion or yaw/pitch/roll), with --gps");
+  c->add_option("--ulog", a->ulog, "PX4 ULog (.ulg) as the pose source (docs/formats.md, \"Flight logs\")");
+  c->add_option("--tlog", a->tlog, "MAVLink telemetry log (.tlog) as the pose source");
+  c->add_option("--dataflash", a->dataflash, "ArduPilot DataFlash log (.bin) as the pose source");
+  c->add_option("--dji-srt", a->dji_srt, "DJI video subtitles (.SRT, next to the video) as the pose source");
+  c->add_option("--camera-mount", a->camera_mount,
+                "camera on the airframe with a flight log: yaw,pitch,roll deg (yaw right, pitch up; default 0,0,0)");
+  c->add_option("--camera-attitude", a->camera_attitude,
+                "with a flight log: auto (its gimbal if any, else the mount), gimbal or mount")->capture_default_str();
+  c->add_flag("--agl-from-log", a->agl_from_log,
+              "with a flight log: its height above home as the camera's height above the ground (flat ground)");
+  c->add_option("--tlog-clock", a->tlog_clock,
+                "--tlog sample times: receive (the ground station's UNIX stamps) or boot (time_boot_ms)")
+      ->capture_default_str();
   c->add_option("--frame-times", a->frame_times, "frames CSV (frame,time_s): frame times on the camera clock");
   c->add_option("--first-frame-time-s", a->first_frame_time_s,
                 "with --fps: the camera time of frame 1 (default 0)");
