@@ -1,28 +1,57 @@
 #!/usr/bin/env bash
 # The one place that knows flyloc's Debian package list. Installs only what is missing.
 # Usage: scripts/install-deps.sh [--check]   (--check: exit 1 if something is missing, install nothing)
+#        scripts/install-deps.sh --list GROUP (print one group's packages, one a line: build, dev,
+#                                             runtime, test; the .deb's dependencies come from here)
 set -euo pipefail
 
-packages=(
+# To build flyloc (with dev below).
+build=(
   build-essential cmake pkg-config
+  libcli11-dev           # command line
+  help2man               # the man pages, generated from the CLI's --help at build time (docs/packaging.md)
+)
+# The libraries flyloc's modules use: to build flyloc, and to build against an installed flyloc
+# (find_package(flyloc), pkg-config flyloc). The .deb recommends them (cmake/FlylocPackage.cmake).
+dev=(
   libeigen3-dev          # linear algebra
   libopencv-dev          # camera model (distortion), FileStorage YAML; later: images, video, HOG, DNN
   libgeographiclib-dev   # WGS84 <-> local ENU
-  libcli11-dev           # command line
   nlohmann-json3-dev     # JSON in and out
   libfmt-dev             # formatting
   libboost-dev           # Boost.Math (header-only): chi-square tail probabilities for fit tests and model choice
-  libgtest-dev libgmock-dev googletest  # tests
-  libbenchmark-dev       # make bench
+)
+# Files the CLI reads at run time, beside its shared libraries (which dpkg-shlibdeps finds): the
+# .deb depends on these (cmake/FlylocPackage.cmake).
+runtime=(
   opencv-data            # Haar cascades (detection)
   opencv-doc             # vtest.avi (pedestrian sprites for the renderer, detector tests) and sample chessboards
+)
+# Tests, benchmarks, fuzzing.
+test=(
+  libgtest-dev libgmock-dev googletest  # tests
+  libbenchmark-dev       # make bench
   chromium               # headless browser: the HTML report's end-to-end test loads it (tests/e2e/report_test.cpp)
   fonts-dejavu-core      # a font for chromium's screenshots (it pulls none with --no-install-recommends)
   gdal-bin               # ogrinfo: an independent reader of our GeoJSON and KML (tests/io/geo_output_test.cpp)
   libxml2-utils          # xmllint: validates our KML and SVG (tests/io/geo_output_test.cpp)
   clang libfuzzer-14-dev # make fuzz: libFuzzer targets for every parser (fuzz/)
   nodejs npm             # node-mavlink, the MAVLink cross tests' peer (tests/peers/, docs/mavlink.md)
+  dpkg-dev lintian man-db file  # the package tests (tests/package/): dpkg-shlibdeps, lintian on the .deb, man -l, stripped?
 )
+
+if [ "${1:-}" = "--list" ]; then
+  case "${2:-}" in
+    build) printf '%s\n' "${build[@]}" ;;
+    dev) printf '%s\n' "${dev[@]}" ;;
+    runtime) printf '%s\n' "${runtime[@]}" ;;
+    test) printf '%s\n' "${test[@]}" ;;
+    *) echo "usage: $0 --list build|dev|runtime|test" >&2; exit 2 ;;
+  esac
+  exit 0
+fi
+
+packages=("${build[@]}" "${dev[@]}" "${runtime[@]}" "${test[@]}")
 
 missing=()
 for p in "${packages[@]}"; do
