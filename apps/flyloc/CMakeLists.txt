@@ -3,4 +3,5 @@ add_executable(flyloc ${_sources})
 target_link_libraries(flyloc PRIVATE flyloc::io flyloc::eval flyloc::mission flyloc::vehicle flyloc::geodesy flyloc::report flyloc::pipeline flyloc::detection flyloc::calibration
                       flyloc::render CLI11::CLI11
                       nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")  # flyloc --version
 flyloc_set_warnings(flyloc)

@@ -123,7 +123,8 @@ void add_eval(CLI::App& app) {
   fc->add_option("--families", fa->families,
                  "comma-separated families (default: all): " + [] {
                    std::string l;
-                   for (const auto& n : eval::family_names()) l += (l.empty() ? "" : ",") + n;
+                   // ", ": a line break may fall between names (the man page, a narrow terminal).
+                   for (const auto& n : eval::family_names()) l += (l.empty() ? "" : ", ") + n;
                    return l;
                  }());
   fc->add_option("--trials", fa->opt.trials, "trials per family")->capture_default_str();

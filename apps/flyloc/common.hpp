@@ -123,4 +123,9 @@ void add_demo(CLI::App& app);
 void add_calibrate(CLI::App& app);
 void add_mission(CLI::App& app);
 
+/// `flyloc --completion-words [COMMAND...]` (completion_words.cpp): the subcommands and options
+/// after COMMAND, one per line, for the generated bash completion and man pages. Returns the exit
+/// code (2: no such command).
+int print_completion_words(const CLI::App& app, const std::vector<std::string>& path);
+
 }  // namespace flyloc::cli

@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string_view>
 
 #include "common.hpp"
 #include "flyloc/core/error.hpp"
@@ -15,7 +16,7 @@ int main(int argc, char** argv) {
   CLI::App app{"flyloc: position, velocity and an honest error bar for a moving target seen by "
                "one flying camera (Yow & Kim 2020, corrected and extended)."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "flyloc 0.1.0");
+  app.set_version_flag("--version", "flyloc " FLYLOC_VERSION);  // project(VERSION) in CMakeLists.txt
   flyloc::cli::add_localize(app);
   flyloc::cli::add_simulate(app);
   flyloc::cli::add_render(app);
@@ -24,6 +25,10 @@ int main(int argc, char** argv) {
   flyloc::cli::add_demo(app);
   flyloc::cli::add_mission(app);
   flyloc::cli::add_report(app);
+  // Hidden, for the build's completion and man page generators (completion_words.cpp).
+  if (argc >= 2 && std::string_view(argv[1]) == "--completion-words") {
+    return flyloc::cli::print_completion_words(app, {argv + 2, argv + argc});
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
