@@ -15,13 +15,24 @@ option(FLYLOC_BUILD_BENCHMARKS "Build the benchmarks" ON)
 set(FLYLOC_SANITIZE "" CACHE STRING "Sanitizers, e.g. address,undefined (empty: none)")
 option(FLYLOC_FUZZ "Build the libFuzzer targets in fuzz/ (clang only; see make fuzz)" OFF)
 
-list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake /usr/share/cmake/geographiclib)
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+# Libraries in lib/<multiarch triplet> on Debian whatever the prefix (GNUInstallDirs does so only
+# for /usr): the .deb made from any build tree then has them, the CMake package and flyloc.pc
+# where Debian puts them (lintian: pkg-config-unavailable-for-cross-compilation); CMake and
+# pkg-config search there. -DCMAKE_INSTALL_LIBDIR=lib overrides it.
+if(CMAKE_LIBRARY_ARCHITECTURE AND NOT DEFINED CACHE{CMAKE_INSTALL_LIBDIR})
+  set(CMAKE_INSTALL_LIBDIR lib/${CMAKE_LIBRARY_ARCHITECTURE} CACHE PATH "Object code libraries (LIBDIR)")
+endif()
+include(GNUInstallDirs)  # before the modules: their installed include folder
 include(FlylocWarnings)
 include(FlylocModule)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core calib3d imgproc imgcodecs videoio video objdetect dnn)
-find_package(GeographicLib REQUIRED)
+include(FlylocGeographicLib)  # GeographicLib::GeographicLib (Debian has no CMake package for it)
+if(NOT GeographicLib_FOUND)
+  message(FATAL_ERROR "GeographicLib not found: scripts/install-deps.sh installs libgeographiclib-dev")
+endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)

@@ -1,13 +1,20 @@
 # flyloc_module(NAME <m> [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
 # One static library flyloc_<m> from src/<m>/*.cpp, public headers in include/flyloc/<m>/.
+# Every module registers itself in the global property FLYLOC_MODULES, which the install rules
+# (cmake/FlylocInstall.cmake) read: a new module is installed and exported as flyloc::<m> with no
+# list to update.
 function(flyloc_module)
   cmake_parse_arguments(M "" "NAME" "PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
   add_library(flyloc_${M_NAME} STATIC ${_sources})
   add_library(flyloc::${M_NAME} ALIAS flyloc_${M_NAME})
-  target_include_directories(flyloc_${M_NAME} PUBLIC ${PROJECT_SOURCE_DIR}/include)
+  # Installed, the same target is flyloc::<m> (EXPORT_NAME under the flyloc:: namespace).
+  set_target_properties(flyloc_${M_NAME} PROPERTIES EXPORT_NAME ${M_NAME})
+  target_include_directories(flyloc_${M_NAME} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+                                                     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(flyloc_${M_NAME} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   flyloc_set_warnings(flyloc_${M_NAME})
+  set_property(GLOBAL APPEND PROPERTY FLYLOC_MODULES ${M_NAME})
 endfunction()
 
 # flyloc_test(NAME <n> LABELS <l...> SOURCES <glob or files> DEPS <targets> [FIXTURES_REQUIRED <f...>])
