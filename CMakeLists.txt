@@ -75,6 +75,8 @@ add_subdirectory(src/mavlink)
 add_subdirectory(src/vehicle)
 add_subdirectory(src/flightlog)
 add_subdirectory(apps/flyloc)
+# Installs and exports every module flyloc_module() made (docs/packaging.md).
+include(FlylocInstall)
 
 if(FLYLOC_BUILD_TESTS)
   enable_testing()

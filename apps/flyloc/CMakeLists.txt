@@ -5,3 +5,5 @@ target_link_libraries(flyloc PRIVATE flyloc::io flyloc::eval flyloc::mission fly
                       nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")  # flyloc --version
 flyloc_set_warnings(flyloc)
+install(TARGETS flyloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
