@@ -93,3 +93,7 @@ if(FLYLOC_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+
+# make package: the Debian package of everything installed (CPack; docs/packaging.md). Last, so
+# that it sees every install rule.
+include(FlylocPackage)

@@ -3,7 +3,7 @@ BUILD ?= build
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release
 
-.PHONY: all deps configure build test demo bench sanitize slow clean
+.PHONY: all deps configure build test demo bench sanitize slow clean install package
 
 all: build
 
@@ -24,6 +24,15 @@ test: build
 
 slow: build
 	ctest --test-dir $(BUILD) -L slow --output-on-failure
+
+# Into PREFIX (default /usr/local; docs/packaging.md says what goes where).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
+
+# The Debian package $(BUILD)/flyloc_<version>_amd64.deb (CPack; docs/packaging.md).
+package: build
+	cmake --build $(BUILD) --target package
 
 demo: build
 	$(BUILD)/apps/flyloc/flyloc demo
