@@ -96,3 +96,6 @@ add_dependencies(mission_peers_test flyloc)
 add_test(NAME architecture_includes
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/includes.cmake)
 set_tests_properties(architecture_includes PROPERTIES LABELS unit)
+
+# Packaging as code (docs/packaging.md): the installed tree used by an outside project, the .deb.
+add_subdirectory(package)
