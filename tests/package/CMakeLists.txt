@@ -1,8 +1,10 @@
 # Packaging as code (docs/packaging.md; label package, in `make test`). Each test works in its own
 # folder under this build folder and needs the whole build (the library, the CLI, its man pages and
 # completion); they run one at a time (both install the build tree).
-if(NOT FLYLOC_MAN_PAGES)
-  return()  # the installed tree would have no man pages to check
+# Not in sanitizer or fuzzing builds: their archives need the sanitizer runtime at every link (the
+# consumer has none), and nobody packages them.
+if(NOT FLYLOC_MAN_PAGES OR FLYLOC_SANITIZE OR FLYLOC_FUZZ)
+  return()  # without man pages the installed tree has none to check
 endif()
 get_property(_modules GLOBAL PROPERTY FLYLOC_MODULES)
 list(JOIN _modules " " _modules)
