@@ -27,5 +27,6 @@ add_test(NAME package_deb_build
 set_tests_properties(package_deb_build PROPERTIES LABELS package TIMEOUT 300 FIXTURES_SETUP flyloc_deb
                      RESOURCE_LOCK flyloc_install)
 add_test(NAME package_deb_contents
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_contents.sh ${CMAKE_CURRENT_BINARY_DIR}/deb ${PROJECT_VERSION})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deb_contents.sh ${CMAKE_CURRENT_BINARY_DIR}/deb ${PROJECT_VERSION}
+                 "$<$<BOOL:${FLYLOC_PYTHON}>:${Python3_EXECUTABLE}>")
 set_tests_properties(package_deb_contents PROPERTIES LABELS package TIMEOUT 300 FIXTURES_REQUIRED flyloc_deb)

@@ -3,9 +3,10 @@
 # package_deb_build made: its control fields (computed dependencies), its files unpacked with
 # dpkg-deb -x, the CLI's --help and --version, the man pages read by man -l, the bash completion,
 # and lintian with no error (E:).
-# Usage: deb_contents.sh DEB_DIR VERSION
+# Usage: deb_contents.sh DEB_DIR VERSION PYTHON   (PYTHON: the Python interpreter when the build has
+#        the Python module, which the package must then hold and import; empty without it)
 set -euo pipefail
-dir=$1 version=$2
+dir=$1 version=$2 python=${3:-}
 fail() { echo "FAIL: $*" >&2; exit 1; }
 
 deb=$dir/flyloc_${version}_amd64.deb
@@ -81,6 +82,15 @@ grep -qx families <<<"$(complete_line flyloc eval "")" || fail "completing 'flyl
 mkdir -p "$dir/cwd" && touch "$dir/cwd/flight.yaml"
 files=$(cd "$dir/cwd" && bash -c '. "$1"; COMP_WORDS=(flyloc localize --camera fl); COMP_CWORD=3; _flyloc; echo "${COMPREPLY[*]}"' _ "$completion")
 [ "$files" = flight.yaml ] || fail "completing a file name after --camera: '$files'"
+
+# The Python module, imported from the unpacked package alone (docs/python.md).
+if [ -n "$python" ]; then
+  site=$root/usr/lib/python3/dist-packages
+  [ -f "$site/flyloc/__init__.py" ] || fail "the package has no Python module in $site/flyloc"
+  got=$(cd "$dir" && PYTHONPATH=$site PYTHONDONTWRITEBYTECODE=1 "$python" -c \
+        'import flyloc, os; print(flyloc.__version__, os.path.dirname(flyloc.__file__))')
+  [ "$got" = "$version $site/flyloc" ] || fail "import flyloc from the package: '$got'"
+fi
 
 # Debian's own checks: no error.
 set +e
