@@ -101,7 +101,18 @@ void check_pose_flags(const LocalizeArgs& a) {
     throw InputError("--first-frame-time-s", 0, "", "must be finite");
   }
   const bool pixels = !a.video.empty() || !a.images.empty();
-  if (pixels && log_flag(a).empty() && (!a.gps.empty() || !a.frame_times.empty() || a.first_frame_time_s)) {
+  if (!a.video.empty() && !a.frame_times.empty()) {
+    throw InputError("--frame-times", 0, "", "gives the capture times of --images or --detections; a --video has its own");
+  }
+  if (!a.images.empty() && !a.frame_times.empty()) {
+    if (a.fps) throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
+    if (log_flag(a).empty() && a.sync != "time") {
+      throw InputError("--frame-times", 0, "", "times the images for interpolated poses: add --sync time, or give a "
+                                               "flight log");
+    }
+  }
+  if (pixels && log_flag(a).empty() && (!a.gps.empty() || (!a.frame_times.empty() && a.images.empty()) ||
+                                        a.first_frame_time_s)) {
     throw InputError(!a.gps.empty() ? "--gps" : !a.frame_times.empty() ? "--frame-times" : "--first-frame-time-s",
                      0, "", "works with --detections; with --video or --images give --telemetry "
                             "(and --sync time to interpolate it)");
@@ -341,7 +352,13 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                                {"haar.min_height_px", "--min-height-px"}, {"dnn.model_path", "--model"}},
                 "--detector");
     detector = detection::make_detector(d);
-    frames = a.video.empty() ? io::open_images(a.images, a.fps.value_or(kImagesFps)) : io::open_video(a.video);
+    if (!a.video.empty()) {
+      frames = io::open_video(a.video);
+    } else if (!a.frame_times.empty()) {
+      frames = io::open_images(a.images, io::read_frame_times(a.frame_times), a.frame_times);
+    } else {
+      frames = io::open_images(a.images, a.fps.value_or(kImagesFps));
+    }
     PixelConfig px;
     px.frames = frames.get();
     px.detector = detector.get();

@@ -7,6 +7,7 @@
 #include <charconv>
 #include <chrono>
 #include <filesystem>
+#include <map>
 #include <fmt/format.h>
 #include <opencv2/core/utils/logger.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -117,6 +118,19 @@ class ImageSource : public FrameSource {
  public:
   ImageSource(const std::string& pattern, double fps, int first_frame)
       : files_(image_sequence(pattern, "--images", first_frame)), fps_(fps) {}
+  // Each image at its frame's capture time, from a frames file.
+  ImageSource(const std::string& pattern, std::span<const FrameTime> times, const std::string& times_source)
+      : files_(image_sequence(pattern, "--images", 1)), fps_(0) {
+    std::map<int, double> by_frame;
+    for (const FrameTime& t : times) by_frame[t.frame] = t.time_s;
+    for (const NumberedFile& f : files_) {
+      const auto it = by_frame.find(f.frame);
+      if (it == by_frame.end()) {
+        throw InputError(times_source, 0, "frame", fmt::format("has no time for frame {} (image {})", f.frame, f.path));
+      }
+      times_.push_back(it->second);
+    }
+  }
   std::optional<Frame> next() override {
     if (index_ >= files_.size()) return std::nullopt;
     const std::string& path = files_[index_].path;
@@ -125,7 +139,7 @@ class ImageSource : public FrameSource {
     Frame f;
     f.index = static_cast<int>(index_);
     f.frame = files_[index_].frame;
-    f.time_s = f.index / fps_;
+    f.time_s = times_.empty() ? f.index / fps_ : times_[index_];
     f.image = to_image(m);
     ++index_;
     return f;
@@ -136,6 +150,7 @@ class ImageSource : public FrameSource {
   std::vector<NumberedFile> files_;
   std::size_t index_ = 0;
   double fps_;
+  std::vector<double> times_;  // by index, when the frames file gives them
 };
 
 // The last run of digits in the file's name without its extension, as written ("000012").
@@ -217,6 +232,11 @@ std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame
 std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps, int first_frame) {
   if (!(fps > 0)) throw InputError("--fps", 0, "", "must be positive");
   return std::make_unique<ImageSource>(pattern, fps, first_frame);
+}
+
+std::unique_ptr<FrameSource> open_images(const std::string& pattern, std::span<const FrameTime> times,
+                                         const std::string& times_source) {
+  return std::make_unique<ImageSource>(pattern, times, times_source);
 }
 
 void write_image(const std::string& path, const ImageBGR& image) {

@@ -187,10 +187,16 @@ class Sandbox {
 
   /// Runs `flyloc <args...>` (each argument quoted), stdin from /dev/null.
   [[nodiscard]] Outcome run(const std::vector<std::string>& args) const {
+    std::string command = shell_quote(FLYLOC_BINARY);
+    for (const auto& a : args) command.append(" ").append(shell_quote(a));
+    return run_shell(command);
+  }
+
+  /// Runs a shell command line in this folder, stdin from /dev/null (a script a user runs).
+  [[nodiscard]] Outcome run_shell(const std::string& command_line) const {
     const fs::path out = root_ / ".capture" / "stdout", err = root_ / ".capture" / "stderr";
     std::string command = "cd ";
-    command.append(shell_quote(root_.string())).append(" && ").append(shell_quote(FLYLOC_BINARY));
-    for (const auto& a : args) command.append(" ").append(shell_quote(a));
+    command.append(shell_quote(root_.string())).append(" && ").append(command_line);
     command.append(" </dev/null >").append(shell_quote(out.string()));
     command.append(" 2>").append(shell_quote(err.string()));
     const int status = std::system(command.c_str());

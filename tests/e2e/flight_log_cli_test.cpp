@@ -1,20 +1,18 @@
 // End-to-end: flight logs as the pose source (docs/formats.md, "Flight logs").
 // - A simulated flight written as a MAVLink tlog (GLOBAL_POSITION_INT at 10 Hz, ATTITUDE_QUATERNION
 //   at 50 Hz of the body, the camera on a known mount) must localize as the same flight's CSV
-//   streams do, to within what the tlog's integer degE7/mm fields can move it — with detections,
-//   and with the rendered frames (pixels).
-// - The real CanberraUAV flight (../shared/data/flightlogs/datasets/cuav_cmac_2016-11-12/): a
-//   runway marking picked by hand in its three frames, posed from the flight's tlog at the frames'
-//   capture times with the ground cue from the log's height above home, must come out as one point
-//   on the ground: the three frames' rays meet the ground within a few decimetres of each other,
-//   which they do only if the log's poses, the clock, and the camera's mounting are right.
-// - Each of the four log flags runs, and a flag that cannot take effect is exit 2.
+//   streams do, to within what the tlog's integer degE7/mm fields can move it, on both clocks.
+// - The real CanberraUAV flight (examples/cuav_cmac/run.sh on ../shared/data/flightlogs/datasets/
+//   cuav_cmac_2016-11-12/, through --images with the frames' times): a runway marking picked by
+//   hand in its three frames, posed from the flight's tlog with the ground cue from the log's
+//   height above home, must come out as one point on the ground: the three frames' rays meet the
+//   ground within a metre of each other, which they do only if the log's poses, the clock and the
+//   camera's mounting are right.
+// - Flags that cannot take effect, and logs that cannot give poses, are exit 2.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
-#include <iomanip>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -38,12 +36,6 @@ namespace {
 
 const fs::path kLogs = FLYLOC_FLIGHTLOGS_DIR;
 const fs::path kCuav = kLogs / "datasets" / "cuav_cmac_2016-11-12";
-
-std::string fmt_double(double x) {
-  std::ostringstream s;
-  s << std::setprecision(17) << x;
-  return s.str();
-}
 
 void append_record(std::string& tlog, std::uint64_t stamp_us, const std::vector<std::uint8_t>& frame) {
   for (int b = 7; b >= 0; --b) tlog.push_back(static_cast<char>((stamp_us >> (8 * b)) & 0xff));
@@ -159,48 +151,42 @@ TEST(FlightLogCli, ASimulatedTlogLocalizesAsItsCsvStreamsDo) {
   EXPECT_LT(distance(position_of(sb.path("receive.json")), position_of(sb.path("log.json"))), 1e-3);
 }
 
-// The cuav flight's frames: capture time (UTC from the file name, as UNIX s on the tlog's receive
-// clock) and where the crossing of the upper cross bar with the runway's dashed centre line is,
-// picked by hand on each frame (px; the crossing of the bar's axis with the dashes' axis, from
-// both ends of each, about +-2 px).
+// examples/cuav_cmac/run.sh's frames: capture times (frames.csv) and the picked point (the centre
+// of each picked.txt box).
 struct CuavFrame {
-  const char* image;
   double unix_s;
   double u, v;
 };
-constexpr CuavFrame kCuavFrames[] = {
-    {"raw2016111223465120Z.png", 1478994411.20, 514.9, 153.5},
-    {"raw2016111223465160Z.png", 1478994411.60, 566.7, 347.6},
-    {"raw2016111223465213Z.png", 1478994412.13, 592.5, 576.3},
-};
 
-// The cuav camera's calibration (its params.json: K, D) as a flyloc camera file.
-std::string cuav_camera_yaml() {
-  const Json p = Json::parse(read_text(kCuav / "ChameleonArecort_params.json"));
-  std::string k, d;
-  for (const auto& row : p["K"]) for (const auto& x : row) k += (k.empty() ? "" : ", ") + fmt_double(x.get<double>());
-  for (const auto& row : p["D"]) d += (d.empty() ? "" : ", ") + fmt_double(row[0].get<double>());
-  return "%YAML:1.0\n---\nimage_width: " + std::to_string(p["xresolution"].get<int>()) +
-         "\nimage_height: " + std::to_string(p["yresolution"].get<int>()) +
-         "\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ " + k +
-         " ]\ndistortion_coefficients: !!opencv-matrix\n   rows: 5\n   cols: 1\n   dt: d\n   data: [ " + d + " ]\n";
+std::vector<CuavFrame> cuav_frames(const fs::path& run) {
+  const Table times = Table::read(run / "frames.csv");
+  std::vector<CuavFrame> frames;
+  const auto boxes = read_lines(run / "picked.txt");
+  EXPECT_EQ(boxes.size(), times.rows.size());
+  for (std::size_t i = 0; i < boxes.size() && i < times.rows.size(); ++i) {
+    const auto f = split(boxes[i]);
+    frames.push_back({times.number(i, "time_s"), std::stod(f[2]) + std::stod(f[4]) / 2,
+                      std::stod(f[3]) + std::stod(f[5]) / 2});
+  }
+  return frames;
 }
 
 // Where each frame's ray through the picked point meets flat ground at the home's height, posed
 // from the tlog with the given mount (the library's own conversion, frame by frame).
-std::vector<Vec3> ground_points(const CameraModel& camera, const vehicle::CameraMount& mount) {
+std::vector<Vec3> ground_points(const CameraModel& camera, const std::vector<CuavFrame>& frames,
+                                const vehicle::CameraMount& mount) {
   const FlightLog log = flightlog::read_tlog(kCuav / "flight.tlog");
   flightlog::LogPoseOptions o;
   o.mount = mount;
   o.agl_from_relative_alt = true;
   const TelemetryStreams s = flightlog::telemetry_from_log(log, o);
   std::vector<FrameTime> times;
-  for (int i = 0; i < 3; ++i) times.push_back({i + 1, kCuavFrames[i].unix_s, 0});
+  for (std::size_t i = 0; i < frames.size(); ++i) times.push_back({static_cast<int>(i) + 1, frames[i].unix_s, 0});
   const Telemetry poses = sync_telemetry(s, times, 0.0);
   std::vector<Vec3> points;
-  for (int i = 0; i < 3; ++i) {
-    const CameraSample& c = poses.samples[static_cast<std::size_t>(i)];
-    const Vec3 ray = c.T_world_cam.R * camera.bearing(Vec2(kCuavFrames[i].u, kCuavFrames[i].v)).value();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const CameraSample& c = poses.samples[i];
+    const Vec3 ray = c.T_world_cam.R * camera.bearing(Vec2(frames[i].u, frames[i].v)).value();
     const double depth = c.agl_m.value() / -ray.z();  // down to z = z_cam - agl
     points.push_back(c.T_world_cam.t + depth * ray);
   }
@@ -214,18 +200,19 @@ double spread(const std::vector<Vec3>& p) {
 }
 
 TEST(FlightLogCli, ARunwayMarkingInTheRealCuavFramesIsOnePointOnTheGround) {
+  // The README's example, as a user runs it: frames, picked points, the tlog, --images with the
+  // frames' times, the detector replaying the picks, the report.
   Sandbox sb;
-  write_text(sb.path("camera.yaml"), cuav_camera_yaml());
-  std::string frames = "frame,time_s\n", det;
-  for (int i = 0; i < 3; ++i) {
-    const CuavFrame& f = kCuavFrames[i];
-    frames += std::to_string(i + 1) + "," + fmt_double(f.unix_s) + "\n";
-    // A 2 px box around the point: its bottom row is the ground contact the ground cue uses.
-    det += std::to_string(i + 1) + ",1," + fmt_double(f.u - 1) + "," + fmt_double(f.v - 1) + ",2,2,1,-1,-1,-1\n";
-  }
-  write_text(sb.path("frames.csv"), frames);
-  write_text(sb.path("detections.txt"), det);
-  const CameraModel camera = io::read_camera_file(sb.path("camera.yaml"));
+  const std::string run = sb.path("cuav");
+  const Outcome o = sb.run_shell("FLYLOC=" + shell_quote(FLYLOC_BINARY) + " " +
+                                 shell_quote(std::string(FLYLOC_SOURCE_DIR) + "/examples/cuav_cmac/run.sh") + " " +
+                                 shell_quote(kCuav.string()) + " " + shell_quote(run) + " --quiet");
+  ASSERT_EQ(o.code, 0) << o;
+  // The report carries the frames (embedded images) for a person to check the picks on.
+  EXPECT_TRUE(contains(read_text(run + "/report.html"), "data:image/")) << "no frames in the report";
+  const std::vector<CuavFrame> frames = cuav_frames(run);
+  ASSERT_EQ(frames.size(), 3u);
+  const CameraModel camera = io::read_camera_file(run + "/camera.yaml");
 
   // Looking straight down with the image's top toward the nose (mount 0,-90,0), the three rays
   // meet the ground within about a metre: the log's attitude is good to about 1 deg (0.33 m at
@@ -234,20 +221,16 @@ TEST(FlightLogCli, ARunwayMarkingInTheRealCuavFramesIsOnePointOnTheGround) {
   // 90 or 180 deg — cuav's own "rotated 90 deg" read as flyloc's mount — the aircraft's 7 m of
   // travel and its 8 deg turn show up as 10 m or more: the check tells a right mount from a wrong
   // one.
-  const std::vector<Vec3> right = ground_points(camera, vehicle::CameraMount{.pitch_rad = -kPi / 2});
+  const std::vector<Vec3> right = ground_points(camera, frames, vehicle::CameraMount{.pitch_rad = -kPi / 2});
   EXPECT_LT(spread(right), 1.5) << right[0].transpose() << " / " << right[1].transpose() << " / " << right[2].transpose();
   for (const double yaw : {kPi / 2, kPi, -kPi / 2}) {
-    EXPECT_GT(spread(ground_points(camera, vehicle::CameraMount{.yaw_rad = yaw, .pitch_rad = -kPi / 2})), 5.0) << yaw;
+    EXPECT_GT(spread(ground_points(camera, frames, vehicle::CameraMount{.yaw_rad = yaw, .pitch_rad = -kPi / 2})), 5.0)
+        << yaw;
   }
 
-  // localize from the log: with the pixel noise the log's attitude implies (1 deg at f = 1050 px:
-  // 18 px), auto keeps the static model and puts the marking where the rays meet the ground.
-  const Outcome o = sb.run({"localize", "--camera", sb.path("camera.yaml"), "--tlog", (kCuav / "flight.tlog").string(),
-                            "--frame-times", sb.path("frames.csv"), "--detections", sb.path("detections.txt"),
-                            "--camera-mount", "0,-90,0", "--agl-from-log", "--pixel-sigma", "18", "--out",
-                            sb.path("r.json"), "--quiet"});
-  ASSERT_EQ(o.code, 0) << o;
-  const Json r = Json::parse(read_text(sb.path("r.json")));
+  // With the pixel noise the log's attitude implies (1 deg at f = 1050 px: 18 px), auto keeps the
+  // static model and puts the marking where the rays meet the ground.
+  const Json r = Json::parse(read_text(run + "/result.json"));
   const Json& t = r["targets"][0];
   ASSERT_EQ(t["status"], "ok") << t.dump(1);
   EXPECT_EQ(t["model"], "static") << t.dump(1);

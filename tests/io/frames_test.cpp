@@ -41,6 +41,25 @@ TEST(Frames, ImageFolderRoundTripWithFrameNumbersFromNames) {
   fs::remove_all(d);
 }
 
+TEST(Frames, ImagesAtTheTimesOfAFramesFile) {
+  const fs::path d = fresh_dir("times");
+  for (int f : {1, 2, 3}) write_image((d / ("f" + std::to_string(f) + ".png")).string(), ImageBGR(8, 8));
+  // Uneven capture times, as a camera triggered by hand takes them; more frames listed than images.
+  const std::vector<FrameTime> times{{1, 100.2, 2}, {2, 100.6, 3}, {3, 101.13, 4}, {4, 102.0, 5}};
+  auto src = open_images((d / "*.png").string(), times, "frames.csv");
+  std::vector<double> got;
+  while (auto f = src->next()) got.push_back(f->time_s);
+  EXPECT_EQ(got, (std::vector<double>{100.2, 100.6, 101.13}));
+  try {
+    (void)open_images((d / "*.png").string(), std::vector<FrameTime>{{1, 0.0, 2}, {3, 1.0, 3}}, "frames.csv");
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "frames.csv");
+    EXPECT_NE(std::string(e.what()).find("frame 2"), std::string::npos) << e.what();
+  }
+  fs::remove_all(d);
+}
+
 TEST(Frames, ErrorsNameTheInput) {
   const fs::path d = fresh_dir("errors");
   EXPECT_THROW((void)open_images((d / "*.png").string()), InputError);

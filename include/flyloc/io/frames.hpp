@@ -1,10 +1,12 @@
 #pragma once
 /// Frame sources for `localize --video` and `--images` (decoding by OpenCV, kept private).
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "flyloc/core/frame.hpp"
+#include "flyloc/core/telemetry_streams.hpp"
 
 namespace flyloc::io {
 
@@ -40,6 +42,12 @@ struct NumberedFile {
 /// image_sequence(), or when an image cannot be read.
 [[nodiscard]] std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps = 5.0,
                                                        int first_frame = 1);
+
+/// Images of image_sequence() as frames, each at its frame number's time in `times` (a frames file,
+/// io/telemetry.hpp read_frame_times). Throws InputError naming `times_source` for an image whose
+/// frame has no time, and as the other open_images.
+[[nodiscard]] std::unique_ptr<FrameSource> open_images(const std::string& pattern, std::span<const FrameTime> times,
+                                                       const std::string& times_source);
 
 /// Writes an image (PNG/JPEG by extension) atomically; throws InputError on failure.
 void write_image(const std::string& path, const ImageBGR& image);
