@@ -110,12 +110,29 @@ std::optional<Pose3> pose_at_time(const Telemetry& telemetry, double t) {
   return T;
 }
 
-Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameTime> frames,
-                         double time_offset_s, const std::string& frames_source) {
+void check_telemetry_streams(const TelemetryStreams& streams) {
+  check_stream(std::span<const PositionSample>(streams.positions), streams.position_source, "position");
+  check_stream(std::span<const AttitudeSample>(streams.attitudes), streams.attitude_source, "attitude");
+}
+
+CameraSample sync_frame(const TelemetryStreams& streams, const FrameTime& f, double time_offset_s) {
   const std::span<const PositionSample> pos(streams.positions);
   const std::span<const AttitudeSample> att(streams.attitudes);
-  check_stream(pos, streams.position_source, "position");
-  check_stream(att, streams.attitude_source, "attitude");
+  const double t = f.time_s - time_offset_s;
+  check_span(pos, f, t, time_offset_s, streams.position_source, "position");
+  check_span(att, f, t, time_offset_s, streams.attitude_source, "attitude");
+  CameraSample s;
+  s.frame = f.frame;
+  s.time_s = t;
+  s.T_world_cam.t = *position_at_time(pos, t);
+  s.T_world_cam.R = attitude_at_time(att, t)->toRotationMatrix();
+  s.agl_m = agl_at(pos, t);
+  return s;
+}
+
+Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameTime> frames,
+                         double time_offset_s, const std::string& frames_source) {
+  check_telemetry_streams(streams);
   if (!std::isfinite(time_offset_s)) {
     throw InputError(frames_source, 0, "", "the time offset must be finite");
   }
@@ -130,16 +147,7 @@ Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameT
                                    "frame {} at {} s",
                                    f.frame, f.time_s, frames[i - 1].frame, frames[i - 1].time_s));
     }
-    const double t = f.time_s - time_offset_s;
-    check_span(pos, f, t, time_offset_s, streams.position_source, "position");
-    check_span(att, f, t, time_offset_s, streams.attitude_source, "attitude");
-    CameraSample s;
-    s.frame = f.frame;
-    s.time_s = t;
-    s.T_world_cam.t = *position_at_time(pos, t);
-    s.T_world_cam.R = attitude_at_time(att, t)->toRotationMatrix();
-    s.agl_m = agl_at(pos, t);
-    out.samples.push_back(s);
+    out.samples.push_back(sync_frame(streams, f, time_offset_s));
   }
   return out;
 }

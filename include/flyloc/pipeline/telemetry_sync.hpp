@@ -39,4 +39,14 @@ namespace flyloc {
                                        std::span<const FrameTime> frames, double time_offset_s,
                                        const std::string& frames_source = "frame times");
 
+/// The checks sync_telemetry makes of the streams before any frame: each has at least 2 samples
+/// and increasing times. Throws InputError as sync_telemetry.
+void check_telemetry_streams(const TelemetryStreams& streams);
+
+/// One frame's pose from streams that check_telemetry_streams accepts, as sync_telemetry gives
+/// it (frame by frame, for poses that arrive while the frames do: pipeline/session.hpp). Throws
+/// InputError as sync_telemetry for a time outside either stream's span.
+[[nodiscard]] CameraSample sync_frame(const TelemetryStreams& streams, const FrameTime& frame,
+                                      double time_offset_s);
+
 }  // namespace flyloc
