@@ -73,6 +73,32 @@ std::vector<StreamEstimate> StreamLocalizer::push(int frame, double time_s,
   return out;
 }
 
+void StreamLocalizer::add_earlier(int id, std::span<const Observation> observations) {
+  FLYLOC_CHECK(!tracks_.contains(id), "add_earlier is for a target not observed yet");
+  if (observations.empty()) return;
+  for (std::size_t i = 1; i < observations.size(); ++i) {
+    FLYLOC_CHECK(observations[i].frame > observations[i - 1].frame &&
+                     observations[i].time_s > observations[i - 1].time_s,
+                 "earlier observations must be in increasing frame and time order");
+  }
+  FLYLOC_CHECK(std::isfinite(observations.back().time_s), "an earlier observation's time must be finite");
+  FLYLOC_CHECK(!any_frame_ || (observations.back().frame <= last_frame_ && observations.back().time_s <= last_time_s_),
+               "earlier observations must not pass the last frame pushed");
+  Track& track = tracks_[id];
+  for (const Observation& o : observations) {
+    ++track.seen;
+    if (observation_problem(o).empty()) track.window.push_back(o);
+  }
+  const auto excess = static_cast<std::ptrdiff_t>(track.window.size()) - options_.max_window_frames;
+  if (excess > 0) track.window.erase(track.window.begin(), track.window.begin() + excess);
+  if (!any_frame_) {
+    // The next push must come after them.
+    any_frame_ = true;
+    last_frame_ = observations.back().frame;
+    last_time_s_ = observations.back().time_s;
+  }
+}
+
 std::vector<int> StreamLocalizer::targets() const {
   std::vector<int> ids;
   for (const auto& [id, track] : tracks_) ids.push_back(id);

@@ -58,6 +58,14 @@ class StreamLocalizer {
   [[nodiscard]] std::vector<StreamEstimate> push(int frame, double time_s,
                                                  std::span<const TargetObservation> observations);
 
+  /// Adds a target's observations from before its first push, oldest first, without solving:
+  /// for a target known only later (a tracker confirms a track after a few frames, and its
+  /// tentative frames are then the target's). The id must not have been observed yet; frames and
+  /// times must increase and not pass the last frame pushed or added (checked: aborts). The next
+  /// push must come after them. Observations that observation_problem() rejects are left out, as
+  /// push() leaves them out; all count towards solve_every.
+  void add_earlier(int id, std::span<const Observation> observations);
+
   /// Ids observed so far, ascending.
   [[nodiscard]] std::vector<int> targets() const;
   /// A target's window, oldest first (empty for an id never observed).
