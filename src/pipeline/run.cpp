@@ -8,8 +8,8 @@
 #include "flyloc/core/check.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/estimation/estimators.hpp"
+#include "flyloc/pipeline/session.hpp"
 #include "flyloc/pipeline/telemetry_sync.hpp"
-#include "flyloc/pipeline/wind.hpp"
 
 namespace flyloc {
 namespace {
@@ -20,7 +20,9 @@ bool interpolates_detections(const RunConfig& c) {
   return c.detections && (c.poses.streams || c.poses.sync == FrameSync::kTime);
 }
 
-std::string validate_poses(const RunConfig& c) {
+// batch: run()'s inputs are in the configuration (frames to read, frame times); a session takes
+// them by push.
+std::string validate_poses(const RunConfig& c, bool batch) {
   const PoseConfig& p = c.poses;
   if (p.per_frame.has_value() == p.streams.has_value()) {
     return "poses: give exactly one of per_frame and streams";
@@ -40,7 +42,7 @@ std::string validate_poses(const RunConfig& c) {
   if (p.first_frame_time_s && !p.fps) return "poses.first_frame_time_s goes with fps";
   const bool times_given = p.fps || !p.frame_times.empty();
   if (interpolates_detections(c)) {
-    if (!times_given) {
+    if (batch && !times_given) {
       return "poses.frame_times: interpolating the poses needs each frame's time: give frame_times or fps";
     }
   } else if (times_given) {
@@ -63,26 +65,26 @@ std::string validate_poses(const RunConfig& c) {
   return {};
 }
 
-}  // namespace
-
-std::string RunConfig::validate() const {
-  if (!camera) return "camera must be set";
-  if (detections.has_value() == pixels.has_value()) return "detections or pixels: give exactly one";
-  if (auto bad = validate_poses(*this); !bad.empty()) return bad;
-  if (pixels) {
-    if (!pixels->frames) return "pixels.frames must be set";
+std::string validate_config(const RunConfig& c, bool batch) {
+  if (!c.camera) return "camera must be set";
+  if (c.detections.has_value() == c.pixels.has_value()) return "detections or pixels: give exactly one";
+  if (auto bad = validate_poses(c, batch); !bad.empty()) return bad;
+  if (const auto& pixels = c.pixels) {
+    if (batch && !pixels->frames) return "pixels.frames must be set";
     if (!pixels->detector) return "pixels.detector must be set";
-    if (poses.streams) {
-      return "poses.streams: frames are matched to a pose per frame (sync time interpolates it)";
-    }
     if (pixels->full_frame_every < 1) return "pixels.full_frame_every must be at least 1";
     if (auto bad = pixels->tracker.validate(); !bad.empty()) return "pixels.tracker." + bad;
-  } else if (longest_track_only) {
+  } else if (c.longest_track_only) {
     return "longest_track_only picks the longest track tracked in pixels; detections are localized by their ids";
   }
-  if (auto bad = localize.validate(); !bad.empty()) return "localize." + bad;
+  if (auto bad = c.localize.validate(); !bad.empty()) return "localize." + bad;
   return {};
 }
+
+}  // namespace
+
+std::string RunConfig::validate() const { return validate_config(*this, true); }
+std::string RunConfig::validate_session() const { return validate_config(*this, false); }
 
 RunAssumptions assumptions_of(const RunConfig& c) {
   RunAssumptions a;
@@ -134,20 +136,28 @@ RunAssumptions assumptions_of(const RunConfig& c) {
 
 namespace {
 
-// A pose per frame as streams (each sample both a position and an attitude), to interpolate.
-TelemetryStreams as_streams(const Telemetry& t, const std::string& source) {
-  TelemetryStreams s;
-  s.origin = t.origin;
-  s.position_source = s.attitude_source = source;
-  for (const CameraSample& c : t.samples) {
-    s.positions.push_back({c.time_s, c.T_world_cam.t, 0, c.agl_m});
-    s.attitudes.push_back({c.time_s, Quat(c.T_world_cam.R).normalized(), 0});
+// Pushes the configuration's inputs into a session whose poses are all there (closed): the
+// detections frame by frame (at their frame times when interpolated, with at_frame's frame), or
+// every frame of the source. The frame times are looked up first, then the streams checked, then
+// the frames posed in order: the order run() has always reported bad input in.
+void push_inputs(RunSession& session, const RunConfig& c, const std::function<void(int, int)>& progress) {
+  if (c.pixels) {
+    (void)session.close_poses();
+    FrameSource& frames = *c.pixels->frames;
+    const int total = frames.count().value_or(0);
+    while (auto f = frames.next()) {
+      (void)session.push_frame(*f);
+      if (progress) progress(session.frames_posed(), total);
+    }
+    return;
   }
-  return s;
-}
-
-// The poses interpolated at the times of the frames that have detections (and at_frame).
-Telemetry interpolated_poses(const RunConfig& c) {
+  std::map<int, std::vector<Detection>> by_frame;
+  for (const Detection& d : *c.detections) by_frame[d.frame].push_back(d);
+  if (!interpolates_detections(c)) {
+    (void)session.close_poses();
+    for (const auto& [frame, dets] : by_frame) (void)session.push_detections({frame, 0, 0}, dets);
+    return;
+  }
   const PoseConfig& p = c.poses;
   std::map<int, std::pair<std::string, int>> needed;  // frame -> where it was asked for
   for (const Detection& d : *c.detections) needed.try_emplace(d.frame, c.detections_source, d.source_line);
@@ -169,14 +179,12 @@ Telemetry interpolated_poses(const RunConfig& c) {
       times.push_back(it->second);
     }
   }
-  const TelemetryStreams streams = p.streams ? *p.streams : as_streams(*p.per_frame, p.source);
-  return sync_telemetry(streams, times, p.time_offset_s, p.fps ? "fps" : p.frame_times_source);
-}
-
-// The pose per frame, wind-corrected when it holds still-air baselines.
-Telemetry per_frame_poses(const PoseConfig& p) {
-  if (!p.baselines || !p.wind_mps) return *p.per_frame;
-  return correct_baselines_for_wind(*p.per_frame, *p.wind_mps, p.flight_direction);
+  (void)session.close_poses();
+  static const std::vector<Detection> kNone;
+  for (const FrameTime& t : times) {
+    const auto it = by_frame.find(t.frame);
+    (void)session.push_detections(t, it == by_frame.end() ? kNone : it->second);
+  }
 }
 
 }  // namespace
@@ -184,36 +192,16 @@ Telemetry per_frame_poses(const PoseConfig& p) {
 Telemetry detection_poses(const RunConfig& c) {
   if (const std::string bad = c.validate(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
   FLYLOC_CHECK(c.detections.has_value(), "detection_poses needs detections");
-  return interpolates_detections(c) ? interpolated_poses(c) : per_frame_poses(c.poses);
+  RunSession session(c, {.stream = false});
+  push_inputs(session, c, {});
+  return session.poses();
 }
 
 RunRecord run(const RunConfig& c, const std::function<void(int, int)>& progress) {
   if (const std::string bad = c.validate(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
-  RunRecord r;
-  if (c.detections) {
-    r.telemetry = detection_poses(c);
-    r.tracks = *c.detections;
-    r.result = localize({*c.camera, r.telemetry, r.tracks, c.detections_source}, c.localize);
-  } else {
-    TrackLocalizeOptions to;
-    to.localize = c.localize;
-    to.tracker = c.pixels->tracker;
-    to.sync = c.poses.sync;
-    to.time_offset_s = c.poses.time_offset_s;
-    to.restrict_to_predictions = c.pixels->restrict_to_predictions;
-    to.full_frame_every = c.pixels->full_frame_every;
-    to.longest_track_only = c.longest_track_only;
-    const Telemetry poses = per_frame_poses(c.poses);
-    TrackLocalizeResult t = track_and_localize(*c.pixels->frames, *c.pixels->detector, *c.camera, poses, to, progress);
-    r.result = std::move(t.result);
-    r.telemetry = std::move(t.telemetry);
-    r.tracks = std::move(t.tracks);
-    r.raw = std::move(t.raw);
-    r.frames = t.frames;
-    r.full_frame_searches = t.full_frame_searches;
-  }
-  r.result.assumptions = assumptions_of(c);
-  return r;
+  RunSession session(c, {.stream = false});
+  push_inputs(session, c, progress);
+  return session.finish();
 }
 
 }  // namespace flyloc

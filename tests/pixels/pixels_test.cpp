@@ -4,12 +4,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <random>
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/detection/detector.hpp"
 #include "flyloc/detection/make_detector.hpp"
+#include "flyloc/pipeline/session.hpp"
 #include "flyloc/pipeline/track_localize.hpp"
 #include "flyloc/render/annotate.hpp"
 #include "flyloc/render/renderer.hpp"
@@ -226,6 +230,160 @@ TEST(TrackAndLocalize, SyncByTimeMatchesDirectLocalization) {
   to.time_offset_s = -5.0;
   MemoryFrameSource again(frames);
   EXPECT_THROW((void)track_and_localize(again, *det, s.camera, s.telemetry, to), InputError);
+}
+
+// The run frame by frame from pixels (pipeline/session.hpp), on blank frames with replayed
+// detections (the tracker's work without the detector's cost).
+struct Replayed {
+  sim::SimulationOutput sim = sim::simulate(*sim::preset("two-targets"));
+  std::vector<Frame> frames;
+  std::unique_ptr<detection::Detector> detector;
+  Replayed() {
+    for (const auto& c : sim.telemetry.samples) {
+      frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s, ImageBGR(sim.camera.width(), sim.camera.height())});
+    }
+    detection::DetectorOptions d;
+    d.kind = "mot";
+    d.mot = sim.detections;
+    detector = detection::make_detector(d);
+  }
+  RunConfig config(MemoryFrameSource* source) const {
+    RunConfig c;
+    c.camera = &sim.camera;
+    c.poses.per_frame = sim.telemetry;
+    PixelConfig px;
+    px.frames = source;
+    px.detector = detector.get();
+    c.pixels = px;
+    c.localize.method = Method::kAuto;
+    return c;
+  }
+};
+
+// Each confirmed track answers at each frame it is seen in, from its confirmation on, with its
+// tentative frames in its window; no number before the method's fewest frames; the last answer
+// of a track is the batch's for it, bit for bit (the window holds all its frames).
+TEST(RunSessionPixels, StreamingEndsAtTheBatchAnswerOfEachTrack) {
+  Replayed f;
+  MemoryFrameSource batch_frames(f.frames);
+  const RunRecord batch = run(f.config(&batch_frames));
+  ASSERT_EQ(batch.result.targets.size(), 2u);
+
+  Replayed g;  // a fresh replaying detector
+  RunSession session(g.config(nullptr));
+  (void)session.close_poses();
+  std::vector<StreamEstimate> all;
+  for (const Frame& frame : g.frames) {
+    for (const StreamEstimate& e : session.push_frame(frame)) {
+      if (!all.empty()) {
+        EXPECT_TRUE(e.frame > all.back().frame || (e.frame == all.back().frame && e.id > all.back().id))
+            << "by frame, then id";
+      }
+      all.push_back(e);
+    }
+  }
+  const RunRecord finished = session.finish();
+  ASSERT_EQ(finished.tracks.size(), batch.tracks.size());
+  for (std::size_t i = 0; i < batch.tracks.size(); ++i) {
+    EXPECT_EQ(finished.tracks[i].frame, batch.tracks[i].frame);
+    EXPECT_EQ(finished.tracks[i].id, batch.tracks[i].id);
+    EXPECT_TRUE(finished.tracks[i].box.center() == batch.tracks[i].box.center());
+  }
+  std::map<int, StreamEstimate> last;
+  std::map<int, int> first_observations;
+  for (const StreamEstimate& e : all) {
+    if (e.observations < min_frames(Method::kAuto)) {
+      EXPECT_EQ(e.estimate.status, Status::kInsufficient);
+    }
+    if (e.estimate.ok()) {
+      EXPECT_GE(e.observations, min_frames(Method::kAuto));
+    }
+    first_observations.try_emplace(e.id, e.observations);
+    last.insert_or_assign(e.id, e);
+  }
+  ASSERT_EQ(last.size(), 2u);
+  for (const auto& [id, n] : first_observations) {
+    EXPECT_GE(n, tracking::TrackerOptions{}.min_hits) << "track " << id << " starts with its tentative frames";
+  }
+  for (const TargetResult& t : batch.result.targets) {
+    ASSERT_TRUE(last.contains(t.id)) << t.id;
+    const StreamEstimate& e = last.at(t.id);
+    ASSERT_TRUE(t.estimate.ok()) << t.estimate.message;
+    EXPECT_EQ(e.observations, t.detections);
+    EXPECT_EQ(e.frame, t.estimate.state.frame);
+    EXPECT_TRUE(e.estimate.state.position == t.estimate.state.position) << t.id;
+    EXPECT_TRUE(e.estimate.state.covariance == t.estimate.state.covariance) << t.id;
+  }
+  ASSERT_EQ(finished.result.targets.size(), batch.result.targets.size());
+  for (std::size_t i = 0; i < batch.result.targets.size(); ++i) {
+    EXPECT_TRUE(finished.result.targets[i].estimate.state.position == batch.result.targets[i].estimate.state.position);
+  }
+}
+
+// Poses that come two frames after their frames: the frames wait, and are tracked in order when
+// their pose comes; the record is the batch's.
+TEST(RunSessionPixels, FramesWaitForLatePoses) {
+  Replayed f;
+  MemoryFrameSource batch_frames(f.frames);
+  const RunRecord batch = run(f.config(&batch_frames));
+
+  Replayed g;
+  RunConfig c = g.config(nullptr);
+  c.poses.per_frame->samples.clear();
+  RunSession session(c, {.stream = false});
+  const auto& poses = g.sim.telemetry.samples;
+  for (std::size_t i = 0; i < g.frames.size(); ++i) {
+    (void)session.push_frame(g.frames[i]);
+    if (i >= 2) (void)session.push_pose(poses[i - 2]);
+    EXPECT_EQ(session.frames_waiting(), i >= 2 ? 2 : static_cast<int>(i) + 1);
+  }
+  (void)session.push_pose(poses[poses.size() - 2]);
+  (void)session.push_pose(poses.back());
+  EXPECT_EQ(session.frames_waiting(), 0);
+  const RunRecord r = session.finish();
+  EXPECT_EQ(r.frames, batch.frames);
+  ASSERT_EQ(r.tracks.size(), batch.tracks.size());
+  for (std::size_t i = 0; i < r.tracks.size(); ++i) EXPECT_EQ(r.tracks[i].id, batch.tracks[i].id);
+  ASSERT_EQ(r.result.targets.size(), batch.result.targets.size());
+  for (std::size_t i = 0; i < r.result.targets.size(); ++i) {
+    EXPECT_TRUE(r.result.targets[i].estimate.state.position == batch.result.targets[i].estimate.state.position);
+  }
+}
+
+// Pixels posed from position and attitude streams (by time): at rates that sample every frame's
+// instant (10 and 50 Hz for 5 Hz frames), the poses of the true per-frame telemetry.
+TEST(RunSessionPixels, StreamsPoseFramesByTime) {
+  Replayed f;
+  const sim::Scenario sc = *sim::preset("two-targets");
+  const double t_end = f.sim.true_telemetry.samples.back().time_s;
+  TelemetryStreams streams;
+  for (int k = 0; k <= static_cast<int>(std::lround(t_end * 10)) + 1; ++k) {
+    streams.positions.push_back({k / 10.0, sim::camera_pose_at(sc.flight, k / 10.0).T_world_cam.t, 0});
+  }
+  for (int k = 0; k <= static_cast<int>(std::lround(t_end * 50)) + 1; ++k) {
+    streams.attitudes.push_back({k / 50.0, Quat(sim::camera_pose_at(sc.flight, k / 50.0).T_world_cam.R), 0});
+  }
+  MemoryFrameSource a(f.frames);
+  RunConfig by_frame = f.config(&a);
+  by_frame.poses.per_frame = f.sim.true_telemetry;
+  const RunRecord want = run(by_frame);
+  Replayed g;
+  MemoryFrameSource b(g.frames);
+  RunConfig by_time = g.config(&b);
+  by_time.poses.per_frame.reset();
+  by_time.poses.streams = streams;
+  ASSERT_EQ(by_time.validate(), "");
+  const RunRecord got = run(by_time);
+  ASSERT_EQ(got.telemetry.samples.size(), want.telemetry.samples.size());
+  for (std::size_t i = 0; i < got.telemetry.samples.size(); ++i) {
+    EXPECT_LT((got.telemetry.samples[i].T_world_cam.t - want.telemetry.samples[i].T_world_cam.t).norm(), 1e-9);
+  }
+  ASSERT_EQ(got.result.targets.size(), want.result.targets.size());
+  for (std::size_t i = 0; i < got.result.targets.size(); ++i) {
+    EXPECT_LT((got.result.targets[i].estimate.state.position - want.result.targets[i].estimate.state.position).norm(),
+              1e-6);
+  }
+  EXPECT_EQ(got.result.assumptions->pose_sync, "time");
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ struct PoseConfig {
   /// A pose per frame (telemetry rows, or calibrated baselines): matched to the frames by frame
   /// number (sync kFrame), or interpolated at the frame times (sync kTime).
   std::optional<Telemetry> per_frame;
-  /// Position and attitude streams at their own rates, interpolated at the frame times.
+  /// Position and attitude streams at their own rates, interpolated at the frame times (the
+  /// detections': frame_times or fps; pixels: each frame's own time).
   std::optional<TelemetryStreams> streams;
   FrameSync sync = FrameSync::kFrame;  ///< per_frame only: streams are always matched by time
   double time_offset_s = 0;            ///< camera clock minus telemetry clock, s
@@ -75,12 +76,17 @@ struct RunConfig {
   /// Empty when the configuration can run; else a sentence starting with the field's path
   /// ("poses.fps must be positive", "detections or pixels: give exactly one").
   [[nodiscard]] std::string validate() const;
+  /// validate() for a RunSession (pipeline/session.hpp), which takes the inputs by push: the
+  /// same checks but for pixels.frames and the frame times of interpolated detections, which
+  /// the pushes bring.
+  [[nodiscard]] std::string validate_session() const;
 };
 
 struct RunRecord {
   LocalizeResult result;            ///< the estimates, with result.assumptions set
   Telemetry telemetry;              ///< the pose used for each frame, by frame number
-  std::vector<Detection> tracks;    ///< the detections localized (ids = target ids)
+  /// The detections localized (ids = target ids): by frame, a frame's in the order given.
+  std::vector<Detection> tracks;
   std::vector<Detection> raw;       ///< pixels: every detector output (id -1)
   int frames = 0;                   ///< pixels: frames processed
   int full_frame_searches = 0;      ///< pixels: frames searched whole
@@ -94,10 +100,12 @@ struct RunRecord {
 /// InputError as run() does.
 [[nodiscard]] Telemetry detection_poses(const RunConfig& config);
 
-/// Runs the configuration. Throws InputError for a configuration validate() rejects (source
-/// "run configuration", the field in the message) and for bad data: a frame without a pose, a
-/// frame time outside the telemetry, a box outside the image. progress(done, total or 0) after
-/// each frame of pixels, if set.
+/// Runs the configuration: a RunSession (pipeline/session.hpp) with every pose of the
+/// configuration, fed its frames or detections in frame order and finished, so a run and a
+/// session on the same inputs give the same record. Throws InputError for a configuration
+/// validate() rejects (source "run configuration", the field in the message) and for bad data: a
+/// frame without a pose, a frame time outside the telemetry, a box outside the image.
+/// progress(done, total or 0) after each frame of pixels, if set.
 [[nodiscard]] RunRecord run(const RunConfig& config, const std::function<void(int, int)>& progress = {});
 
 }  // namespace flyloc
