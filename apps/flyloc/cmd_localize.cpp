@@ -199,7 +199,7 @@ void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
 
 void run(const LocalizeArgs& a, const CLI::App& c) {
   check_applicable(a, c);
-  if (a.stream) check_stream_flags(c, !a.video.empty() || !a.images.empty());
+  if (a.stream) check_stream_flags(c, a.target == "auto");
   const bool json_to_stdout = a.out.empty() || a.out == "-";
   check_output_files({{"--out", json_to_stdout ? "" : a.out}, {"--detections-out", a.detections_out},
                       {"--geojson", a.geojson}, {"--kml", a.kml}, {"--csv", a.csv}, {"--report", a.report}});
@@ -267,6 +267,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                               {"poses.baselines", "--baselines"}, {"localize.target", "--target"},
                               {"longest_track_only", "--target"}},
               "localize");
+  if (a.stream && pixels) return write_stream(rc, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
   if (a.stream) {
     const Telemetry poses = detection_poses(rc);
     check_geo_flags(a, poses);
@@ -376,7 +377,7 @@ void add_localize(CLI::App& app) {
   c->add_flag("--quiet", a->quiet, "no table on stdout when --out is given");
   c->add_flag("--stream", a->stream,
               "one JSON line per frame per target (flyloc.estimate/1), each target re-solved on its "
-              "recent frames as they arrive; with --detections");
+              "recent frames as they arrive (--detections, --video or --images)");
   c->callback([a, c] { run(*a, *c); });
 }
 
