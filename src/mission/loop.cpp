@@ -11,6 +11,7 @@
 #include "flyloc/detection/make_detector.hpp"
 #include "flyloc/mission/mission.hpp"
 #include "flyloc/pipeline/localize.hpp"
+#include "flyloc/pipeline/session.hpp"
 #include "flyloc/render/annotate.hpp"
 #include "flyloc/render/renderer.hpp"
 
@@ -229,8 +230,7 @@ class Mission {
     event("cycle_start", fmt::format("cycle {}: {}", k, m.name()));
     c.start_time_s = v_.now();
     c.first_frame = next_frame_;
-
-    std::vector<Frame> frames;
+    if (!o_.measurement_level) start_burst_session(c);
     const int runup_steps = static_cast<int>(std::lround(runup_s / o_.control_interval_s));
     const int steps = runup_steps + (o_.burst_frames - 1) * steps_per_frame_;
     Pose3 prev_pose;
@@ -239,7 +239,7 @@ class Mission {
       const int frame = is_frame ? next_frame_++ : 0;
       if (!advance(i < runup_steps ? Phase::kRunup : Phase::kBurst, frame)) return false;
       if (is_frame) {
-        capture(frame, frames, i > runup_steps ? &prev_pose : nullptr, prev_pose);
+        capture(frame, c, i > runup_steps ? &prev_pose : nullptr, prev_pose);
         if (progress_) progress_(fmt::format("cycle {}: burst", k), (i - runup_steps) / steps_per_frame_ + 1,
                                  o_.burst_frames);
       }
@@ -252,14 +252,33 @@ class Mission {
     event("burst_end", fmt::format("cycle {}: frames {}-{}", k, c.first_frame, c.last_frame));
     if (!command(Vec3::Zero(), yaw_toward(state_.p_world, guess_.position_at(state_.time_s)))) return false;
 
-    localize(c, std::move(frames));
+    localize(c);
     if (on_cycle_) on_cycle_(c);
     rec_.cycles.push_back(std::move(c));
     return true;
   }
 
+  // The burst's run frame by frame (pipeline/session.hpp): each frame detected and tracked as it
+  // is taken, with the pose the vehicle reported for it; its record is run()'s on the burst.
+  void start_burst_session(const CycleRecord& c) {
+    RunConfig rc;
+    rc.camera = &rec_.camera;
+    rc.camera_source = "simulated";
+    rc.poses.per_frame = Telemetry{};  // each frame's pose comes with it
+    rc.poses.source = "vehicle";
+    PixelConfig px;
+    px.detector = detector_.get();
+    px.detector_name = "hog";
+    px.source = "rendered";
+    rc.pixels = px;
+    rc.localize.pixel_sigma = o_.pixel_sigma;
+    rc.longest_track_only = true;
+    burst_.emplace(rc, SessionOptions{.stream = false});
+    burst_first_frame_ = c.first_frame;
+  }
+
   // Takes frame `frame` at the vehicle's current state: its pose, its truth, its detection or pixels.
-  void capture(int frame, std::vector<Frame>& frames, const Pose3* prev, Pose3& prev_out) {
+  void capture(int frame, CycleRecord& cycle_record, const Pose3* prev, Pose3& prev_out) {
     const Pose3 T_world_cam = vehicle::camera_pose(state_, o_.mount);
     const CameraSample sample{frame, state_.time_s, T_world_cam, std::nullopt};
     rec_.telemetry.samples.push_back(sample);
@@ -301,37 +320,20 @@ class Mission {
     view.truth = clutter_path_;
     view.truth.insert(view.truth.end(), rec_.truth.begin(), rec_.truth.end());
     auto rf = renderer_->render(world_, view, frame);
-    frames.push_back({static_cast<int>(frames.size()), frame, state_.time_s, std::move(rf.image)});
+    const int index = frame - burst_first_frame_;
+    Frame f{index, frame, state_.time_s, std::move(rf.image)};
+    (void)burst_->push_pose(sample);
+    (void)burst_->push_frame(f);
+    // The burst's first, middle and last frame for the record.
+    for (const int at : {0, o_.burst_frames / 2, o_.burst_frames - 1}) {
+      if (index == at) cycle_record.sample_frames.push_back(f);
+    }
   }
 
-  void localize(CycleRecord& c, std::vector<Frame> frames) {
-    Telemetry burst_tel;
-    for (const auto& s : rec_.telemetry.samples) {
-      if (s.frame >= c.first_frame) burst_tel.samples.push_back(s);
-    }
+  void localize(CycleRecord& c) {
     if (!o_.measurement_level) {
-      const std::size_t n = frames.size();
-      for (std::size_t i : {std::size_t{0}, n / 2, n - 1}) {
-        if (i < n) c.sample_frames.push_back(frames[i]);
-      }
-      MemoryFrameSource source(std::move(frames));
-      RunConfig rc;
-      rc.camera = &rec_.camera;
-      rc.camera_source = "simulated";
-      rc.poses.per_frame = burst_tel;
-      rc.poses.source = "vehicle";
-      PixelConfig px;
-      px.frames = &source;
-      px.detector = detector_.get();
-      px.detector_name = "hog";
-      px.source = "rendered";
-      rc.pixels = px;
-      rc.localize.pixel_sigma = o_.pixel_sigma;
-      rc.longest_track_only = true;
-      const int k = c.index;
-      c.burst = run(rc, [&](int done, int total) {
-        if (progress_) progress_(fmt::format("cycle {}: detect, track", k), done, total);
-      });
+      c.burst = burst_->finish();
+      burst_.reset();
       // The longest confirmed track is the target; one detection per frame.
       if (!c.burst->result.targets.empty()) {
         const int id = c.burst->result.targets.front().id;
@@ -429,6 +431,8 @@ class Mission {
   SeededRandom rng_;
   std::optional<render::Renderer> renderer_;
   std::unique_ptr<detection::Detector> detector_;
+  std::optional<RunSession> burst_;  // pixels: the burst being taken
+  int burst_first_frame_ = 0;
   MissionRecord rec_;
   vehicle::VehicleState state_;
   TargetState guess_;
