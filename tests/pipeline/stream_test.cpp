@@ -6,9 +6,11 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <span>
 #include <vector>
 
 #include "flyloc/core/error.hpp"
+#include "flyloc/pipeline/localize.hpp"
 #include "flyloc/pipeline/stream.hpp"
 #include "flyloc/sim/scenario.hpp"
 
@@ -192,6 +194,33 @@ TEST(StreamLocalizer, AnInvalidObservationFailsItsFrameOnly) {
   EXPECT_EQ(stream.window(1).size(), 39u);
 }
 
+// A target known only later (a track confirmed after its tentative frames): its earlier frames
+// added, the next push answers as if they had been pushed, bit for bit.
+TEST(StreamLocalizer, EarlierObservationsJoinTheWindowOfANewTarget) {
+  const auto out = simulated("paper");
+  const auto obs = observations_for({out.camera, out.telemetry, out.detections, "sim"}, 1, 3.0);
+  ASSERT_GT(obs.size(), 10u);
+  StreamLocalizer pushed(options());
+  std::vector<StreamEstimate> want;
+  for (const Observation& o : obs) want = pushed.push(o.frame, o.time_s, std::vector<TargetObservation>{{1, o}});
+
+  StreamLocalizer late(options());
+  const std::size_t k = 6;
+  for (std::size_t i = 0; i < k; ++i) {
+    EXPECT_TRUE(late.push(obs[i].frame, obs[i].time_s, {}).empty());  // frames without the target yet
+  }
+  late.add_earlier(1, std::span(obs).first(k));
+  EXPECT_EQ(late.window(1).size(), k);
+  std::vector<StreamEstimate> got;
+  for (std::size_t i = k; i < obs.size(); ++i) {
+    got = late.push(obs[i].frame, obs[i].time_s, std::vector<TargetObservation>{{1, obs[i]}});
+    ASSERT_EQ(got.size(), 1u);
+    EXPECT_EQ(got[0].observations, static_cast<int>(i) + 1);
+  }
+  ASSERT_EQ(want.size(), 1u);
+  expect_same_estimate(got[0].estimate, want[0].estimate, "the last frame");
+}
+
 TEST(StreamLocalizer, AFrameWithoutTargetsAnswersNothing) {
   StreamLocalizer stream({});
   EXPECT_TRUE(stream.push(1, 0.0, {}).empty());
@@ -204,6 +233,14 @@ TEST(StreamLocalizerDeathTest, FramesMustIncrease) {
   EXPECT_DEATH((void)stream.push(3, 0.6, {}), "increase");
   EXPECT_DEATH((void)stream.push(4, 0.4, {}), "increase");
   EXPECT_DEATH(StreamLocalizer(options(kStreamWindowFrames, 0)), "valid options");
+  // Earlier observations: of a target not observed yet, and not after the last frame pushed.
+  const auto out = simulated("paper");
+  const auto obs = observations_for({out.camera, out.telemetry, out.detections, "sim"}, 1, 3.0);
+  ASSERT_GT(obs.size(), 5u);
+  StreamLocalizer late({});
+  (void)late.push(obs[2].frame, obs[2].time_s, std::vector<TargetObservation>{{1, obs[2]}});
+  EXPECT_DEATH(late.add_earlier(1, std::span(obs).first(2)), "not observed yet");
+  EXPECT_DEATH(late.add_earlier(2, std::span(obs).subspan(3, 2)), "last frame pushed");
 }
 
 TEST(StreamOptions, ValidateNamesTheField) {
