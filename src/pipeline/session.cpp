@@ -99,7 +99,8 @@ struct RunSession::State {
     if (config.poses.baselines && config.poses.wind_mps && *config.poses.wind_mps != 0) {
       // correct_baselines_for_wind, one sample at a time: t0 is the first sample's time.
       if (!first_pose_time) first_pose_time = c.time_s;
-      c.T_world_cam.t += *config.poses.wind_mps * (c.time_s - *first_pose_time) * config.poses.flight_direction.normalized();
+      const Vec3 u = config.poses.flight_direction.normalized();
+      c.T_world_cam.t += *config.poses.wind_mps * (c.time_s - *first_pose_time) * u;
     }
     if (kind == PoseKind::kStreams) {
       streams.positions.push_back(position_of(c));
@@ -344,7 +345,9 @@ struct RunSession::State {
 
 RunSession::RunSession(const RunConfig& config, SessionOptions options) : s_(std::make_unique<State>()) {
   if (std::string bad = config.validate_session(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
-  if (std::string bad = options.validate(); !bad.empty()) throw InputError("run configuration", 0, "", "session." + bad);
+  if (std::string bad = options.validate(); !bad.empty()) {
+    throw InputError("run configuration", 0, "", "session." + bad);
+  }
   State& s = *s_;
   s.config = config;
   if (s.config.detections) s.config.detections->clear();  // they come by push
@@ -356,8 +359,9 @@ RunSession::RunSession(const RunConfig& config, SessionOptions options) : s_(std
     s.streams = *p.streams;
   } else if (p.sync == FrameSync::kFrame) {
     s.kind = PoseKind::kByFrame;
-    s.per_frame = (p.baselines && p.wind_mps) ? correct_baselines_for_wind(*p.per_frame, *p.wind_mps, p.flight_direction)
-                                             : *p.per_frame;
+    s.per_frame = (p.baselines && p.wind_mps)
+                      ? correct_baselines_for_wind(*p.per_frame, *p.wind_mps, p.flight_direction)
+                      : *p.per_frame;
     if (!p.per_frame->samples.empty()) s.first_pose_time = p.per_frame->samples.front().time_s;
   } else if (s.pixels) {
     s.kind = PoseKind::kPerFrameAtTime;
@@ -403,10 +407,11 @@ std::vector<StreamEstimate> RunSession::push_pose(const CameraSample& pose) {
     last = s.per_frame.samples.back().time_s;
   }
   s.check_pushed_time(pose.time_s, last, source, 0);
-  if (s.kind == PoseKind::kByFrame && !s.per_frame.samples.empty() && !(pose.frame > s.per_frame.samples.back().frame)) {
+  const auto& given = s.per_frame.samples;
+  if (s.kind == PoseKind::kByFrame && !given.empty() && !(pose.frame > given.back().frame)) {
     throw InputError(source, 0, "frame",
                      fmt::format("frame {} after frame {}: poses must come in frame order", pose.frame,
-                                 s.per_frame.samples.back().frame));
+                                 given.back().frame));
   }
   if (!(pose.T_world_cam.t.allFinite() && pose.T_world_cam.R.allFinite())) {
     throw InputError(source, 0, "", fmt::format("the pose of frame {} is not finite", pose.frame));

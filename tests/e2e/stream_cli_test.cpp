@@ -173,10 +173,11 @@ class StreamPixelsCli : public ::testing::Test {
   // the running test).
   static void prepare() {
     sb_ = new Sandbox();
-    const Outcome sim = sb_->run({"simulate", "--preset", "paper", "--seed", "4", "--out", sb_->path("sim"), "--quiet"});
+    const Outcome sim =
+        sb_->run({"simulate", "--preset", "paper", "--seed", "4", "--out", sb_->path("sim"), "--quiet"});
     ASSERT_EQ(sim.code, 0) << sim;
-    const Outcome r = sb_->run({"render", "--scenario", sb_->path("sim") + "/scenario.json", "--out", sb_->path("flight"),
-                                "--video", sb_->path("flight") + "/flight.avi", "--quiet"});
+    const Outcome r = sb_->run({"render", "--scenario", sb_->path("sim") + "/scenario.json", "--out",
+                                sb_->path("flight"), "--video", sb_->path("flight") + "/flight.avi", "--quiet"});
     ASSERT_EQ(r.code, 0) << r;
     // The video streamed to a file, once for the tests below.
     streamed_ = sb_->run(localize({"--video", flight() + "/flight.avi", "--stream", "--out", lines_file(),

@@ -168,8 +168,12 @@ TEST(RunSession, StreamsPushedLiveInterpolateAsTheBatch) {
     const double t_cam = offset + (frame - 1) / fps;
     EXPECT_TRUE(session.push_detections({frame, t_cam, 0}, dets).empty());  // no answers: not streaming
     const double t = t_cam - offset - 0.3;  // the telemetry lags the frames by 0.3 s
-    while (p < streams.positions.size() && streams.positions[p].time_s <= t) (void)session.push_position(streams.positions[p++]);
-    while (a < streams.attitudes.size() && streams.attitudes[a].time_s <= t) (void)session.push_attitude(streams.attitudes[a++]);
+    while (p < streams.positions.size() && streams.positions[p].time_s <= t) {
+      (void)session.push_position(streams.positions[p++]);
+    }
+    while (a < streams.attitudes.size() && streams.attitudes[a].time_s <= t) {
+      (void)session.push_attitude(streams.attitudes[a++]);
+    }
     EXPECT_GT(session.frames_waiting(), 0);
   }
   while (p < streams.positions.size()) (void)session.push_position(streams.positions[p++]);

@@ -240,7 +240,8 @@ struct Replayed {
   std::unique_ptr<detection::Detector> detector;
   Replayed() {
     for (const auto& c : sim.telemetry.samples) {
-      frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s, ImageBGR(sim.camera.width(), sim.camera.height())});
+      frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s,
+                        ImageBGR(sim.camera.width(), sim.camera.height())});
     }
     detection::DetectorOptions d;
     d.kind = "mot";
