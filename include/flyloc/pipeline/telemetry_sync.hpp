@@ -47,4 +47,14 @@ namespace flyloc {
 /// overlap in time.
 [[nodiscard]] Telemetry streams_as_samples(const TelemetryStreams& streams);
 
+/// The checks sync_telemetry makes of the streams before any frame: each has at least 2 samples
+/// and increasing times. Throws InputError as sync_telemetry.
+void check_telemetry_streams(const TelemetryStreams& streams);
+
+/// One frame's pose from streams that check_telemetry_streams accepts, as sync_telemetry gives
+/// it (frame by frame, for poses that arrive while the frames do: pipeline/session.hpp). Throws
+/// InputError as sync_telemetry for a time outside either stream's span.
+[[nodiscard]] CameraSample sync_frame(const TelemetryStreams& streams, const FrameTime& frame,
+                                      double time_offset_s);
+
 }  // namespace flyloc
