@@ -19,6 +19,7 @@
 #include "flyloc/io/case_truth.hpp"
 #include "flyloc/io/detections.hpp"
 #include "flyloc/io/telemetry.hpp"
+#include "parallel.hpp"
 #include "quantile.hpp"
 
 namespace flyloc::eval {
@@ -32,6 +33,7 @@ double chi_square_quantile(double dof, double p) {
 
 std::string CaseEvalOptions::validate() const {
   if (limit && *limit < 1) return "limit must be at least 1";
+  if (threads < 0) return "threads must be >= 0 (0: every core)";
   if (!(moved_threshold_m >= 0) || !std::isfinite(moved_threshold_m)) {
     return "moved_threshold_m must be a finite distance >= 0";
   }
@@ -279,15 +281,31 @@ CaseEvalResult run_case_eval(const std::string& dir, const CaseEvalOptions& opti
                          : fmt::format("holds no case folder whose name matches '{}'", options.cases_glob));
   }
   const int total = static_cast<int>(res.case_names.size());
-  for (int i = 0; i < total; ++i) {
-    const std::string& name = res.case_names[static_cast<std::size_t>(i)];
-    try {
-      auto rows = evaluate_case((fs::path(dir) / name).string(), options.localize, options.synthetic_control);
-      res.rows.insert(res.rows.end(), std::make_move_iterator(rows.begin()), std::make_move_iterator(rows.end()));
-    } catch (const InputError& e) {
-      res.input_errors.push_back({name, e.source(), e.field(), e.what()});
-    }
-    if (options.progress) options.progress(i + 1, total);
+  // Each case into its own slot (rows, or the input error), gathered in case order.
+  struct Slot {
+    std::vector<CaseRow> rows;
+    std::optional<CaseInputError> error;
+  };
+  std::vector<Slot> slots(res.case_names.size());
+  int done = 0;  // under parallel_for's mutex
+  detail::parallel_for(
+      total, options.threads,
+      [&](int i) {
+        const std::string& name = res.case_names[static_cast<std::size_t>(i)];
+        Slot& slot = slots[static_cast<std::size_t>(i)];
+        try {
+          slot.rows = evaluate_case((fs::path(dir) / name).string(), options.localize, options.synthetic_control);
+        } catch (const InputError& e) {
+          slot.error = CaseInputError{name, e.source(), e.field(), e.what()};
+        }
+      },
+      [&] {
+        if (options.progress) options.progress(++done, total);
+      });
+  for (Slot& slot : slots) {
+    res.rows.insert(res.rows.end(), std::make_move_iterator(slot.rows.begin()),
+                    std::make_move_iterator(slot.rows.end()));
+    if (slot.error) res.input_errors.push_back(std::move(*slot.error));
   }
   res.groups = group_stats(res.rows, options.moved_threshold_m);
   return res;

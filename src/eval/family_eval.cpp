@@ -18,6 +18,7 @@
 #include "flyloc/eval/case_eval.hpp"
 #include "flyloc/pipeline/localize.hpp"
 #include "flyloc/sim/scenario.hpp"
+#include "parallel.hpp"
 #include "quantile.hpp"
 
 namespace flyloc::eval {
@@ -192,6 +193,14 @@ double crlb_position_m(const std::optional<Mat6>& C) {
   return C ? std::sqrt(C->topLeftCorner<3, 3>().trace()) : NAN;
 }
 
+// One method in one trial; the errors are set only for an answer (status ok).
+struct MethodTrial {
+  Status status = Status::kFailed;
+  double crlb_m = NAN;  // crlb_position_m of the method's model; NaN without truth or where singular
+  double sq_err = NAN, range_err = NAN, nees = NAN;
+  int rejected = 0, false_frames = 0, false_rejected = 0;  // robust rows
+};
+
 struct Tally {
   int trials = 0, ok = 0, unobservable = 0, insufficient = 0, failed = 0;
   std::vector<double> sq_err, range_err, nees;
@@ -201,6 +210,32 @@ struct Tally {
   int crlb_regular = 0;
   double rejected_sum = 0;
   int false_frames = 0, false_rejected = 0;
+
+  // Trials must be added in trial order: the sums are then the same for any thread count.
+  void add(const MethodTrial& k) {
+    ++trials;
+    trial_sq_err.push_back(NAN);
+    if (std::isfinite(k.crlb_m)) {
+      crlb_sum += k.crlb_m;
+      ++crlb_regular;
+    }
+    switch (k.status) {
+      case Status::kOk: break;
+      case Status::kUnobservable: ++unobservable; return;
+      case Status::kInsufficient: ++insufficient; return;
+      case Status::kFailed: ++failed; return;
+    }
+    ++ok;
+    sq_err.push_back(k.sq_err);
+    trial_sq_err.back() = k.sq_err;
+    range_err.push_back(k.range_err);
+    nees.push_back(k.nees);
+    if (std::isinf(k.nees)) ++nees_infinite;
+    if (k.nees <= kChi2Dof3P95) ++covered;
+    rejected_sum += static_cast<double>(k.rejected);
+    false_frames += k.false_frames;
+    false_rejected += k.false_rejected;
+  }
 };
 
 double mean(const std::vector<double>& v) {
@@ -220,6 +255,7 @@ std::vector<std::string> family_names() {
 
 std::string FamilyEvalOptions::validate() const {
   if (trials < 1) return "trials must be at least 1";
+  if (threads < 0) return "threads must be >= 0 (0: every core)";
   if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
   if (const std::string why = estimate.validate(); !why.empty()) return "estimate." + why;
   for (const auto& name : families) {
@@ -240,7 +276,10 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
   if (result.options.families.empty()) result.options.families = family_names();
   const auto& names = result.options.families;
   const int total = opt.trials * static_cast<int>(names.size());
-  int done = 0;
+  int done = 0;  // under parallel_for's mutex
+  const auto trial_done = [&] {
+    if (opt.progress) opt.progress(++done, total);
+  };
 
   for (const auto& name : names) {
     const Family& fam = *find_family(name);
@@ -253,127 +292,122 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
     if (fam.size_prior) base.size_prior_m = Vec2(kSizePriorMean, kSizePriorSigma);
     std::vector<EstimateOptions> est(methods.size(), base);
     for (std::size_t m = 0; m < methods.size(); ++m) est[m].loss = methods[m].loss;
-    std::vector<Tally> tally(methods.size());
-
-    for (int t = 0; t < opt.trials; ++t) {
-      sc.seed = trial_seed(opt.seed, name, t);
-      if (fam.size_prior) {
-        SeededRandom rng(mix64(sc.seed ^ 0x5a5a5a5aULL));
-        sc.targets.front().height_m = std::max(0.5, kSizePriorMean + kSizePriorSigma * rng.normal());
-      }
-      // The ground: z = g . (xy - base_xy) through the target's base at its reference time, and
-      // the agl's common error (both zero without ground_draw).
-      Vec2 g = Vec2::Zero(), base_xy = Vec2::Zero();
-      double agl_error = 0;
-      sim::Scenario trial = sc;
-      if (fam.ground_draw) {
-        SeededRandom rng(mix64(sc.seed ^ 0x6a09e667f3bcc909ULL));
-        const double ts = std::tan(base.ground_slope_sigma_rad);
-        g = Vec2(ts * rng.normal(), ts * rng.normal());
-        agl_error = base.agl_sigma_m * rng.normal();
-        sim::TargetOptions& target = trial.targets.front();
-        base_xy = target.position.head<2>();
-        target.velocity.z() = g.dot(target.velocity.head<2>());
-      }
-      const sim::SimulationOutput out = sim::simulate(trial);
-      Telemetry telemetry = out.telemetry;
-      if (fam.agl) {
-        for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
-          const Vec3 c = out.true_telemetry.samples[i].T_world_cam.t;
-          telemetry.samples[i].agl_m = c.z() - g.dot(c.head<2>() - base_xy) + agl_error;
-        }
-      }
-      std::vector<Observation> obs =
-          observations_for({out.camera, telemetry, out.detections, "simulated"}, id, opt.pixel_sigma);
-      std::sort(obs.begin(), obs.end(), [](const Observation& a, const Observation& b) { return a.frame < b.frame; });
-      std::map<int, const TruthRow*> truth;
-      for (const auto& r : out.truth) {
-        if (r.id == id) truth[r.frame] = &r;
-      }
-      std::set<int> false_frames;
-      for (const auto& [frame, fid] : out.false_detections) {
-        if (fid == id) false_frames.insert(frame);
-      }
-
-      // The CRLBs of this trial's geometry: at the last observation's time, the truth there.
-      std::optional<Mat6> crlb_all, crlb_paper4;
-      std::map<Method, std::optional<Mat6>> crlb_upright;
-      TargetState truth_last;
-      double turn_at_last = 0;  // rad/s
-      const bool have_truth = !obs.empty() && truth.count(obs.back().frame);
-      if (have_truth) {
-        const TruthRow& r = *truth.at(obs.back().frame);
-        truth_last.frame = r.frame;
-        truth_last.time_s = r.time_s;
-        truth_last.position = r.p_world;
-        truth_last.velocity = r.v_world;
-        crlb_all = crlb(truth_last, obs);
-        // A target turning at the last observation: auto's bound is its turning model's.
-        const sim::TargetOptions& target = trial.targets.front();
-        if (target.motion == sim::TargetMotion::kCurved && r.time_s >= target.turn_start_s.value_or(-INFINITY) &&
-            r.time_s <= target.turn_end_s.value_or(INFINITY)) {
-          turn_at_last = deg2rad(target.turn_rate_deg_s);
-        }
-        if (obs.size() >= 4) {
-          const std::vector<Observation> four{obs[0], obs[1], obs[obs.size() - 2], obs.back()};
-          crlb_paper4 = crlb(truth_last, four);
-        }
-      }
-
-      for (std::size_t m = 0; m < methods.size(); ++m) {
-        const MethodSpec& spec = methods[m];
-        Tally& k = tally[m];
-        ++k.trials;
-        k.trial_sq_err.push_back(NAN);
-        if (have_truth) {
-          std::optional<Mat6> c;
-          if (upright(spec.method)) {
-            if (!crlb_upright.count(spec.method)) {
-              crlb_upright[spec.method] =
-                  upright_crlb(spec.method, truth_last, trial.targets.front().height_m, obs, base,
-                               spec.method == Method::kAuto ? turn_at_last : 0.0);
+    std::vector<std::vector<MethodTrial>> trials(static_cast<std::size_t>(opt.trials));
+    detail::parallel_for(
+        opt.trials, opt.threads,
+        [&](int t) {
+          std::vector<MethodTrial>& out = trials[static_cast<std::size_t>(t)];
+          out.resize(methods.size());
+          sim::Scenario trial = sc;
+          trial.seed = trial_seed(opt.seed, name, t);
+          if (fam.size_prior) {
+            SeededRandom rng(mix64(trial.seed ^ 0x5a5a5a5aULL));
+            trial.targets.front().height_m = std::max(0.5, kSizePriorMean + kSizePriorSigma * rng.normal());
+          }
+          // The ground: z = g . (xy - base_xy) through the target's base at its reference time, and
+          // the agl's common error (both zero without ground_draw).
+          Vec2 g = Vec2::Zero(), base_xy = Vec2::Zero();
+          double agl_error = 0;
+          if (fam.ground_draw) {
+            SeededRandom rng(mix64(trial.seed ^ 0x6a09e667f3bcc909ULL));
+            const double ts = std::tan(base.ground_slope_sigma_rad);
+            g = Vec2(ts * rng.normal(), ts * rng.normal());
+            agl_error = base.agl_sigma_m * rng.normal();
+            sim::TargetOptions& target = trial.targets.front();
+            base_xy = target.position.head<2>();
+            target.velocity.z() = g.dot(target.velocity.head<2>());
+          }
+          const sim::SimulationOutput sim_out = sim::simulate(trial);
+          Telemetry telemetry = sim_out.telemetry;
+          if (fam.agl) {
+            for (std::size_t i = 0; i < telemetry.samples.size(); ++i) {
+              const Vec3 c = sim_out.true_telemetry.samples[i].T_world_cam.t;
+              telemetry.samples[i].agl_m = c.z() - g.dot(c.head<2>() - base_xy) + agl_error;
             }
-            c = crlb_upright.at(spec.method);
-          } else {
-            c = spec.method == Method::kPaper ? crlb_paper4 : crlb_all;
           }
-          if (const double b = crlb_position_m(c); std::isfinite(b)) {
-            k.crlb_sum += b;
-            ++k.crlb_regular;
+          std::vector<Observation> obs =
+              observations_for({sim_out.camera, telemetry, sim_out.detections, "simulated"}, id, opt.pixel_sigma);
+          std::sort(obs.begin(), obs.end(),
+                    [](const Observation& a, const Observation& b) { return a.frame < b.frame; });
+          std::map<int, const TruthRow*> truth;
+          for (const auto& r : sim_out.truth) {
+            if (r.id == id) truth[r.frame] = &r;
           }
-        }
-        const Estimate e = estimate(spec.method, obs, est[m]);
-        switch (e.status) {
-          case Status::kOk: break;
-          case Status::kUnobservable: ++k.unobservable; continue;
-          case Status::kInsufficient: ++k.insufficient; continue;
-          case Status::kFailed: ++k.failed; continue;
-        }
-        const auto tr = truth.find(e.state.frame);
-        const auto cam = std::find_if(obs.begin(), obs.end(),
-                                      [&](const Observation& o) { return o.frame == e.state.frame; });
-        if (tr == truth.end() || cam == obs.end()) {  // not expected: the reference is a frame used
-          ++k.failed;
-          continue;
-        }
-        ++k.ok;
-        const Vec3 d = e.state.position - tr->second->p_world;
-        k.sq_err.push_back(d.squaredNorm());
-        k.trial_sq_err.back() = d.squaredNorm();
-        const double true_range = (tr->second->p_world - cam->camera_position()).norm();
-        const double range = (e.state.position - cam->camera_position()).norm();
-        k.range_err.push_back(std::abs(range - true_range) / true_range);
-        const double n = nees3(d, e.state.covariance.topLeftCorner<3, 3>());
-        k.nees.push_back(n);
-        if (std::isinf(n)) ++k.nees_infinite;
-        if (n <= kChi2Dof3P95) ++k.covered;
-        if (fam.robust_rows) {
-          k.rejected_sum += static_cast<double>(e.rejected_frames.size());
-          k.false_frames += static_cast<int>(false_frames.size());
-          for (const int f : e.rejected_frames) k.false_rejected += static_cast<int>(false_frames.count(f));
-        }
-      }
-      if (opt.progress) opt.progress(++done, total);
+          std::set<int> false_frames;
+          for (const auto& [frame, fid] : sim_out.false_detections) {
+            if (fid == id) false_frames.insert(frame);
+          }
+
+          // The CRLBs of this trial's geometry: at the last observation's time, the truth there.
+          std::optional<Mat6> crlb_all, crlb_paper4;
+          std::map<Method, std::optional<Mat6>> crlb_upright;
+          TargetState truth_last;
+          double turn_at_last = 0;  // rad/s
+          const bool have_truth = !obs.empty() && truth.count(obs.back().frame);
+          if (have_truth) {
+            const TruthRow& r = *truth.at(obs.back().frame);
+            truth_last.frame = r.frame;
+            truth_last.time_s = r.time_s;
+            truth_last.position = r.p_world;
+            truth_last.velocity = r.v_world;
+            crlb_all = crlb(truth_last, obs);
+            // A target turning at the last observation: auto's bound is its turning model's.
+            const sim::TargetOptions& target = trial.targets.front();
+            if (target.motion == sim::TargetMotion::kCurved && r.time_s >= target.turn_start_s.value_or(-INFINITY) &&
+                r.time_s <= target.turn_end_s.value_or(INFINITY)) {
+              turn_at_last = deg2rad(target.turn_rate_deg_s);
+            }
+            if (obs.size() >= 4) {
+              const std::vector<Observation> four{obs[0], obs[1], obs[obs.size() - 2], obs.back()};
+              crlb_paper4 = crlb(truth_last, four);
+            }
+          }
+
+          for (std::size_t m = 0; m < methods.size(); ++m) {
+            const MethodSpec& spec = methods[m];
+            MethodTrial& k = out[m];
+            if (have_truth) {
+              std::optional<Mat6> c;
+              if (upright(spec.method)) {
+                if (!crlb_upright.count(spec.method)) {
+                  crlb_upright[spec.method] =
+                      upright_crlb(spec.method, truth_last, trial.targets.front().height_m, obs, base,
+                                   spec.method == Method::kAuto ? turn_at_last : 0.0);
+                }
+                c = crlb_upright.at(spec.method);
+              } else {
+                c = spec.method == Method::kPaper ? crlb_paper4 : crlb_all;
+              }
+              k.crlb_m = crlb_position_m(c);
+            }
+            const Estimate e = estimate(spec.method, obs, est[m]);
+            k.status = e.status;
+            if (e.status != Status::kOk) continue;
+            const auto tr = truth.find(e.state.frame);
+            const auto cam = std::find_if(obs.begin(), obs.end(),
+                                          [&](const Observation& o) { return o.frame == e.state.frame; });
+            if (tr == truth.end() || cam == obs.end()) {  // not expected: the reference is a frame used
+              k.status = Status::kFailed;
+              continue;
+            }
+            const Vec3 d = e.state.position - tr->second->p_world;
+            k.sq_err = d.squaredNorm();
+            const double true_range = (tr->second->p_world - cam->camera_position()).norm();
+            const double range = (e.state.position - cam->camera_position()).norm();
+            k.range_err = std::abs(range - true_range) / true_range;
+            k.nees = nees3(d, e.state.covariance.topLeftCorner<3, 3>());
+            if (fam.robust_rows) {
+              k.rejected = static_cast<int>(e.rejected_frames.size());
+              k.false_frames = static_cast<int>(false_frames.size());
+              for (const int f : e.rejected_frames) k.false_rejected += static_cast<int>(false_frames.count(f));
+            }
+          }
+        },
+        trial_done);
+
+    std::vector<Tally> tally(methods.size());
+    for (const auto& t : trials) {  // in trial order
+      for (std::size_t m = 0; m < methods.size(); ++m) tally[m].add(t[m]);
     }
 
     FamilyRow row;

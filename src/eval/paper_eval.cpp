@@ -1,13 +1,14 @@
 #include "flyloc/eval/paper_eval.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <fmt/format.h>
 #include <map>
-#include <random>
 #include <nlohmann/json.hpp>
 
 #include "flyloc/core/hash.hpp"
+#include "flyloc/core/random.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
@@ -15,6 +16,7 @@
 #include "flyloc/pipeline/localize.hpp"
 #include "flyloc/pipeline/wind.hpp"
 #include "flyloc/sim/scenario.hpp"
+#include "parallel.hpp"
 #include "quantile.hpp"
 
 namespace flyloc::eval {
@@ -22,6 +24,7 @@ namespace flyloc::eval {
 std::string PaperEvalOptions::validate() const {
   const auto finite_at_least = [](double x, double low) { return std::isfinite(x) && x >= low; };
   if (trials < 1) return "trials must be at least 1";
+  if (threads < 0) return "threads must be >= 0 (0: every core)";
   if (!(pixel_sigma > 0) || !std::isfinite(pixel_sigma)) return "pixel_sigma must be a positive number";
   if (!(depth_m > 0) || !std::isfinite(depth_m)) return "depth_m must be a positive number";
   if (!finite_at_least(speed_mps, 0)) return "speed_mps must be a number >= 0";
@@ -81,9 +84,32 @@ Sample sample(const sim::Scenario& sc, double sigma_px) {
   return s;
 }
 
+// One method's answer in one trial (the metrics NaN where it gave none).
+struct Outcome {
+  bool returned = false;
+  bool flagged = false;  // 1-sigma range uncertainty above the range
+  double depth = NAN;    // paper_depth_error
+  double pos = NAN;      // horizontal_error
+};
+
+// One moving-target trial: paper, linear, mle; mle with the roll ignored; the three wind rows.
+struct MovingTrial {
+  std::array<Outcome, 3> methods;
+  Outcome roll_ignored;
+  std::array<Outcome, 3> wind;
+};
+
 struct Tally {
   std::vector<double> depth, pos;
   int trials = 0, returned = 0, flagged = 0;
+  void add(const Outcome& o) {
+    ++trials;
+    if (!o.returned) return;
+    ++returned;
+    if (o.flagged) ++flagged;
+    push_finite(depth, o.depth);
+    pos.push_back(o.pos);
+  }
   ErrorStats stats(const std::string& name) const {
     ErrorStats e;
     e.method = name;
@@ -156,8 +182,12 @@ WindSample wind_sample(const sim::Scenario& calm, double wind_mps, double gust_s
 PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
   PaperEvalResult result;
   result.options = opt;
+  result.options.progress = nullptr;
   const int total = opt.trials * static_cast<int>(opt.directions_deg.size() + opt.stationary_depths_m.size());
-  int done = 0;
+  int done = 0;  // under parallel_for's mutex
+  const auto trial_done = [&] {
+    if (opt.progress) opt.progress(++done, total);
+  };
   const std::vector<Method> methods{Method::kPaper, Method::kLinear, Method::kMle};
   EstimateOptions raw;
   raw.max_range_sigma_ratio = 1e12;  // evaluate the estimators themselves; the gate is counted
@@ -174,44 +204,51 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     DirectionRow row;
     row.direction_deg = preset.direction_deg;
     row.published = published_for(preset.direction_deg);
+    std::vector<MovingTrial> trials(static_cast<std::size_t>(opt.trials));
+    detail::parallel_for(
+        opt.trials, opt.threads,
+        [&](int t) {
+          sim::Scenario trial = sc;
+          trial.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
+          MovingTrial& out = trials[static_cast<std::size_t>(t)];
+          const Sample s = sample(trial, opt.pixel_sigma);
+          {
+            const Estimate e = estimate(Method::kMle, s.obs_roll_ignored, raw);
+            if (e.ok()) {
+              out.roll_ignored = {.returned = true, .flagged = false,
+                                  .depth = paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1),
+                                  .pos = horizontal_error(e.state.position, s.truth_at_last.p_world)};
+            }
+          }
+          {
+            const WindSample w = wind_sample(trial, opt.wind_mps, opt.gust_sigma_mps, opt.pixel_sigma);
+            const std::vector<Observation>* cases[3] = {&w.uncorrected, &w.corrected, &w.gps};
+            for (std::size_t k = 0; k < 3; ++k) {
+              const Estimate e = estimate(Method::kMle, *cases[k], raw);
+              if (!e.ok()) continue;
+              const Vec3 c1 = cases[k]->front().camera_position();
+              out.wind[k] = {.returned = true, .flagged = false,
+                             .depth = paper_depth_error(e.state.position, w.truth_at_last.p_world, c1),
+                             .pos = horizontal_error(e.state.position, w.truth_at_last.p_world)};
+            }
+          }
+          for (std::size_t m = 0; m < methods.size(); ++m) {
+            const Estimate e = estimate(methods[m], s.obs, raw);
+            if (!e.ok()) continue;
+            out.methods[m] = {.returned = true,
+                              .flagged = range_sigma(e.state, s.obs.back().camera_position()) > e.range_m,
+                              .depth = paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1),
+                              .pos = horizontal_error(e.state.position, s.truth_at_last.p_world)};
+          }
+        },
+        trial_done);
     std::vector<Tally> tally(methods.size());
     Tally roll_ignored;
     std::vector<Tally> wind(3);
-    for (int t = 0; t < opt.trials; ++t) {
-      sc.seed = mix(opt.seed, di * 100000 + static_cast<std::uint64_t>(t));
-      const Sample s = sample(sc, opt.pixel_sigma);
-      {
-        ++roll_ignored.trials;
-        const Estimate e = estimate(Method::kMle, s.obs_roll_ignored, raw);
-        if (e.ok()) {
-          ++roll_ignored.returned;
-          push_finite(roll_ignored.depth, paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
-          roll_ignored.pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
-        }
-      }
-      {
-        const WindSample w = wind_sample(sc, opt.wind_mps, opt.gust_sigma_mps, opt.pixel_sigma);
-        const std::vector<Observation>* cases[3] = {&w.uncorrected, &w.corrected, &w.gps};
-        for (int k = 0; k < 3; ++k) {
-          ++wind[k].trials;
-          const Estimate e = estimate(Method::kMle, *cases[k], raw);
-          if (!e.ok()) continue;
-          ++wind[k].returned;
-          const Vec3 c1 = cases[k]->front().camera_position();
-          push_finite(wind[k].depth, paper_depth_error(e.state.position, w.truth_at_last.p_world, c1));
-          wind[k].pos.push_back(horizontal_error(e.state.position, w.truth_at_last.p_world));
-        }
-      }
-      for (std::size_t m = 0; m < methods.size(); ++m) {
-        ++tally[m].trials;
-        const Estimate e = estimate(methods[m], s.obs, raw);
-        if (!e.ok()) continue;
-        ++tally[m].returned;
-        if (range_sigma(e.state, s.obs.back().camera_position()) > e.range_m) ++tally[m].flagged;
-        push_finite(tally[m].depth, paper_depth_error(e.state.position, s.truth_at_last.p_world, s.c1));
-        tally[m].pos.push_back(horizontal_error(e.state.position, s.truth_at_last.p_world));
-      }
-      if (opt.progress) opt.progress(++done, total);
+    for (const MovingTrial& t : trials) {  // in trial order
+      for (std::size_t m = 0; m < methods.size(); ++m) tally[m].add(t.methods[m]);
+      roll_ignored.add(t.roll_ignored);
+      for (std::size_t k = 0; k < 3; ++k) wind[k].add(t.wind[k]);
     }
     for (std::size_t m = 0; m < methods.size(); ++m) {
       row.methods.push_back(tally[m].stats(std::string(to_string(methods[m]))));
@@ -237,42 +274,51 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     StationaryRow row;
     row.depth_m = Z;
     const CameraModel cam = CameraModel::paper(1280, 720, 516.49);
-    std::vector<std::vector<double>> depth(4), err(4);
-    std::mt19937_64 rng(mix(opt.seed, 900000 + zi));
-    std::normal_distribution<double> n01;
     sim::Scenario flight = sim::stationary_scenario(Z);
     flight.measurement.pixel_sigma = opt.pixel_sigma;
     const Vec3 target = flight.targets.front().position;
-    for (int t = 0; t < opt.trials; ++t) {
-      // Two-image baselines, centred on the target (the marker's cameras must see it: the
-      // field of view is not enforced for these two).
-      for (int k = 0; k < 2; ++k) {
-        const double B = k == 0 ? 1.0 : 15.0;
-        std::vector<Observation> two;
-        for (int j = 0; j < 2; ++j) {
-          Pose3 T;
-          T.R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
-          T.t = target + Vec3(B / 2 - j * B, -Z, 0);
-          const auto px = cam.project(T.inverse() * target);
-          const Vec2 m = *px + opt.pixel_sigma * Vec2(n01(rng), n01(rng));
-          two.push_back(*make_observation(cam, T, j + 1, j * 1.0, m, opt.pixel_sigma));
-        }
-        const Estimate e = estimate(Method::kStereo, two, raw);
-        if (!e.ok()) continue;
-        const double zhat = e.state.position.y() - two.front().camera_position().y();
-        depth[k].push_back(zhat);
-        err[k].push_back(std::abs(zhat - Z) / Z);
+    // Per trial the measured depth Z' of each cell, or none where the method gave no answer.
+    std::vector<std::array<std::optional<double>, 4>> trials(static_cast<std::size_t>(opt.trials));
+    detail::parallel_for(
+        opt.trials, opt.threads,
+        [&](int t) {
+          auto& out = trials[static_cast<std::size_t>(t)];
+          // The two-image pixel noise: the trial's own stream (seed, depth, trial).
+          SeededRandom rng(mix(mix(opt.seed, 900000 + zi), static_cast<std::uint64_t>(t)));
+          // Two-image baselines, centred on the target (the marker's cameras must see it: the
+          // field of view is not enforced for these two).
+          for (std::size_t k = 0; k < 2; ++k) {
+            const double B = k == 0 ? 1.0 : 15.0;
+            std::vector<Observation> two;
+            for (int j = 0; j < 2; ++j) {
+              Pose3 T;
+              T.R = R_world_cam_from_ypr(0, 0, 0);  // looking north, level
+              T.t = target + Vec3(B / 2 - j * B, -Z, 0);
+              const auto px = cam.project(T.inverse() * target);
+              const double nx = rng.normal();
+              const double ny = rng.normal();
+              const Vec2 m = *px + opt.pixel_sigma * Vec2(nx, ny);
+              two.push_back(*make_observation(cam, T, j + 1, j * 1.0, m, opt.pixel_sigma));
+            }
+            const Estimate e = estimate(Method::kStereo, two, raw);
+            if (e.ok()) out[k] = e.state.position.y() - two.front().camera_position().y();
+          }
+          sim::Scenario trial = flight;
+          trial.seed = mix(opt.seed, 800000 + zi * 10000 + static_cast<std::uint64_t>(t));
+          const Sample s = sample(trial, opt.pixel_sigma);
+          for (std::size_t k = 0; k < 2; ++k) {
+            const Estimate e = estimate(k == 0 ? Method::kStereo : Method::kMle, s.obs, raw);
+            if (e.ok()) out[2 + k] = e.state.position.y() - s.c1.y();
+          }
+        },
+        trial_done);
+    std::vector<std::vector<double>> depth(4), err(4);
+    for (const auto& t : trials) {  // in trial order
+      for (std::size_t k = 0; k < 4; ++k) {
+        if (!t[k]) continue;
+        depth[k].push_back(*t[k]);
+        err[k].push_back(std::abs(*t[k] - Z) / Z);
       }
-      flight.seed = mix(opt.seed, 800000 + zi * 10000 + static_cast<std::uint64_t>(t));
-      const Sample s = sample(flight, opt.pixel_sigma);
-      for (int k = 0; k < 2; ++k) {
-        const Estimate e = estimate(k == 0 ? Method::kStereo : Method::kMle, s.obs, raw);
-        if (!e.ok()) continue;
-        const double zhat = e.state.position.y() - s.c1.y();
-        depth[2 + k].push_back(zhat);
-        err[2 + k].push_back(std::abs(zhat - Z) / Z);
-      }
-      if (opt.progress) opt.progress(++done, total);
     }
     const char* names[4] = {"classical stereo, 1 m", "marker method, 15 m", "ours: stereo over the flight",
                             "ours: mle over the flight"};

@@ -40,7 +40,11 @@ struct CaseEvalOptions {
   std::optional<int> limit;      ///< at most this many cases (the first in name order)
   double moved_threshold_m = 5.0;  ///< the "static, camera moved >= ..." group
   std::optional<SyntheticControlOptions> synthetic_control;  ///< absent: the cases' own data
-  /// Called after each case with (done, total); for a progress bar.
+  /// Threads the cases run on; 0: every core (std::thread::hardware_concurrency). The result
+  /// is the same, bit for bit, for any count.
+  int threads = 0;
+  /// Called after each case with (done, total), done counting the cases finished; for a
+  /// progress bar. With several threads it is called from them, one call at a time.
   std::function<void(int, int)> progress;
 
   [[nodiscard]] std::string validate() const;  ///< empty when valid, else names the field
@@ -128,7 +132,7 @@ struct CaseEvalResult {
                                                   double moved_threshold_m = 5.0);
 
 /// Every case of `dir`; a case that throws InputError is listed in input_errors, the others
-/// give rows. Throws InputError for invalid options, a missing or unreadable `dir`, or one
+/// give rows (in case order, whatever the thread count). Throws InputError for invalid options, a missing or unreadable `dir`, or one
 /// without a case (matching the glob).
 [[nodiscard]] CaseEvalResult run_case_eval(const std::string& dir, const CaseEvalOptions& options);
 

@@ -27,7 +27,11 @@ struct FamilyEvalOptions {
   /// each trial's ground slope and agl error from this one's ground_slope_sigma_rad and
   /// agl_sigma_m.
   EstimateOptions estimate;
-  /// Called after each trial of each family with (done, total); for a progress bar.
+  /// Threads the trials run on; 0: every core (std::thread::hardware_concurrency). The
+  /// result is the same, bit for bit, for any count.
+  int threads = 0;
+  /// Called after each trial of each family with (done, total), done counting the trials
+  /// finished; for a progress bar. With several threads it is called from them, one call at a time.
   std::function<void(int, int)> progress;
 
   /// Empty when valid; else a sentence that starts with the field ("families has no family
@@ -81,7 +85,8 @@ struct FamilyEvalResult {
 };
 
 /// Deterministic for the options: a trial's data depend on (seed, family name, trial) only, and
-/// every method of a trial sees the same data. Throws nothing for valid options.
+/// every method of a trial sees the same data; the trials are summed in trial order, so `threads`
+/// changes nothing but the time. Throws nothing for valid options (except what `progress` throws).
 [[nodiscard]] FamilyEvalResult run_family_eval(const FamilyEvalOptions& options);
 
 /// Markdown table: one row per family and method.

@@ -22,7 +22,11 @@ struct PaperEvalOptions {
   /// Wind rows (paper sec. 7.2): a steady tail wind along the flight line plus gusts.
   double wind_mps = 1.0;
   double gust_sigma_mps = 0.1;
-  /// Called after each trial with (done, total); for a progress bar.
+  /// Threads the trials run on; 0: every core (std::thread::hardware_concurrency). The
+  /// result is the same, bit for bit, for any count.
+  int threads = 0;
+  /// Called after each trial with (done, total), done counting the trials finished; for a
+  /// progress bar. With several threads it is called from them, one call at a time.
   std::function<void(int, int)> progress;
 
   [[nodiscard]] std::string validate() const;
@@ -75,7 +79,9 @@ struct PaperEvalResult {
   std::vector<StationaryRow> stationary;
 };
 
-/// Deterministic for the options (seed included). Throws nothing for valid options.
+/// Deterministic for the options (seed included): each trial draws from its own stream, seeded
+/// from (seed, row, trial), and the trials are summed in trial order, so `threads` changes nothing
+/// but the time. Throws nothing for valid options (except what `progress` throws).
 [[nodiscard]] PaperEvalResult run_paper_eval(const PaperEvalOptions& options);
 
 /// Markdown tables with the paper's published figures beside ours.
