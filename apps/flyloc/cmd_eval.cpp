@@ -29,7 +29,7 @@ struct EvalArgs {
 void run(EvalArgs& a) {
   check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"depth_m", "--depth-m"},
                                  {"speed_mps", "--speed-mps"}, {"wind_mps", "--wind-mps"},
-                                 {"gust_sigma_mps", "--gust-mps"}});
+                                 {"gust_sigma_mps", "--gust-mps"}, {"threads", "--threads"}});
   // A folder that does not exist fails now, not after minutes of trials.
   check_output_files({{"--out", a.out}, {"--report", a.report}});
   Progress progress("eval paper");
@@ -53,7 +53,8 @@ struct FamiliesArgs {
 void run_families(FamiliesArgs& a) {
   a.opt.families.clear();
   if (!a.families.empty()) a.opt.families = split_commas(a.families);
-  check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"families", "--families"}});
+  check_valid(a.opt.validate(), {{"trials", "--trials"}, {"pixel_sigma", "--pixel-sigma"}, {"families", "--families"},
+                               {"threads", "--threads"}});
   check_output_files({{"--out", a.out}});
   Progress progress("eval families");
   a.opt.progress = [&progress](int done, int total) { progress.update(done, total); };
@@ -71,6 +72,7 @@ struct CasesArgs {
   EstimateFlags est;
   bool synthetic_control = false;
   std::uint64_t seed = 1;
+  int threads = 0;
   bool json = false;
   std::string out, report;
 };
@@ -80,8 +82,9 @@ void run_cases(const CasesArgs& a, const CLI::App& c) {
   opt.localize = localize_options(a.est, c);
   opt.cases_glob = a.glob;
   opt.limit = a.limit;
+  opt.threads = a.threads;
   if (a.synthetic_control) opt.synthetic_control = eval::SyntheticControlOptions{.seed = a.seed};
-  check_valid(opt.validate(), {{"limit", "--limit"}});
+  check_valid(opt.validate(), {{"limit", "--limit"}, {"threads", "--threads"}});
   check_output_files({{"--out", a.out}, {"--report", a.report}});
   Progress progress("eval cases");
   opt.progress = [&progress](int done, int total) { progress.update(done, total); };
@@ -92,6 +95,14 @@ void run_cases(const CasesArgs& a, const CLI::App& c) {
   if (!a.report.empty()) files.add(a.report, report::case_eval_report_html(result));
   files.commit();
   if (a.out.empty()) std::fputs(text.c_str(), stdout);
+}
+
+// --threads: the results are the same for any count, so the outputs do not record it.
+void add_threads_option(CLI::App& c, int& threads, const char* what) {
+  c.add_option("--threads", threads,
+               fmt::format("run the {} on this many threads, 0: every core (the output is the same for any count)",
+                           what))
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -110,6 +121,7 @@ void add_eval(CLI::App& app) {
       ->capture_default_str();
   c->add_option("--gust-mps", a->opt.gust_sigma_mps, "gusts of the wind rows, 1 sigma per axis, m/s")
       ->capture_default_str();
+  add_threads_option(*c, a->opt.threads, "trials");
   c->add_flag("--brief", a->opt.brief_profile, "the AR.Drone's 11.11 m/s profile instead of the paper's");
   c->add_flag("--json", a->json, "JSON instead of markdown");
   c->add_option("--out", a->out, "write to this file instead of stdout");
@@ -130,6 +142,7 @@ void add_eval(CLI::App& app) {
   fc->add_option("--trials", fa->opt.trials, "trials per family")->capture_default_str();
   fc->add_option("--seed", fa->opt.seed, "random seed")->capture_default_str();
   fc->add_option("--pixel-sigma", fa->opt.pixel_sigma, "detection noise, px")->capture_default_str();
+  add_threads_option(*fc, fa->opt.threads, "trials");
   fc->add_flag("--json", fa->json, "JSON instead of markdown");
   fc->add_option("--out", fa->out, "write to this file instead of stdout");
   fc->callback([fa] { run_families(*fa); });
@@ -146,6 +159,7 @@ void add_eval(CLI::App& app) {
                               "the synthetic control: each case's geometry with data drawn from the estimator's "
                               "model, scored against the model trajectory (docs/formats.md)");
   k->add_option("--seed", b->seed, "random seed of the synthetic control")->capture_default_str()->needs(control);
+  add_threads_option(*k, b->threads, "cases");
   k->add_flag("--json", b->json, "JSON (groups and every case) instead of markdown");
   k->add_option("--out", b->out, "write to this file instead of stdout");
   k->add_option("--report", b->report, "also write an HTML report with plots (docs/report.md)");
