@@ -1,7 +1,6 @@
 // flyloc localize: camera + telemetry (or baselines) + detections -> result JSON.
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
@@ -155,14 +154,7 @@ std::string pose_source(const LocalizeArgs& a) {
 // --camera-mount yaw,pitch,roll in degrees (docs/formats.md, "Camera poses from a flight log"):
 // yaw clockwise from the nose, pitch up, roll about the optical axis.
 vehicle::CameraMount parse_camera_mount(const std::string& text) {
-  const auto items = split_commas(text);
-  double v[3];
-  bool ok = items.size() == 3;
-  for (std::size_t i = 0; ok && i < 3; ++i) {
-    const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
-    ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]);
-  }
-  if (!ok) throw InputError("--camera-mount", 0, "", fmt::format("'{}' is not yaw,pitch,roll in degrees", text));
+  const std::vector<double> v = parse_numbers(text, 3, "--camera-mount", "yaw,pitch,roll in degrees");
   if (std::abs(v[1]) > 90) throw InputError("--camera-mount", 0, "", fmt::format("pitch {} is outside [-90, 90] degrees", v[1]));
   // CameraMount's yaw turns counter-clockwise (toward the left wing), the flag's clockwise.
   return {.yaw_rad = -deg2rad(v[0]), .pitch_rad = deg2rad(v[1]), .roll_rad = deg2rad(v[2])};

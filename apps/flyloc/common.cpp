@@ -46,15 +46,21 @@ std::vector<int> parse_int_list(const std::string& text, const std::string& flag
   return out;
 }
 
-Geodetic parse_origin(const std::string& text, const std::string& flag) {
+std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& flag,
+                                  const std::string& what) {
   const auto items = split_commas(text);
-  double v[3];
-  bool ok = items.size() == 3;
-  for (std::size_t i = 0; ok && i < 3; ++i) {
+  std::vector<double> v(n);
+  bool ok = items.size() == n;
+  for (std::size_t i = 0; ok && i < n; ++i) {
     const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
     ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]);
   }
-  if (!ok) throw InputError(flag, 0, "", fmt::format("'{}' is not lat,lon,alt in degrees and metres", text));
+  if (!ok) throw InputError(flag, 0, "", fmt::format("'{}' is not {}", text, what));
+  return v;
+}
+
+Geodetic parse_origin(const std::string& text, const std::string& flag) {
+  const std::vector<double> v = parse_numbers(text, 3, flag, "lat,lon,alt in degrees and metres");
   if (const auto bad = geodetic_problem({v[0], v[1], v[2]}); !bad.field.empty()) {
     throw InputError(flag, 0, "", fmt::format("'{}': {}", text, bad.message));
   }
@@ -150,17 +156,9 @@ namespace {
 
 // "1.7,0.1" -> (mean, sigma), both positive and finite.
 Vec2 parse_size_prior(const std::string& text) {
-  const auto items = split_commas(text);
-  double v[2] = {0, 0};
-  bool ok = items.size() == 2;
-  for (std::size_t i = 0; ok && i < 2; ++i) {
-    const auto [p, ec] = std::from_chars(items[i].data(), items[i].data() + items[i].size(), v[i]);
-    ok = ec == std::errc() && p == items[i].data() + items[i].size() && std::isfinite(v[i]) && v[i] > 0;
-  }
-  if (!ok) {
-    throw InputError("--size-prior-m", 0, "",
-                     fmt::format("'{}' is not MEAN,SIGMA: two positive numbers of metres, e.g. 1.7,0.1", text));
-  }
+  constexpr const char* kWhat = "MEAN,SIGMA: two positive numbers of metres, e.g. 1.7,0.1";
+  const std::vector<double> v = parse_numbers(text, 2, "--size-prior-m", kWhat);
+  if (!(v[0] > 0 && v[1] > 0)) throw InputError("--size-prior-m", 0, "", fmt::format("'{}' is not {}", text, kWhat));
   return {v[0], v[1]};
 }
 

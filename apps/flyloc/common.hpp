@@ -22,6 +22,9 @@ namespace flyloc::cli {
 std::vector<int> parse_int_list(const std::string& text, const std::string& flag);
 /// "lat,lon,alt" -> Geodetic; throws InputError naming `flag`.
 Geodetic parse_origin(const std::string& text, const std::string& flag);
+/// `n` finite comma-separated numbers; InputError naming `flag` ("'...' is not <what>") otherwise.
+std::vector<double> parse_numbers(const std::string& text, std::size_t n, const std::string& flag,
+                                  const std::string& what);
 
 /// Whether `flag` ("--model") was given on the command line of `command`.
 bool given(const CLI::App& command, const std::string& flag);

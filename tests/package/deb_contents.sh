@@ -76,7 +76,9 @@ complete_line() {
 }
 [ "$(complete_line flyloc loc)" = localize ] || fail "completing 'flyloc loc': $(complete_line flyloc loc)"
 [ "$(complete_line flyloc calibrate ca)" = camera ] || fail "completing 'flyloc calibrate ca'"
-[ "$(complete_line flyloc localize --came)" = --camera ] || fail "completing 'flyloc localize --came'"
+# (--came also completes --camera-mount and --camera-attitude.)
+grep -qx -- --camera <<<"$(complete_line flyloc localize --came)" || fail "completing 'flyloc localize --came'"
+[ "$(complete_line flyloc localize --tlog-c)" = --tlog-clock ] || fail "completing 'flyloc localize --tlog-c'"
 grep -qx -- --quiet <<<"$(complete_line flyloc localize --camera x.yaml --qu)" || fail "completing after an option's value"
 grep -qx families <<<"$(complete_line flyloc eval "")" || fail "completing 'flyloc eval '"
 mkdir -p "$dir/cwd" && touch "$dir/cwd/flight.yaml"
