@@ -27,7 +27,7 @@ dev=(
 runtime=(
   opencv-data            # Haar cascades (detection)
   opencv-doc             # vtest.avi (pedestrian sprites for the renderer, detector tests) and sample chessboards
-  python3-numpy          # the Python module's arrays (python/, installed in the .deb)
+  python3 python3-numpy  # the Python module (python/, installed in the .deb) and its arrays
 )
 # Tests, benchmarks, fuzzing.
 test=(
