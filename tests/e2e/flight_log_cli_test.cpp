@@ -18,6 +18,7 @@
 
 #include "e2e/e2e_util.hpp"
 #include "flyloc/core/types.hpp"
+#include "flyloc/flightlog/read.hpp"
 #include "flyloc/flightlog/telemetry.hpp"
 #include "flyloc/flightlog/tlog.hpp"
 #include "flyloc/geometry/camera.hpp"
@@ -242,6 +243,71 @@ TEST(FlightLogCli, ARunwayMarkingInTheRealCuavFramesIsOnePointOnTheGround) {
   EXPECT_LT(std::abs(p[2] - mean.z()), 0.5) << t.dump(1);
   ASSERT_TRUE(r["origin"].is_object());  // the tlog's first position: geodetic output works
   EXPECT_NEAR(r["origin"]["lat_deg"].get<double>(), -35.36, 0.01);
+}
+
+// A fixed point seen from a real log's poses: the log read by the library, its camera poses at 20
+// frame times in the middle of its span (the library's own conversion), the point projected exactly into
+// each frame as a small box; `localize` with the log flag must put it back where it was. This
+// checks each reader's time axis and frames as the CLI uses them, on real flights.
+struct LogCase {
+  const char* flag;
+  fs::path file;
+  flightlog::LogFormat format;
+  const char* mount;  // the --camera-mount, when the log has no gimbal
+  vehicle::CameraMount mount_rad;
+  double window_s;    // the frames' span: the point must stay in view
+};
+
+TEST(FlightLogCli, APointSeenFromARealLogsPosesComesBackWhereItWas) {
+  const std::vector<LogCase> cases = {
+      {"--dji-srt", kLogs / "dji_srt" / "juanirache" / "p4_rtk.SRT", flightlog::LogFormat::kDjiSrt, "", {}, 4.0},
+      {"--dataflash", kLogs / "dataflash" / "erlerobot_pxf_plane_4-12-2014_329.BIN", flightlog::LogFormat::kDataflash,
+       "0,-90,0", {.pitch_rad = -kPi / 2}, 0.8},  // a plane at ~20 m/s
+      {"--ulog", kLogs / "ulog" / "pyulog_sample_px4_events.ulg", flightlog::LogFormat::kUlog, "0,-20,0",
+       {.pitch_rad = -kPi / 9}, 10.0},  // a SITL hop, mostly vertical: the camera looks ahead
+  };
+  for (const LogCase& c : cases) {
+    SCOPED_TRACE(c.file.string());
+    Sandbox sb;
+    const std::string sim = sb.simulate("paper", 1, "sim");  // for its camera file
+    const CameraModel camera = io::read_camera_file(sim + "/camera.yaml");
+    const FlightLog log = flightlog::read_flight_log(c.format, c.file);
+    const TelemetryStreams s = flightlog::telemetry_from_log(log, {.mount = c.mount_rad});
+    const double t0 = std::max(s.positions.front().time_s, s.attitudes.front().time_s);
+    const double t1 = std::min(s.positions.back().time_s, s.attitudes.back().time_s);
+    std::vector<FrameTime> times;
+    // 20 frames in the middle of the log, over a span in which the vehicle moves a few metres.
+    const double tm = (t0 + t1) / 2, span = std::min(c.window_s, 0.4 * (t1 - t0));
+    for (int k = 0; k < 20; ++k) times.push_back({k + 1, tm + span * (k / 19.0 - 0.5), 0});
+    const Telemetry poses = sync_telemetry(s, times, 0.0);
+    // The point 20 m along the middle frame's optical axis.
+    const CameraSample& mid = poses.samples[10];
+    const Vec3 point = mid.T_world_cam.t + 20.0 * mid.T_world_cam.R.col(2);
+    std::string frames = "frame,time_s\n", det;
+    int seen = 0;
+    for (const CameraSample& p : poses.samples) {
+      const auto px = camera.project(p.T_world_cam.inverse() * point);
+      if (!px || !camera.in_image(*px)) continue;
+      ++seen;
+      frames += std::to_string(p.frame) + "," + std::to_string(times[static_cast<std::size_t>(p.frame - 1)].time_s) + "\n";
+      det += std::to_string(p.frame) + ",1," + std::to_string(px->x() - 2) + "," + std::to_string(px->y() - 2) +
+             ",4,4,1,-1,-1,-1\n";
+    }
+    ASSERT_GE(seen, 10) << "the point leaves the view";
+    write_text(sb.path("frames.csv"), frames);
+    write_text(sb.path("det.txt"), det);
+    std::vector<std::string> args{"localize", "--camera", sim + "/camera.yaml", c.flag, c.file.string(),
+                                  "--frame-times", sb.path("frames.csv"), "--detections", sb.path("det.txt"),
+                                  "--method", "static", "--out", sb.path("r.json"), "--quiet"};
+    if (*c.mount) args.insert(args.end(), {"--camera-mount", c.mount});
+    const Outcome o = sb.run(args);
+    ASSERT_EQ(o.code, 0) << o;
+    const Json t = Json::parse(read_text(sb.path("r.json")))["targets"][0];
+    ASSERT_EQ(t["status"], "ok") << t.dump(1);
+    // Exact projections, rounded to 1e-6 px in the file: the answer is the point to well under a
+    // centimetre (a wrong time axis or frame would put it metres off).
+    EXPECT_LT(distance(vec(t["position_m"]), Vec{point.x(), point.y(), point.z()}), 0.01) << t.dump(1);
+  }
 }
 
 TEST(FlightLogCli, FlagsThatCannotTakeEffectAreExit2) {
