@@ -8,7 +8,7 @@ foreach(_t ${FLYLOC_FUZZ_TARGETS})
   add_executable(fuzz_${_t} ${_t}_fuzz.cpp)
   if(_t STREQUAL "mavlink_parser")
     target_link_libraries(fuzz_${_t} PRIVATE flyloc::mavlink)
-  elseif(_t MATCHES "^(dataflash|ulog|tlog|dji_srt tlog)$")  # the flight-log readers
+  elseif(_t MATCHES "^(dataflash|ulog|tlog|dji_srt)$")  # the flight-log readers
     target_link_libraries(fuzz_${_t} PRIVATE flyloc::flightlog)
   else()
     target_link_libraries(fuzz_${_t} PRIVATE flyloc::io)
