@@ -60,10 +60,10 @@ SANITIZE_CONFIGURE = cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo 
 SANITIZE_ENV = ASAN_OPTIONS=halt_on_error=1:detect_leaks=1 \
   UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   LSAN_OPTIONS=suppressions=$(CURDIR)/tests/lsan.supp:fast_unwind_on_malloc=0
-# CI's subset (make sanitize-ci): the parsers', estimators', pipeline's and vehicles' (simulated and
-# MAVLink) test executables, with core, geometry, sim and mavlink beneath them; ctest selects them by
-# the label each test has for its executable.
-SANITIZE_CI_TESTS ?= core_test geometry_test estimation_test pipeline_test io_test mavlink_test vehicle_test
+# CI's subset (make sanitize-ci): the parsers', estimators', pipeline's, vehicles' (simulated and
+# MAVLink) and flight-log readers' test executables, with core, geometry, sim and mavlink beneath
+# them; ctest selects them by the label each test has for its executable.
+SANITIZE_CI_TESTS ?= core_test geometry_test estimation_test pipeline_test io_test mavlink_test vehicle_test flightlog_test
 sanitize_empty :=
 sanitize_space := $(sanitize_empty) $(sanitize_empty)
 SANITIZE_CI_LABELS = ^($(subst $(sanitize_space),|,$(strip $(SANITIZE_CI_TESTS))))$$
