@@ -337,7 +337,8 @@ class LogBuilder {
     return *this;
   }
   LogBuilder& le(std::uint64_t v, std::size_t n) {
-    for (std::size_t k = 0; k < n; ++k) bytes.push_back(static_cast<std::uint8_t>(v >> (8 * k)));
+    // Bytes past the 8 of a uint64 are zeros (a wide field, padding).
+    for (std::size_t k = 0; k < n; ++k) bytes.push_back(k < 8 ? static_cast<std::uint8_t>(v >> (8 * k)) : 0);
     return *this;
   }
   LogBuilder& f32(float f) {

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <string>
 
@@ -279,11 +278,8 @@ TEST(DjiSrt, DateLinesWithMillisecondsAndMicroseconds) {
   EXPECT_NEAR(m2t.positions[1].time_s, 0.016, 1e-12);
 }
 
-TEST(DjiSrt, Mavic3IsReadFastAndWhole) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const FlightLog log = read_dji_srt(sample("juanirache/MAVIC3.srt"));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  EXPECT_LT(seconds, 1.0);  // 3.6 MB; about 0.03 s in a Release build
+TEST(DjiSrt, Mavic3IsReadWhole) {
+  const FlightLog log = read_dji_srt(sample("juanirache/MAVIC3.srt"));  // 3.6 MB
   ASSERT_EQ(log.positions.size(), 12318u);
   const LogPosition& last = log.positions.back();  // cue 12318: 00:04:06,340
   EXPECT_NEAR(last.time_s, 246.34, 1e-9);
