@@ -86,7 +86,9 @@ std::string validate_config(const RunConfig& c, bool batch) {
 std::string RunConfig::validate() const { return validate_config(*this, true); }
 std::string RunConfig::validate_session() const { return validate_config(*this, false); }
 
-RunAssumptions assumptions_of(const RunConfig& c) {
+RunAssumptions assumptions_of(const RunConfig& c) { return assumptions_of(c, false); }
+
+RunAssumptions assumptions_of(const RunConfig& c, bool poses_have_agl) {
   RunAssumptions a;
   const LocalizeOptions& o = c.localize;
   const EstimateOptions& e = o.estimate;
@@ -98,7 +100,7 @@ RunAssumptions assumptions_of(const RunConfig& c) {
   a.frames = e.frames;
   a.at_frame = o.at_frame;
   const Telemetry* per_frame = c.poses.per_frame ? &*c.poses.per_frame : nullptr;
-  bool column = false;
+  bool column = poses_have_agl;
   if (per_frame) {
     for (const CameraSample& s : per_frame->samples) column = column || s.agl_m.has_value();
   } else if (c.poses.streams) {

@@ -70,6 +70,7 @@ struct RunSession::State {
   bool pixels = false;
   Telemetry per_frame;       // kByFrame (wind-corrected baselines), kPerFrameAtTime
   TelemetryStreams streams;  // kStreams
+  bool pushed_agl = false;   // a pose pushed after construction carried agl_m (the assumptions)
   std::optional<double> first_pose_time;  // baselines: the wind correction's t0
   bool closed = false;
   bool finished = false;
@@ -416,13 +417,8 @@ std::vector<StreamEstimate> RunSession::push_pose(const CameraSample& pose) {
   if (!(pose.T_world_cam.t.allFinite() && pose.T_world_cam.R.allFinite())) {
     throw InputError(source, 0, "", fmt::format("the pose of frame {} is not finite", pose.frame));
   }
+  s.pushed_agl = s.pushed_agl || pose.agl_m.has_value();
   s.add_pose(pose);
-  if (s.config.poses.per_frame) {
-    s.config.poses.per_frame->samples.push_back(pose);  // as it came, for the record's assumptions
-  } else {
-    s.config.poses.streams->positions.push_back(position_of(pose));
-    s.config.poses.streams->attitudes.push_back(attitude_of(pose));
-  }
   return s.pose_waiting();
 }
 
@@ -437,8 +433,8 @@ std::vector<StreamEstimate> RunSession::push_position(const PositionSample& posi
   if (!position.p_world.allFinite()) {
     throw InputError(s.streams.position_source, position.source_line, "", "the position is not finite");
   }
+  s.pushed_agl = s.pushed_agl || position.agl_m.has_value();
   v.push_back(position);
-  s.config.poses.streams->positions.push_back(position);
   return s.pose_waiting();
 }
 
@@ -454,7 +450,6 @@ std::vector<StreamEstimate> RunSession::push_attitude(const AttitudeSample& atti
     throw InputError(s.streams.attitude_source, attitude.source_line, "", "the attitude is not a unit quaternion");
   }
   v.push_back(attitude);
-  s.config.poses.streams->attitudes.push_back(attitude);
   return s.pose_waiting();
 }
 
@@ -533,7 +528,7 @@ RunRecord RunSession::finish() {
       r.result.origin = r.telemetry.origin;
     }
   }
-  r.result.assumptions = assumptions_of(c);  // c's poses: the configuration's and every one pushed
+  r.result.assumptions = assumptions_of(c, s.pushed_agl);  // the configuration's poses and the pushed
   return r;
 }
 

@@ -74,6 +74,8 @@ void expect_same_record(const RunRecord& a, const RunRecord& b) {
   ASSERT_TRUE(a.result.assumptions && b.result.assumptions);
   EXPECT_EQ(a.result.assumptions->method, b.result.assumptions->method);
   EXPECT_EQ(a.result.assumptions->pose_sync, b.result.assumptions->pose_sync);
+  EXPECT_EQ(a.result.assumptions->ground, b.result.assumptions->ground);
+  EXPECT_EQ(a.result.assumptions->agl_m, b.result.assumptions->agl_m);
 }
 
 // Pushed frame by frame with each frame's pose just before it, the session answers as
@@ -103,6 +105,24 @@ TEST(RunSession, DetectionsPushedLiveAnswerAsTheStreamAndFinishAsTheBatch) {
     expect_same_estimate(got[i].estimate, want[i].estimate, "line " + std::to_string(i));
   }
   expect_same_record(session.finish(), run(s.config()));
+}
+
+// Poses pushed with the camera's height above the ground make the ground cue the telemetry's, as
+// the same poses in the configuration do (the record's assumptions say which).
+TEST(RunSession, PushedPosesWithAglGiveTheTelemetrysGroundCue) {
+  Sim s("paper");
+  for (CameraSample& c : s.out.telemetry.samples) c.agl_m = c.T_world_cam.t.z();  // flat ground at z = 0
+  RunSession session(s.live());
+  const auto frames = s.by_frame();
+  for (const CameraSample& pose : s.out.telemetry.samples) {
+    (void)session.push_pose(pose);
+    const auto it = frames.find(pose.frame);
+    if (it != frames.end()) (void)session.push_detections({pose.frame, 0, 0}, it->second);
+  }
+  const RunRecord live = session.finish(), batch = run(s.config());
+  ASSERT_TRUE(live.result.assumptions);
+  EXPECT_EQ(live.result.assumptions->ground, "telemetry");
+  expect_same_record(live, batch);
 }
 
 // Poses that come late (three frames behind) or early: the frames wait and are answered when

@@ -97,6 +97,9 @@ struct RunRecord {
 
 /// What the configuration assumes, as the record keeps it (run() fills result.assumptions with it).
 [[nodiscard]] RunAssumptions assumptions_of(const RunConfig& config);
+/// The same when poses also came from elsewhere (a RunSession's pushes): `poses_have_agl` says
+/// whether any of them carried agl_m (the ground cue's "telemetry" column), besides config's.
+[[nodiscard]] RunAssumptions assumptions_of(const RunConfig& config, bool poses_have_agl);
 
 /// The pose of each frame the detections need (config.detections set), as run() matches them:
 /// interpolated at the frame times, or a pose per frame (wind-corrected baselines). Throws
