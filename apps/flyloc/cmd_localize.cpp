@@ -22,7 +22,6 @@
 #include "flyloc/flightlog/read.hpp"
 #include "flyloc/flightlog/telemetry.hpp"
 #include "flyloc/pipeline/run.hpp"
-#include "flyloc/pipeline/telemetry_sync.hpp"
 #include "flyloc/report/html.hpp"
 
 namespace flyloc::cli {
@@ -294,6 +293,16 @@ void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
   if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
 }
 
+// The same checks for pose streams, before any frame is read: their WGS84 tie and agl_m.
+void check_stream_pose_flags(const LocalizeArgs& a, const CLI::App& c, const TelemetryStreams& streams) {
+  Telemetry tie;
+  tie.origin = streams.origin;
+  check_geo_flags(a, tie);
+  check_ground_flags(a.est, c, std::any_of(streams.positions.begin(), streams.positions.end(),
+                                           [](const PositionSample& s) { return s.agl_m.has_value(); }),
+                     pose_source(a));
+}
+
 void run(const LocalizeArgs& a, const CLI::App& c) {
   check_applicable(a, c);
   if (a.stream) check_stream_flags(c, a.target == "auto");
@@ -321,9 +330,12 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   std::unique_ptr<detection::Detector> detector;
   std::unique_ptr<FrameSource> frames;
   if (pixels) {
-    const Telemetry poses = rc.poses.streams ? streams_as_samples(*rc.poses.streams) : *rc.poses.per_frame;
-    check_geo_flags(a, poses);  // before minutes of frames
-    check_ground_flags(a.est, c, poses, pose_source(a));
+    if (rc.poses.streams) {  // before minutes of frames
+      check_stream_pose_flags(a, c, *rc.poses.streams);
+    } else {
+      check_geo_flags(a, *rc.poses.per_frame);
+      check_ground_flags(a.est, c, *rc.poses.per_frame, pose_source(a));
+    }
     if (!a.video.empty() && !a.images.empty()) {
       throw InputError("--images", 0, "", "give either --video or --images, not both");
     }

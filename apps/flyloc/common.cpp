@@ -221,8 +221,12 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c) {
 
 void check_ground_flags(const EstimateFlags& f, const CLI::App& c, const Telemetry& telemetry,
                         const std::string& source) {
-  const bool column = std::any_of(telemetry.samples.begin(), telemetry.samples.end(),
-                                  [](const CameraSample& s) { return s.agl_m.has_value(); });
+  check_ground_flags(f, c, std::any_of(telemetry.samples.begin(), telemetry.samples.end(),
+                                       [](const CameraSample& s) { return s.agl_m.has_value(); }),
+                     source);
+}
+
+void check_ground_flags(const EstimateFlags& f, const CLI::App& c, bool column, const std::string& source) {
   if (column) {
     reject_if_given(c, "--agl-m", fmt::format("the telemetry {} has an agl_m column; give the camera's height "
                                               "above the ground one way, not both",

@@ -103,6 +103,8 @@ LocalizeOptions localize_options(const EstimateFlags& f, const CLI::App& c);
 /// (no --agl-m and no agl_m column). Throws InputError naming the flag.
 void check_ground_flags(const EstimateFlags& f, const CLI::App& c, const Telemetry& telemetry,
                         const std::string& source);
+/// The same when the poses are streams: `agl_column` says whether they carry agl_m.
+void check_ground_flags(const EstimateFlags& f, const CLI::App& c, bool agl_column, const std::string& source);
 
 /// Human-readable table of a result (id, status, position, range +- 1 sigma).
 std::string result_table(const LocalizeResult& result);

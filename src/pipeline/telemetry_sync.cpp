@@ -152,39 +152,4 @@ Telemetry sync_telemetry(const TelemetryStreams& streams, std::span<const FrameT
   return out;
 }
 
-Telemetry streams_as_samples(const TelemetryStreams& streams) {
-  const std::span<const PositionSample> pos(streams.positions);
-  const std::span<const AttitudeSample> att(streams.attitudes);
-  check_stream(pos, streams.position_source, "position");
-  check_stream(att, streams.attitude_source, "attitude");
-  const double lo = std::max(pos.front().time_s, att.front().time_s);
-  const double hi = std::min(pos.back().time_s, att.back().time_s);
-  if (!(lo < hi)) {
-    throw InputError(streams.position_source, 0, "time_s",
-                     fmt::format("the positions ({} to {} s) and the attitudes ({} to {} s) do not overlap in time",
-                                 pos.front().time_s, pos.back().time_s, att.front().time_s, att.back().time_s));
-  }
-  std::vector<double> times;
-  times.reserve(pos.size() + att.size());
-  for (const PositionSample& p : pos) if (p.time_s >= lo && p.time_s <= hi) times.push_back(p.time_s);
-  for (const AttitudeSample& a : att) if (a.time_s >= lo && a.time_s <= hi) times.push_back(a.time_s);
-  times.push_back(lo);
-  times.push_back(hi);
-  std::sort(times.begin(), times.end());
-  times.erase(std::unique(times.begin(), times.end()), times.end());
-  Telemetry out;
-  out.origin = streams.origin;
-  out.samples.reserve(times.size());
-  for (const double t : times) {
-    CameraSample s;
-    s.frame = static_cast<int>(out.samples.size()) + 1;
-    s.time_s = t;
-    s.T_world_cam.t = *position_at_time(pos, t);
-    s.T_world_cam.R = attitude_at_time(att, t)->toRotationMatrix();
-    s.agl_m = agl_at(pos, t);
-    out.samples.push_back(s);
-  }
-  return out;
-}
-
 }  // namespace flyloc

@@ -243,6 +243,15 @@ TEST(FlightLogCli, ARunwayMarkingInTheRealCuavFramesIsOnePointOnTheGround) {
   EXPECT_LT(std::abs(p[2] - mean.z()), 0.5) << t.dump(1);
   ASSERT_TRUE(r["origin"].is_object());  // the tlog's first position: geodetic output works
   EXPECT_NEAR(r["origin"]["lat_deg"].get<double>(), -35.36, 0.01);
+
+  // The log gives the camera's height above the ground (--agl-from-log): a second one is exit 2
+  // before any frame is read.
+  const Outcome twice = sb.run_shell("FLYLOC=" + shell_quote(FLYLOC_BINARY) + " " +
+                                     shell_quote(std::string(FLYLOC_SOURCE_DIR) + "/examples/cuav_cmac/run.sh") + " " +
+                                     shell_quote(kCuav.string()) + " " + shell_quote(sb.path("twice")) + " --agl-m 10");
+  EXPECT_EQ(twice.code, 2) << twice;
+  EXPECT_TRUE(contains(twice.err, "--agl-m")) << twice.err;
+  EXPECT_FALSE(fs::exists(sb.path("twice") + "/result.json"));
 }
 
 // A fixed point seen from a real log's poses: the log read by the library, its camera poses at 20

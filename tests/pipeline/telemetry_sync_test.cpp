@@ -17,7 +17,6 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
-#include "flyloc/pipeline/frames.hpp"
 #include "flyloc/pipeline/telemetry_sync.hpp"
 #include "flyloc/sim/scenario.hpp"
 
@@ -205,34 +204,6 @@ TEST(TelemetrySync, HandComputedAndOffsetSign) {
   flipped.attitudes[1].q_world_cam.coeffs() *= -1;
   const Telemetry f = sync_telemetry(flipped, frames, -7.0);
   EXPECT_LT((f.samples[0].T_world_cam.R - t.samples[0].T_world_cam.R).norm(), 1e-12);
-}
-
-TEST(TelemetrySync, StreamsAsSamplesGiveTheStreamsPoseAtAnyTimeInTheirCommonSpan) {
-  // The paper's flight at 10 Hz positions and 50 Hz attitudes, and an attitude stream that starts
-  // later: the merged samples cover only the common span, and pose_at_time on them is the
-  // streams' own interpolation (sync_telemetry) at every time, not only at the knots.
-  const sim::FlightOptions f;
-  TelemetryStreams s = sample(f, 4.0);
-  s.attitudes.erase(s.attitudes.begin(), s.attitudes.begin() + 3);  // from 0.06 s
-  s.origin = Geodetic{45, 7, 300};
-  const Telemetry merged = streams_as_samples(s);
-  ASSERT_TRUE(merged.origin);
-  EXPECT_DOUBLE_EQ(merged.samples.front().time_s, 0.06);
-  EXPECT_DOUBLE_EQ(merged.samples.back().time_s, 4.0);
-  std::vector<FrameTime> times;
-  for (int k = 0; k < 200; ++k) times.push_back({k + 1, 0.06 + k * (4.0 - 0.06) / 199, 0});
-  const Telemetry direct = sync_telemetry(s, times, 0.0);
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    const auto T = pose_at_time(merged, times[k].time_s);
-    ASSERT_TRUE(T) << times[k].time_s;
-    EXPECT_LT((T->t - direct.samples[k].T_world_cam.t).norm(), 1e-9) << times[k].time_s;
-    EXPECT_LT((T->R - direct.samples[k].T_world_cam.R).norm(), 1e-9) << times[k].time_s;
-  }
-  EXPECT_FALSE(pose_at_time(merged, 0.05));
-  // Streams that do not overlap say so.
-  TelemetryStreams apart = s;
-  for (AttitudeSample& a : apart.attitudes) a.time_s += 10;
-  EXPECT_THROW((void)streams_as_samples(apart), InputError);
 }
 
 std::string error_of(const TelemetryStreams& s, const std::vector<FrameTime>& frames, double offset,

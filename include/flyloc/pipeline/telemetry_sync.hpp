@@ -39,14 +39,6 @@ namespace flyloc {
                                        std::span<const FrameTime> frames, double time_offset_s,
                                        const std::string& frames_source = "frame times");
 
-/// The streams as a pose per time (frame numbers 1, 2, ... in time order) at every sample time of
-/// either stream inside the span both cover, each interpolated from the streams: pose_at_time on
-/// the result gives the same pose as the streams at any time in that span (linear and slerp
-/// between the merged knots trace the same pieces). For frames that bring their own times
-/// (pixels). Throws InputError for a stream sync_telemetry would reject, or streams that do not
-/// overlap in time.
-[[nodiscard]] Telemetry streams_as_samples(const TelemetryStreams& streams);
-
 /// The checks sync_telemetry makes of the streams before any frame: each has at least 2 samples
 /// and increasing times. Throws InputError as sync_telemetry.
 void check_telemetry_streams(const TelemetryStreams& streams);
