@@ -2,16 +2,6 @@
 
 namespace flyloc::flightlog {
 
-std::string_view to_string(LogFormat format) {
-  switch (format) {
-    case LogFormat::kUlog: return "ulog";
-    case LogFormat::kTlog: return "tlog";
-    case LogFormat::kDataflash: return "dataflash";
-    case LogFormat::kDjiSrt: return "dji-srt";
-  }
-  return "flight log";
-}
-
 FlightLog read_flight_log(LogFormat format, const std::filesystem::path& path, const LogReadOptions& options) {
   switch (format) {
     case LogFormat::kUlog: return read_ulog(path, options.ulog);

@@ -26,13 +26,6 @@ std::optional<Quat> body_attitude_at(const std::vector<LogAttitude>& attitudes, 
   return before->q_ned_frd.slerp(u, after->q_ned_frd);
 }
 
-// Heading of body x in NED, as a rotation about down.
-Quat yaw_of(const Quat& q_ned_frd) {
-  const Vec3 x = q_ned_frd * Vec3::UnitX();
-  const double yaw = x.head<2>().isZero() ? 0.0 : std::atan2(x.y(), x.x());
-  return Quat(Eigen::AngleAxisd(yaw, Vec3::UnitZ()));
-}
-
 const char* reference_name(GimbalReference r) {
   switch (r) {
     case GimbalReference::kEarth: return "gimbal (earth)";
@@ -95,7 +88,10 @@ Quat camera_attitude_from_body(const Quat& q_ned_frd, const vehicle::CameraMount
 
 Quat camera_attitude_from_gimbal(const LogGimbal& gimbal, const Quat& q_ned_frd_body) {
   Quat q_ned_gimbal = gimbal.q;
-  if (gimbal.reference == GimbalReference::kEarthVehicleYaw) q_ned_gimbal = yaw_of(q_ned_frd_body) * gimbal.q;
+  if (gimbal.reference == GimbalReference::kEarthVehicleYaw) {
+    // The body's heading, a rotation about NED's down (heading_rad's formula holds in any frame).
+    q_ned_gimbal = Quat(Eigen::AngleAxisd(vehicle::heading_rad(q_ned_frd_body), Vec3::UnitZ())) * gimbal.q;
+  }
   if (gimbal.reference == GimbalReference::kBody) q_ned_gimbal = q_ned_frd_body * gimbal.q;
   return (q_enu_ned() * q_ned_gimbal * Quat(R_frd_cam())).normalized();
 }

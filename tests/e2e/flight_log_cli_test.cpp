@@ -255,9 +255,12 @@ TEST(FlightLogCli, ARunwayMarkingInTheRealCuavFramesIsOnePointOnTheGround) {
 }
 
 // A fixed point seen from a real log's poses: the log read by the library, its camera poses at 20
-// frame times in the middle of its span (the library's own conversion), the point projected exactly into
-// each frame as a small box; `localize` with the log flag must put it back where it was. This
-// checks each reader's time axis and frames as the CLI uses them, on real flights.
+// frame times in the middle of its span (the library's own conversion), the point projected
+// exactly into each frame as a small box; `localize` with the log flag must put it back where it
+// was. Both sides share the reader and the conversion, so this checks the CLI's wiring on real
+// files (the flag's reader, the mount, the frame times, the interpolation), not the readers'
+// frames: those are checked against the README's records (tests/flightlog/), the conversion in
+// tests/flightlog/telemetry_test.cpp and on real frames by the cuav test above.
 struct LogCase {
   const char* flag;
   fs::path file;

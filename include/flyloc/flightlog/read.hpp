@@ -2,7 +2,6 @@
 /// Any flight log by its format (docs/formats.md, "Flight logs"): what localize's --ulog, --tlog,
 /// --dataflash and --dji-srt and the Python module call.
 #include <filesystem>
-#include <string_view>
 
 #include "flyloc/core/flight_log.hpp"
 #include "flyloc/flightlog/dataflash.hpp"
@@ -13,9 +12,6 @@
 namespace flyloc::flightlog {
 
 enum class LogFormat { kUlog, kTlog, kDataflash, kDjiSrt };
-
-/// "ulog", "tlog", "dataflash", "dji-srt" (FlightLog::format).
-[[nodiscard]] std::string_view to_string(LogFormat format);
 
 /// Each reader's options; only the format's own are used.
 struct LogReadOptions {
