@@ -68,21 +68,20 @@ void run(const RenderArgs& a, const CLI::App& c) {
   files.create_directories((fs::path(a.out) / "frames").string());
 
   Progress progress("render");
-  std::vector<render::RenderedFrame> frames;
+  // The video is written frame by frame into its staged temporary (a long flight's frames are
+  // not kept); commit renames it with the rest.
+  std::optional<render::VideoFileWriter> video;
+  if (!a.video.empty()) video.emplace(files.stage(a.video), 1.0 / sc.flight.frame_interval_s);
   std::vector<Detection> boxes;
   for (std::size_t i = 0; i < sim.true_telemetry.samples.size(); ++i) {
     auto f = renderer.render(sc, sim, sim.true_telemetry.samples[i].frame);
     boxes.insert(boxes.end(), f.true_boxes.begin(), f.true_boxes.end());
     files.add_written((fs::path(a.out) / "frames" / fmt::format("frame_{:06d}.{}", f.frame, a.format)).string(),
                       [&](const std::string& temp) { io::write_image(temp, f.image); });
-    if (!a.video.empty()) frames.push_back(std::move(f));
+    if (video) video->write(f);
     progress.update(static_cast<int>(i + 1), static_cast<int>(sim.true_telemetry.samples.size()));
   }
-  if (!a.video.empty()) {
-    files.add_written(a.video, [&](const std::string& temp) {
-      render::write_video(temp, frames, 1.0 / sc.flight.frame_interval_s);
-    });
-  }
+  if (video) video->close();
   const auto path = [&](const char* name) { return (fs::path(a.out) / name).string(); };
   files.add(path("camera.yaml"), io::camera_to_yaml(sim.camera));
   files.add(path("telemetry.csv"), io::telemetry_to_csv(sim.telemetry));

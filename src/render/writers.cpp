@@ -36,24 +36,50 @@ void write_frames_png(const std::string& folder, const std::vector<RenderedFrame
   }
 }
 
+struct VideoFileWriter::Impl {
+  std::string path;
+  double fps = 0;
+  int width = 0, height = 0;
+  cv::VideoWriter writer;
+};
+
+VideoFileWriter::VideoFileWriter(std::string path, double fps) : impl_(std::make_unique<Impl>()) {
+  if (!(fps > 0)) throw InputError(path, 0, "", "frame rate must be positive");
+  impl_->path = std::move(path);
+  impl_->fps = fps;
+}
+
+VideoFileWriter::~VideoFileWriter() = default;
+
+void VideoFileWriter::write(const RenderedFrame& f) {
+  Impl& v = *impl_;
+  if (!v.writer.isOpened()) {
+    try {
+      v.writer.open(v.path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), v.fps,
+                    cv::Size(f.image.width, f.image.height), true);
+    } catch (const cv::Exception& e) {
+      throw InputError(v.path, 0, "", std::string("cannot open the video for writing: ") + e.what());
+    }
+    if (!v.writer.isOpened()) throw InputError(v.path, 0, "", "cannot open the video for writing (MJPG .avi)");
+    v.width = f.image.width;
+    v.height = f.image.height;
+  }
+  if (f.image.width != v.width || f.image.height != v.height) {
+    throw InputError(v.path, 0, "", "frame " + std::to_string(f.frame) + " has a different size");
+  }
+  v.writer.write(wrap(f.image));
+}
+
+void VideoFileWriter::close() {
+  if (!impl_->writer.isOpened()) throw InputError(impl_->path, 0, "", "no frames to write");
+  impl_->writer.release();
+}
+
 void write_video(const std::string& path, const std::vector<RenderedFrame>& frames, double fps) {
   if (frames.empty()) throw InputError(path, 0, "", "no frames to write");
-  if (!(fps > 0)) throw InputError(path, 0, "", "frame rate must be positive");
-  const int w = frames.front().image.width, h = frames.front().image.height;
-  cv::VideoWriter writer;
-  try {
-    writer.open(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(w, h), true);
-  } catch (const cv::Exception& e) {
-    throw InputError(path, 0, "", std::string("cannot open the video for writing: ") + e.what());
-  }
-  if (!writer.isOpened()) throw InputError(path, 0, "", "cannot open the video for writing (MJPG .avi)");
-  for (const RenderedFrame& f : frames) {
-    if (f.image.width != w || f.image.height != h) {
-      throw InputError(path, 0, "", "frame " + std::to_string(f.frame) + " has a different size");
-    }
-    writer.write(wrap(f.image));
-  }
-  writer.release();
+  VideoFileWriter writer(path, fps);
+  for (const RenderedFrame& f : frames) writer.write(f);
+  writer.close();
 }
 
 ImageBGR read_image(const std::string& path) {

@@ -302,6 +302,24 @@ TEST(Renderer, WritesPngFramesAndMjpgVideoThatReadBack) {
   EXPECT_THROW((void)read_video_info((dir.path / "none.avi").string()), InputError);
   EXPECT_THROW(write_frames_png((dir.path / "frames.avi" / "sub").string(), frames), InputError);
   EXPECT_THROW(write_video(video, {}, 5.0), InputError);
+
+  // Frame by frame (render --video of a long flight keeps no frames): the same video.
+  const std::string streamed = (dir.path / "streamed.avi").string();
+  {
+    VideoFileWriter w(streamed, 5.0);
+    for (const RenderedFrame& f : frames) w.write(f);
+    RenderedFrame small = frames.front();
+    small.image = ImageBGR(640, 360);
+    EXPECT_THROW(w.write(small), InputError);
+    w.close();
+  }
+  const VideoInfo s_info = read_video_info(streamed);
+  EXPECT_EQ(s_info.frames, 3);
+  EXPECT_EQ(s_info.width, 1280);
+  EXPECT_NEAR(s_info.fps, 5.0, 1e-6);
+  VideoFileWriter none((dir.path / "none2.avi").string(), 5.0);
+  EXPECT_THROW(none.close(), InputError);
+  EXPECT_THROW(VideoFileWriter((dir.path / "x.avi").string(), 0.0), InputError);
 }
 
 TEST(Renderer, Renders720pWithEverythingOn) {

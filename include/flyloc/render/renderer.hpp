@@ -105,6 +105,24 @@ void write_frames_png(const std::string& folder, const std::vector<RenderedFrame
 /// same size. Throws flyloc::InputError naming the file when it cannot be written.
 void write_video(const std::string& path, const std::vector<RenderedFrame>& frames, double fps);
 
+/// A Motion-JPEG .avi written one frame at a time, so that a long flight's frames need not be
+/// kept (the size is the first frame's). Throws flyloc::InputError naming the file.
+class VideoFileWriter {
+ public:
+  VideoFileWriter(std::string path, double fps);
+  ~VideoFileWriter();
+  VideoFileWriter(const VideoFileWriter&) = delete;
+  VideoFileWriter& operator=(const VideoFileWriter&) = delete;
+
+  void write(const RenderedFrame& frame);
+  /// Finishes the file; throws when no frame was written.
+  void close();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Reads a PNG (or any image OpenCV reads) as BGR. Throws flyloc::InputError naming the file.
 [[nodiscard]] ImageBGR read_image(const std::string& path);
 
