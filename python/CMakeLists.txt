@@ -8,7 +8,7 @@ file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimization (the libraries are not LTO objects, and lto-wrapper warns
 # without make's jobserver) and no strip (packaging strips).
 pybind11_add_module(_flyloc NO_EXTRAS ${_sources})
-target_link_libraries(_flyloc PRIVATE flyloc::io flyloc::pipeline flyloc::eval flyloc::sim flyloc::estimation
+target_link_libraries(_flyloc PRIVATE flyloc::io flyloc::pipeline flyloc::eval flyloc::sim flyloc::estimation flyloc::flightlog
                       flyloc::geodesy flyloc::core fmt::fmt)
 flyloc_set_warnings(_flyloc)
 target_compile_definitions(_flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")
@@ -30,7 +30,7 @@ if(FLYLOC_BUILD_TESTS)
   add_test(NAME python
            COMMAND ${CMAKE_COMMAND} -E env PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR} PYTHONDONTWRITEBYTECODE=1
                    FLYLOC_BINARY=$<TARGET_FILE:flyloc> FLYLOC_CMAKE=${CMAKE_COMMAND} FLYLOC_BUILD_DIR=${CMAKE_BINARY_DIR}
-                   FLYLOC_PYTHON_INSTALL_DIR=${FLYLOC_PYTHON_INSTALL_DIR}
+                   FLYLOC_PYTHON_INSTALL_DIR=${FLYLOC_PYTHON_INSTALL_DIR} FLYLOC_FLIGHTLOGS_DIR=${FLYLOC_FLIGHTLOGS_DIR}
                    ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests
            WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(python PROPERTIES LABELS python TIMEOUT 600)

@@ -268,6 +268,14 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
              gps: Optional[Union[PathLike, np.ndarray]] = None,
              attitude: Optional[Union[PathLike, np.ndarray]] = None,
              baselines: Optional[PathLike] = None,
+             ulog: Optional[PathLike] = None,
+             tlog: Optional[PathLike] = None,
+             dataflash: Optional[PathLike] = None,
+             dji_srt: Optional[PathLike] = None,
+             tlog_clock: Optional[str] = None,
+             camera_mount: Optional[Tuple[float, float, float]] = None,
+             camera_attitude: Optional[str] = None,
+             agl_from_log: Optional[bool] = None,
              direction: Optional[str] = None,
              wind_mps: Optional[float] = None,
              frame_times: Optional[Union[PathLike, np.ndarray]] = None,
@@ -309,6 +317,14 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
           qx, qy, qz (or (N, 4) time_s, yaw_deg, pitch_deg, roll_deg).
         baselines: a paper-style baselines file; direction "left" (default) or "right";
           wind_mps: a tail wind that corrects them.
+        ulog, tlog, dataflash or dji_srt: a flight log (PX4 ULog, MAVLink tlog, ArduPilot
+          DataFlash .bin, DJI video subtitles; docs/formats.md, "Flight logs"), interpolated at
+          the frame times (give frame_times or fps; time_offset_s = camera minus log clock).
+          tlog_clock: "receive" (default; the ground station's stamps) or "boot". The camera's
+          attitude: camera_attitude "auto" (default: the log's gimbal when it has one), "gimbal"
+          or "mount" (the body attitude and camera_mount = (yaw, pitch, roll) deg on the
+          airframe, yaw clockwise, pitch up). agl_from_log: the log's height above home as the
+          camera's height above the ground (the ground cue).
       frame_times: a frames file or an (N, 2) array frame, time_s (the camera clock); or fps
         (and first_frame_time_s, default 0): time = first + (frame - 1) / fps.
       time_offset_s: camera clock minus telemetry clock, s.
@@ -343,7 +359,10 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
     text, poses = _flyloc.localize(
         camera=_path_or(camera), detections=_array_or_path(detections),
         telemetry=_telemetry_arg(telemetry), gps=_array_or_path(gps), attitude=_array_or_path(attitude),
-        baselines=_path_or(baselines), direction=direction, wind_mps=wind_mps,
+        baselines=_path_or(baselines), ulog=_path_or(ulog), tlog=_path_or(tlog), dataflash=_path_or(dataflash),
+        dji_srt=_path_or(dji_srt), tlog_clock=tlog_clock,
+        camera_mount=None if camera_mount is None else list(camera_mount), camera_attitude=camera_attitude,
+        agl_from_log=agl_from_log, direction=direction, wind_mps=wind_mps,
         frame_times=_array_or_path(frame_times), fps=fps, first_frame_time_s=first_frame_time_s,
         sync=sync, time_offset_s=time_offset_s, origin=origin,
         method=method, pixel_sigma=pixel_sigma, frames=None if frames is None else list(frames),

@@ -8,6 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "bindings.hpp"
 #include "common.hpp"
@@ -15,6 +18,8 @@
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/estimation/estimators.hpp"
+#include "flyloc/flightlog/read.hpp"
+#include "flyloc/flightlog/telemetry.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/pipeline/run.hpp"
@@ -88,6 +93,79 @@ LocalizeOptions localize_options(Kwargs& k) {
   return opt;
 }
 
+// The flight-log keywords of localize(), in the CLI's order of --ulog, --tlog, --dataflash, --dji-srt.
+constexpr std::pair<const char*, flightlog::LogFormat> kLogKeywords[] = {
+    {"ulog", flightlog::LogFormat::kUlog},
+    {"tlog", flightlog::LogFormat::kTlog},
+    {"dataflash", flightlog::LogFormat::kDataflash},
+    {"dji_srt", flightlog::LogFormat::kDjiSrt}};
+
+// The flight log given as the pose source (its keyword), or nullptr.
+const char* log_keyword(Kwargs& k) {
+  for (const auto& [key, format] : kLogKeywords) {
+    if (k.given(key)) return key;
+  }
+  return nullptr;
+}
+
+// A flight log's camera-pose streams and the notes the result keeps, as cmd_localize's
+// log_streams makes them from --camera-mount, --camera-attitude, --agl-from-log, --tlog-clock.
+TelemetryStreams log_streams(Kwargs& k, const char* key, const std::optional<Geodetic>& origin,
+                             std::vector<std::string>& notes) {
+  const std::string& fn = k.function();
+  flightlog::LogFormat format = flightlog::LogFormat::kUlog;
+  for (const auto& [name, f] : kLogKeywords) {
+    if (std::string_view(name) == key) format = f;
+  }
+  const py::object file = k.get(key);
+  if (!is_path(file)) throw InputError(fn, 0, key, "must be a flight log's path");
+  const std::string path = file.cast<std::string>();
+  flightlog::LogReadOptions read;
+  const std::string clock = k.opt<std::string>("tlog_clock").value_or("receive");
+  if (clock != "receive" && clock != "boot") {
+    throw InputError(fn, 0, "tlog_clock", fmt::format("unknown clock '{}' (receive, boot)", clock));
+  }
+  read.tlog.clock = clock == "boot" ? flightlog::TlogClock::kBoot : flightlog::TlogClock::kReceive;
+  flightlog::LogPoseOptions o;
+  const auto mount = k.opt<std::vector<double>>("camera_mount");
+  std::string mount_text = "0,0,0";
+  if (mount) {
+    if (mount->size() != 3 || !std::all_of(mount->begin(), mount->end(), [](double x) { return std::isfinite(x); })) {
+      throw InputError(fn, 0, "camera_mount", "must be (yaw, pitch, roll) in degrees: three numbers");
+    }
+    if (std::abs((*mount)[1]) > 90) {
+      throw InputError(fn, 0, "camera_mount", fmt::format("pitch {} is outside [-90, 90] degrees", (*mount)[1]));
+    }
+    // CameraMount's yaw turns counter-clockwise, the keyword's (as the flag's) clockwise.
+    o.mount = {.yaw_rad = -deg2rad((*mount)[0]), .pitch_rad = deg2rad((*mount)[1]), .roll_rad = deg2rad((*mount)[2])};
+    mount_text = fmt::format("{:g},{:g},{:g}", (*mount)[0], (*mount)[1], (*mount)[2]);
+  }
+  const std::string attitude = k.opt<std::string>("camera_attitude").value_or("auto");
+  if (attitude == "auto") o.attitude = flightlog::CameraAttitudeSource::kAuto;
+  else if (attitude == "gimbal") o.attitude = flightlog::CameraAttitudeSource::kGimbal;
+  else if (attitude == "mount") o.attitude = flightlog::CameraAttitudeSource::kMount;
+  else throw InputError(fn, 0, "camera_attitude", fmt::format("unknown source '{}' (auto, gimbal, mount)", attitude));
+  o.origin = origin;
+  o.agl_from_relative_alt = k.opt<bool>("agl_from_log").value_or(false);
+  FlightLog log;
+  flightlog::LogPoseSummary summary;
+  TelemetryStreams streams;
+  {
+    py::gil_scoped_release nogil;
+    log = flightlog::read_flight_log(format, path, read);
+    streams = flightlog::telemetry_from_log(log, o, &summary);
+  }
+  if (summary.attitude_source != "mount" && mount) {
+    throw InputError(fn, 0, "camera_mount", fmt::format("the camera's attitude comes from the gimbal samples of {}; "
+                                                        "add camera_attitude='mount' to use the mount instead",
+                                                        path));
+  }
+  notes.push_back("camera attitude: " +
+                  (summary.attitude_source == "mount" ? "mount " + mount_text + " (yaw,pitch,roll deg)" : summary.attitude_source));
+  notes.insert(notes.end(), log.notes.begin(), log.notes.end());
+  return streams;
+}
+
 // The camera poses, as cmd_localize's pose_config reads them from its flags.
 PoseConfig pose_config(Kwargs& k) {
   const std::string& fn = k.function();
@@ -101,13 +179,27 @@ PoseConfig pose_config(Kwargs& k) {
   const auto wind_mps = k.opt<double>("wind_mps");
   const std::optional<Geodetic> origin = geodetic_arg(k.get("origin"), fn, "origin");
 
-  const int sources = !telemetry.is_none() + !baselines.is_none() + (!gps.is_none() || !attitude.is_none());
-  if (sources == 0) {
-    throw InputError(fn, 0, "telemetry", "camera poses are needed: give telemetry, baselines, or gps and attitude");
-  }
+  const char* log = log_keyword(k);
+  int logs = 0;
+  for (const auto& [key, format] : kLogKeywords) logs += k.given(key);
+  constexpr const char* kSources = "telemetry, baselines, gps and attitude, or a flight log (ulog, tlog, dataflash, dji_srt)";
+  const int sources = !telemetry.is_none() + !baselines.is_none() + (!gps.is_none() || !attitude.is_none()) + logs;
+  if (sources == 0) throw InputError(fn, 0, "telemetry", fmt::format("camera poses are needed: give {}", kSources));
   if (sources > 1) {
-    throw InputError(fn, 0, !baselines.is_none() ? "baselines" : "gps",
-                     "give one source of camera poses: telemetry, baselines, or gps and attitude");
+    throw InputError(fn, 0, log ? log : !baselines.is_none() ? "baselines" : "gps",
+                     fmt::format("give one source of camera poses: {}", kSources));
+  }
+  if (!log) {
+    for (const char* key : {"camera_mount", "camera_attitude", "agl_from_log"}) {
+      if (k.given(key)) {
+        throw InputError(fn, 0, key, "makes the camera's attitude from a flight log (ulog, tlog, dataflash, dji_srt); "
+                                     "telemetry and gps/attitude give the camera's own attitude");
+      }
+    }
+  }
+  if (!k.given("tlog") && k.given("tlog_clock")) throw InputError(fn, 0, "tlog_clock", "chooses the clock of a tlog");
+  if (log && sync == "frame") {
+    throw InputError(fn, 0, "sync", fmt::format("{} is interpolated at the frame times: drop sync='frame'", log));
   }
   if (gps.is_none() != attitude.is_none()) {
     throw InputError(fn, 0, gps.is_none() ? "attitude" : "gps", "gps (positions) and attitude (orientations) go together");
@@ -121,7 +213,7 @@ PoseConfig pose_config(Kwargs& k) {
   } else if (sync) {
     throw InputError(fn, 0, "sync", "chooses how telemetry is matched to the frames; baselines are per frame");
   }
-  const bool by_time = !gps.is_none() || !frame_times.is_none() || sync == "time";
+  const bool by_time = !gps.is_none() || !frame_times.is_none() || sync == "time" || log;
   if ((!gps.is_none() || !frame_times.is_none()) && sync == "frame") {
     throw InputError(fn, 0, "sync", "gps/attitude and frame_times interpolate by time: drop sync='frame'");
   }
@@ -140,7 +232,9 @@ PoseConfig pose_config(Kwargs& k) {
     if (frame_times.is_none() && !fps) {
       throw InputError(fn, 0, "frame_times", "interpolating the telemetry needs each frame's time: give frame_times or fps");
     }
-    if (!gps.is_none()) {
+    if (log) {
+      p.streams = log_streams(k, log, origin, p.notes);
+    } else if (!gps.is_none()) {
       p.streams = streams_arg(gps, attitude, origin);
     } else if (is_path(telemetry)) {
       // As the CLI: a file may leave the position or the attitude of a row empty (streams in one file).
@@ -167,9 +261,10 @@ PoseConfig pose_config(Kwargs& k) {
     p.flight_direction = left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0);
   }
   p.time_offset_s = time_offset_s.value_or(0.0);
-  p.source = !telemetry.is_none() ? source_name(telemetry, "telemetry")
-             : !gps.is_none()     ? source_name(gps, "gps")
-                                  : source_name(baselines, "baselines");
+  p.source = log                   ? k.get(log).cast<std::string>()
+             : !telemetry.is_none() ? source_name(telemetry, "telemetry")
+             : !gps.is_none()       ? source_name(gps, "gps")
+                                    : source_name(baselines, "baselines");
   return p;
 }
 
@@ -181,6 +276,10 @@ void check_ground(Kwargs& k, const PoseConfig& p) {
     for (const CameraSample& s : p.per_frame->samples) column = column || s.agl_m.has_value();
   } else {
     for (const PositionSample& s : p.streams->positions) column = column || s.agl_m.has_value();
+  }
+  if (k.opt<bool>("agl_from_log").value_or(false) && k.given("agl_m")) {
+    throw InputError(k.function(), 0, "agl_m",
+                     "the camera's height above the ground comes from the log (agl_from_log); give it one way, not both");
   }
   if (column && k.given("agl_m")) {
     throw InputError(k.function(), 0, "agl_m",

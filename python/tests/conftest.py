@@ -9,6 +9,11 @@ from pathlib import Path
 
 import pytest
 
+# The flight-log samples (../shared/data/flightlogs, read in place; ctest sets the variable).
+FLIGHTLOGS = Path(os.environ.get("FLYLOC_FLIGHTLOGS_DIR", "FLYLOC_FLIGHTLOGS_DIR-is-not-set"))
+P4_RTK = FLIGHTLOGS / "dji_srt" / "juanirache" / "p4_rtk.SRT"  # 55 s of a P4 RTK with gimbal angles
+CUAV_TLOG = FLIGHTLOGS / "datasets" / "cuav_cmac_2016-11-12" / "flight.tlog"  # boot clock 70.6-659 s
+
 
 def binary() -> str:
     path = os.environ.get("FLYLOC_BINARY")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import flyloc
-from conftest import run_cli
+from conftest import CUAV_TLOG, P4_RTK, run_cli
 
 
 def test_input_error_is_a_value_error():
@@ -100,7 +100,28 @@ def test_a_keyword_out_of_range_or_without_effect_names_the_keyword(paper_run):
              ({"sync": "sometimes"}, "sync"),
              ({"pixel_sigma": "three"}, "pixel_sigma"),
              ({"target": 7}, "target"),  # no detections of it
-             ({"at_frame": 99}, "at_frame")]  # no pose there
+             ({"at_frame": 99}, "at_frame"),  # no pose there
+             ({"camera_mount": (0, -90, 0)}, "camera_mount"),  # no flight log
+             ({"agl_from_log": True}, "agl_from_log"),
+             ({"tlog_clock": "boot"}, "tlog_clock"),
+             ({"dji_srt": P4_RTK}, "dji_srt")]  # a second pose source
+    for extra, field in cases:
+        with pytest.raises(flyloc.InputError) as caught:
+            flyloc.localize(**{**f, **extra})
+        assert (caught.value.source, caught.value.line, caught.value.field) == ("localize", 0, field), extra
+
+
+def test_flight_log_keywords_that_cannot_take_effect_name_the_keyword(paper_run):
+    f = {"camera": paper_run / "camera.yaml", "detections": paper_run / "detections.txt",
+         "frame_times": paper_run / "frames.csv", "dji_srt": P4_RTK}
+    cases = [({"camera_mount": (0, -20, 0)}, "camera_mount"),  # the log's gimbal gives the attitude
+             ({"camera_mount": (0, -20)}, "camera_mount"),
+             ({"camera_mount": (0, -120, 0), "camera_attitude": "mount"}, "camera_mount"),
+             ({"camera_attitude": "sideways"}, "camera_attitude"),
+             ({"agl_from_log": True, "agl_m": 1.5}, "agl_m"),
+             ({"frame_times": None}, "frame_times"),
+             ({"sync": "frame"}, "sync"),
+             ({"dji_srt": None, "tlog": CUAV_TLOG, "tlog_clock": "later"}, "tlog_clock")]
     for extra, field in cases:
         with pytest.raises(flyloc.InputError) as caught:
             flyloc.localize(**{**f, **extra})

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import flyloc
-from conftest import assert_same, load, run_cli
+from conftest import CUAV_TLOG, P4_RTK, assert_same, load, run_cli
 
 
 def cli_result(tmp_path: Path, *args: str) -> Path:
@@ -43,6 +43,18 @@ CASES = {
     "telemetry by time, fps": (["--telemetry", "telemetry.csv", "--sync", "time", "--fps", "5"],
                                {"telemetry": "telemetry.csv", "sync": "time", "fps": 5.0}),
     "baselines": (["--baselines", "baselines.csv", "--method", "mle"], {"baselines": "baselines.csv", "method": "mle"}),
+    # Flight logs as the pose source: the paper flight's detections posed from real logs (the
+    # answer means nothing; the CLI and the module must agree on it and on its pose notes).
+    "dji srt, gimbal, agl from log": (["--dji-srt", str(P4_RTK), "--frame-times", "frames.csv", "--agl-from-log"],
+                                      {"dji_srt": P4_RTK, "frame_times": "frames.csv", "agl_from_log": True}),
+    "dji srt, mount": (["--dji-srt", str(P4_RTK), "--frame-times", "frames.csv", "--camera-attitude", "mount",
+                        "--camera-mount", "0,-20,0", "--method", "static"],
+                       {"dji_srt": P4_RTK, "frame_times": "frames.csv", "camera_attitude": "mount",
+                        "camera_mount": (0, -20, 0), "method": "static"}),
+    "tlog, boot clock, offset": (["--tlog", str(CUAV_TLOG), "--tlog-clock", "boot", "--camera-mount", "0,-90,0",
+                                  "--frame-times", "frames.csv", "--time-offset-s=-100"],
+                                 {"tlog": CUAV_TLOG, "tlog_clock": "boot", "camera_mount": (0, -90, 0),
+                                  "frame_times": "frames.csv", "time_offset_s": -100.0}),
 }
 
 
