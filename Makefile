@@ -40,6 +40,13 @@ demo: build
 bench: build
 	$(BUILD)/benchmarks/flyloc_bench --benchmark_min_time=0.2
 
+# Peak memory of localize --video on a 10-minute 720p video (benchmarks/video_memory.sh; DETECTOR=hog
+# to detect instead of reading the true boxes; MINUTES=1 for a quick look).
+MINUTES ?= 10
+.PHONY: bench-memory
+bench-memory: build
+	benchmarks/video_memory.sh $(BUILD) $(MINUTES)
+
 # libFuzzer targets, one per parser (fuzz/README.md): clang, ASan + UBSan, in build-fuzz; each runs
 # FUZZ_SECONDS on a scratch copy of its seed corpus and any crash, leak or timeout fails.
 FUZZ_SECONDS ?= 60

@@ -12,3 +12,8 @@ endif()
 if(TARGET flyloc_bench)
   target_include_directories(flyloc_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 endif()
+
+# The long-video fixture of benchmarks/video_memory.sh (`make bench-memory`).
+add_executable(flyloc_long_video_fixture long_video_fixture.cpp)
+target_link_libraries(flyloc_long_video_fixture PRIVATE opencv_imgcodecs opencv_videoio opencv_core)
+flyloc_set_warnings(flyloc_long_video_fixture)

@@ -34,6 +34,7 @@ test=(
   libgtest-dev libgmock-dev googletest  # tests
   libbenchmark-dev       # make bench
   libceres-dev           # benchmark-only: the Ceres peer (benchmarks/ceres_peer_bench.cpp)
+  time                   # /usr/bin/time -v: peak memory in make bench-memory (benchmarks/video_memory.sh)
   chromium               # headless browser: the HTML report's end-to-end test loads it (tests/e2e/report_test.cpp)
   fonts-dejavu-core      # a font for chromium's screenshots (it pulls none with --no-install-recommends)
   gdal-bin               # ogrinfo: an independent reader of our GeoJSON and KML (tests/io/geo_output_test.cpp)
