@@ -464,7 +464,8 @@ def family_names() -> List[str]:
 
 
 def eval_families(families: Optional[Sequence[str]] = None, *, trials: int = 100, seed: int = 1,
-                  pixel_sigma: float = 3.0, progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, Any]:
+                  pixel_sigma: float = 3.0, threads: int = 0,
+                  progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, Any]:
     """Every method side by side on families of simulated flights, with the CRLB of the model each
     fits: ``flyloc eval families`` (docs/cli.md, "eval families"; docs/simulator.md, "Evaluation
     families").
@@ -472,6 +473,8 @@ def eval_families(families: Optional[Sequence[str]] = None, *, trials: int = 100
     Args:
       families: the families to run (family_names(); default: all).
       trials: trials per family; seed: the random seed; pixel_sigma: the detection noise, px.
+      threads: run the trials on this many threads (0: every core); the table is the same for any
+        count.
       progress: called as progress(done, total) after each trial (with the GIL).
 
     Returns the table as ``flyloc eval families --json`` writes it, parsed: ``{"schema",
@@ -481,18 +484,19 @@ def eval_families(families: Optional[Sequence[str]] = None, *, trials: int = 100
     The GIL is released while the evaluation runs; Ctrl-C stops it after the current trial.
     """
     return json.loads(_flyloc.eval_families(families=None if families is None else list(families), trials=trials,
-                                            seed=seed, pixel_sigma=pixel_sigma, progress=progress))
+                                            seed=seed, pixel_sigma=pixel_sigma, threads=threads, progress=progress))
 
 
 def eval_paper(*, trials: int = 200, seed: int = 1, pixel_sigma: float = 5.0, depth_m: float = 10.0,
                speed_mps: float = 1.4, brief: bool = False, wind_mps: float = 1.0, gust_mps: float = 0.1,
-               progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, Any]:
+               threads: int = 0, progress: Optional[Callable[[int, int], None]] = None) -> Dict[str, Any]:
     """The paper's evaluation (Tables 2-8) as a seeded Monte Carlo: ``flyloc eval paper``
     (docs/cli.md, "eval paper").
 
     Args: as the command's flags: trials per case, seed, pixel_sigma (px), depth_m of the moving
     target at frame 21, speed_mps, brief (the AR.Drone's profile), wind_mps and gust_mps (the wind
-    rows); progress(done, total) after each trial.
+    rows); threads (0: every core; the tables are the same for any count); progress(done, total)
+    after each trial.
 
     Returns the tables as ``flyloc eval paper --json`` writes them, parsed.
 
@@ -500,4 +504,4 @@ def eval_paper(*, trials: int = 200, seed: int = 1, pixel_sigma: float = 5.0, de
     """
     return json.loads(_flyloc.eval_paper(trials=trials, seed=seed, pixel_sigma=pixel_sigma, depth_m=depth_m,
                                          speed_mps=speed_mps, brief=brief, wind_mps=wind_mps, gust_mps=gust_mps,
-                                         progress=progress))
+                                         threads=threads, progress=progress))

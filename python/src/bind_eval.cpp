@@ -20,9 +20,12 @@ std::string eval_families(const py::kwargs& kwargs) {
   opt.trials = k.req<int>("trials");
   opt.seed = k.req<std::uint64_t>("seed");
   opt.pixel_sigma = k.req<double>("pixel_sigma");
+  opt.threads = k.req<int>("threads");
   const py::object progress = k.get("progress");
   k.finish();
-  check_valid(opt.validate(), {{"trials", "trials"}, {"pixel_sigma", "pixel_sigma"}, {"families", "families"}}, k.function());
+  check_valid(opt.validate(),
+              {{"trials", "trials"}, {"pixel_sigma", "pixel_sigma"}, {"families", "families"}, {"threads", "threads"}},
+              k.function());
   opt.progress = progress_of(progress);
   py::gil_scoped_release nogil;
   return eval::to_json(eval::run_family_eval(opt));
@@ -39,11 +42,12 @@ std::string eval_paper(const py::kwargs& kwargs) {
   opt.wind_mps = k.req<double>("wind_mps");
   opt.gust_sigma_mps = k.req<double>("gust_mps");
   opt.brief_profile = k.req<bool>("brief");
+  opt.threads = k.req<int>("threads");
   const py::object progress = k.get("progress");
   k.finish();
   check_valid(opt.validate(),
               {{"trials", "trials"}, {"pixel_sigma", "pixel_sigma"}, {"depth_m", "depth_m"}, {"speed_mps", "speed_mps"},
-               {"wind_mps", "wind_mps"}, {"gust_sigma_mps", "gust_mps"}},
+               {"wind_mps", "wind_mps"}, {"gust_sigma_mps", "gust_mps"}, {"threads", "threads"}},
               k.function());
   opt.progress = progress_of(progress);
   py::gil_scoped_release nogil;

@@ -123,6 +123,17 @@ def test_eval_families_is_the_cli_table():
     assert (caught.value.source, caught.value.field) == ("eval_families", "families")
 
 
+def test_eval_tables_do_not_depend_on_the_thread_count():
+    names = flyloc.family_names()[:2]
+    one = flyloc.eval_families(names, trials=3, seed=4, threads=1)
+    assert flyloc.eval_families(names, trials=3, seed=4, threads=2) == one
+    assert flyloc.eval_paper(trials=2, seed=5, threads=1) == flyloc.eval_paper(trials=2, seed=5, threads=2)
+    for call in (lambda: flyloc.eval_families(names, trials=1, threads=-1), lambda: flyloc.eval_paper(trials=1, threads=-1)):
+        with pytest.raises(flyloc.InputError) as caught:
+            call()
+        assert caught.value.field == "threads"
+
+
 def test_eval_paper_is_the_cli_table():
     table = flyloc.eval_paper(trials=1, seed=2)
     cli = json.loads(run_cli("eval", "paper", "--trials", "1", "--seed", "2", "--json").stdout)
