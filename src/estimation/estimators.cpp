@@ -169,6 +169,7 @@ bool bearings_can_fix_range(const Problem& p, const detail::MotionModel& model) 
 Estimate finalize(Method method, const Problem& p, Solution sol) {
   Estimate e;
   e.method = std::string(to_string(method));
+  e.frames_used.reserve(p.obs.size());
   for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
   e.state.frame = p.ref.frame;
   e.state.time_s = p.ref.time_s;
@@ -207,10 +208,11 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   }
   const auto& opt = *p.options;
   const detail::MatS info =
-      detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
+      sol.information ? *sol.information
+                      : detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
   double rc = 0;
-  const auto info_inv = detail::inverse_with_rcond(info, &rc);
-  if (!info_inv || rc < opt.min_rcond) {
+  const auto info_inv = detail::inverse_above(info, opt.min_rcond, &rc);
+  if (!info_inv) {
     e.status = Status::kUnobservable;
     e.message = fmt::format("the bearings do not determine the state (information matrix "
                             "reciprocal condition {:.1e})",
@@ -274,8 +276,9 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   }
   std::vector<const Observation*> all(observations.size());
   for (std::size_t i = 0; i < all.size(); ++i) all[i] = &observations[i];
-  std::stable_sort(all.begin(), all.end(),
-                   [](const Observation* a, const Observation* b) { return a->time_s < b->time_s; });
+  const auto earlier = [](const Observation* a, const Observation* b) { return a->time_s < b->time_s; };
+  // Usually in order already; stable_sort would allocate a buffer regardless.
+  if (!std::is_sorted(all.begin(), all.end(), earlier)) std::stable_sort(all.begin(), all.end(), earlier);
   for (std::size_t i = 1; i < all.size(); ++i) {
     if (all[i]->frame == all[i - 1]->frame || !(all[i]->time_s > all[i - 1]->time_s)) {
       e.status = Status::kFailed;

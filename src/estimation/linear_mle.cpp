@@ -2,6 +2,7 @@
 // §5-6; docs/method.md).
 #include <cmath>
 #include <optional>
+#include <span>
 #include <fmt/format.h>
 
 #include "solvers.hpp"
@@ -24,25 +25,31 @@ bool in_front(const Problem& p, const Vec6& s, int* bad_frame) {
 
 namespace {
 
-// Least squares by Jacobi-scaled normal equations (the systems are small and moderately
-// conditioned, so this is accurate and far cheaper than an SVD); empty when singular.
+// The least-squares solution of the normal equations M theta = b, Jacobi-scaled (the systems are
+// small and moderately conditioned, so this is accurate and far cheaper than an SVD); empty when
+// singular, with *rcond the reciprocal condition number of the rows A (M = A^T A).
 template <int K>
-std::optional<Eigen::Matrix<double, K, 1>> scaled_lstsq(const Eigen::Matrix<double, Eigen::Dynamic, K>& A,
-                                                        const VecX& y, double* rcond) {
+std::optional<Eigen::Matrix<double, K, 1>> scaled_normal_solve(const Eigen::Matrix<double, K, K>& M,
+                                                               const Eigen::Matrix<double, K, 1>& b,
+                                                               double* rcond) {
   using MatK = Eigen::Matrix<double, K, K>;
   using VecK = Eigen::Matrix<double, K, 1>;
-  const MatK M = A.transpose() * A;
   const VecK d = M.diagonal();
   *rcond = 0;
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
   const VecK s = d.array().rsqrt();
   const MatK Ms = s.asDiagonal() * M * s.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
-  // rcond of A = sqrt(rcond of A^T A)
-  *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
-  if (!(*rcond > 1e-13)) return std::nullopt;
-  const VecK rhs = s.asDiagonal() * (A.transpose() * y);
-  return VecK(s.asDiagonal() * Ms.ldlt().solve(rhs));
+  const Eigen::LDLT<MatK> ldlt(Ms);
+  // For speed, the eigenvalues only where the bound from the inverse does not settle the test
+  // (rcond_lower_bound); rcond of A = sqrt(rcond of A^T A).
+  const bool settled = positive_pivots(ldlt) &&
+                       rcond_lower_bound(MatK(ldlt.solve(MatK::Identity()))) >= kRcondBoundFloor;
+  if (!settled) {
+    const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
+    *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
+    if (!(*rcond > 1e-13)) return std::nullopt;
+  }
+  return VecK(s.asDiagonal() * ldlt.solve(VecK(s.asDiagonal() * b)));
 }
 
 // Stationary start: the point closest to the first and last rays, if in front of both.
@@ -60,43 +67,58 @@ std::optional<Vec6> midpoint_start(const Problem& p) {
   return s;
 }
 
-}  // namespace
+// One frame's two pseudo-linear rows (docs/math.md §5), scaled by their angular noise: the
+// horizontal row a_h . (x, y, vx, vy) = y_h, and the vertical row a_v . (z, vz) + b_v . (x, y, vx,
+// vy) = y_v.
+struct LinearRows {
+  Eigen::Vector4d a_h, b_v;
+  Vec2 a_v;
+  double y_h, y_v;
+};
 
-// Pseudo-linear least squares (docs/math.md §5). Each bearing says the target minus
-// the camera is perpendicular to the bearing's tangent vectors e1 (horizontal) and e2:
-// e^T (p + v tau - c) = 0, linear in the state. The e1 rows involve only the horizontal state, so
-// the horizontal problem is solved first, exactly as the paper's plane problem, then the height
-// from the e2 rows. Rows are scaled by their angular noise; the row noise is then |d| x N(0, 1).
-Solution solve_linear(const Problem& p) {
+LinearRows linear_rows(const Observation& o, const Prepared& prep, double t_ref) {
+  const Mat2 S = (prep.W.transpose() * prep.W).inverse();  // tangent-plane noise covariance
+  const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
+  const double tau = o.time_s - t_ref;
+  const Vec3 e1 = prep.E.col(0), e2 = prep.E.col(1);
+  const Vec3& c = o.camera_position();
+  LinearRows r;
+  r.a_h << w1 * e1.x(), w1 * e1.y(), w1 * tau * e1.x(), w1 * tau * e1.y();
+  r.y_h = w1 * e1.dot(c);
+  r.b_v << w2 * e2.x(), w2 * e2.y(), w2 * tau * e2.x(), w2 * tau * e2.y();
+  r.a_v << w2 * e2.z(), w2 * tau * e2.z();
+  r.y_v = w2 * e2.dot(c);
+  return r;
+}
+
+// The pseudo-linear estimate, with its first-order covariance when `covariance` (mle's start
+// needs only the state).
+Solution linear_fit(const Problem& p, bool covariance) {
   Solution sol;
-  const int n = static_cast<int>(p.obs.size());
-  Eigen::Matrix<double, Eigen::Dynamic, 4> Ah(n, 4), Bv(n, 4);
-  Eigen::Matrix<double, Eigen::Dynamic, 2> Av(n, 2);
-  VecX yh(n), yv(n);
-  for (int i = 0; i < n; ++i) {
-    const Observation& o = p.obs[i];
-    const Mat32& E = p.prep[i].E;
-    const Mat2& W = p.prep[i].W;
-    const Mat2 S = (W.transpose() * W).inverse();  // tangent-plane noise covariance
-    const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
-    const double tau = o.time_s - p.ref.time_s;
-    const Vec3 e1 = E.col(0), e2 = E.col(1);
-    const Vec3& c = o.camera_position();
-    Ah.row(i) << w1 * e1.x(), w1 * e1.y(), w1 * tau * e1.x(), w1 * tau * e1.y();
-    yh(i) = w1 * e1.dot(c);
-    Bv.row(i) << w2 * e2.x(), w2 * e2.y(), w2 * tau * e2.x(), w2 * tau * e2.y();
-    Av.row(i) << w2 * e2.z(), w2 * tau * e2.z();
-    yv(i) = w2 * e2.dot(c);
+  // The normal equations, summed over the frames (no n-row matrices: fixed-size sums are what
+  // makes this cheap). Mh = Ah^T Ah, Mv = Av^T Av, Pv = Av^T Bv.
+  Eigen::Matrix4d Mh = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d bh = Eigen::Vector4d::Zero();
+  Mat2 Mv = Mat2::Zero();
+  Vec2 bv = Vec2::Zero();
+  Eigen::Matrix<double, 2, 4> Pv = Eigen::Matrix<double, 2, 4>::Zero();
+  for (std::size_t i = 0; i < p.obs.size(); ++i) {
+    const LinearRows r = linear_rows(p.obs[i], p.prep[i], p.ref.time_s);
+    Mh += r.a_h * r.a_h.transpose();
+    bh += r.y_h * r.a_h;
+    Mv += r.a_v * r.a_v.transpose();
+    bv += r.y_v * r.a_v;
+    Pv += r.a_v * r.b_v.transpose();
   }
   double rc = 0;
-  const auto h = scaled_lstsq<4>(Ah, yh, &rc);
+  const auto h = scaled_normal_solve<4>(Mh, bh, &rc);
   if (!h) {
     sol.status = Status::kUnobservable;
     sol.message = fmt::format("the linear system is singular (scaled condition number {:.1e})",
                               1.0 / rc);
     return sol;
   }
-  const auto v = scaled_lstsq<2>(Av, yv - Bv * *h, &rc);
+  const auto v = scaled_normal_solve<2>(Mv, Vec2(bv - Pv * *h), &rc);
   if (!v) {
     sol.status = Status::kUnobservable;
     sol.message = "the bearings' elevations do not determine the height";
@@ -105,23 +127,30 @@ Solution solve_linear(const Problem& p) {
   Vec6 s;
   s << (*h)(0), (*h)(1), (*v)(0), (*h)(2), (*h)(3), (*v)(1);
   sol.s = s;
+  sol.model = MotionModel::full();
+  sol.status = Status::kOk;
+  if (!covariance) return sol;
 
   // First-order covariance: theta_h = Mh^-1 Ah^T n_h, theta_v = Mv^-1 Av^T (n_v - Bv theta_h),
   // with independent row noises of variance |d_i|^2 (regressor noise neglected, as usual for
   // this estimator). With P = Mv^-1 Av^T Bv: C_hh = Mh^-1 Sh Mh^-1, C_vh = -P C_hh,
   // C_vv = Mv^-1 Sv Mv^-1 + P C_hh P^T, where S = A^T diag(|d|^2) A.
-  VecX var(n);
-  for (int i = 0; i < n; ++i) {
+  Eigen::Matrix4d Sh = Eigen::Matrix4d::Zero();
+  Mat2 Sv = Mat2::Zero();
+  for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const Observation& o = p.obs[i];
-    var(i) = (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position())
-                 .squaredNorm();
+    const double var = (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position())
+                           .squaredNorm();
+    const LinearRows r = linear_rows(o, p.prep[i], p.ref.time_s);
+    Sh += var * r.a_h * r.a_h.transpose();
+    Sv += var * r.a_v * r.a_v.transpose();
   }
-  const Eigen::Matrix4d Mh_inv = (Ah.transpose() * Ah).inverse();
-  const Mat2 Mv_inv = (Av.transpose() * Av).inverse();
-  const Eigen::Matrix4d Chh = Mh_inv * (Ah.transpose() * var.asDiagonal() * Ah) * Mh_inv;
-  const Eigen::Matrix<double, 2, 4> P = Mv_inv * (Av.transpose() * Bv);
+  const Eigen::Matrix4d Mh_inv = Mh.inverse();
+  const Mat2 Mv_inv = Mv.inverse();
+  const Eigen::Matrix4d Chh = Mh_inv * Sh * Mh_inv;
+  const Eigen::Matrix<double, 2, 4> P = Mv_inv * Pv;
   const Eigen::Matrix<double, 2, 4> Cvh = -P * Chh;
-  const Mat2 Cvv = Mv_inv * (Av.transpose() * var.asDiagonal() * Av) * Mv_inv + P * Chh * P.transpose();
+  const Mat2 Cvv = Mv_inv * Sv * Mv_inv + P * Chh * P.transpose();
   // Reorder (x, y, vx, vy | z, vz) into (x, y, z, vx, vy, vz).
   const int hi[4] = {0, 1, 3, 4}, vi[2] = {2, 5};
   Mat6 C;
@@ -132,17 +161,48 @@ Solution solve_linear(const Problem& p) {
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b) C(vi[a], vi[b]) = Cvv(a, b);
   sol.cov_theta = MatS(C);
-  sol.model = MotionModel::full();
-  sol.status = Status::kOk;
   sol.message = "pseudo-linear least squares";
   return sol;
 }
 
+}  // namespace
+
+// Pseudo-linear least squares (docs/math.md §5). Each bearing says the target minus
+// the camera is perpendicular to the bearing's tangent vectors e1 (horizontal) and e2:
+// e^T (p + v tau - c) = 0, linear in the state. The e1 rows involve only the horizontal state, so
+// the horizontal problem is solved first, exactly as the paper's plane problem, then the height
+// from the e2 rows. Rows are scaled by their angular noise; the row noise is then |d| x N(0, 1).
+Solution solve_linear(const Problem& p) { return linear_fit(p, true); }
+
 // Relative predicted decrease below which a step that cannot lower the cost counts as converged.
 constexpr double kStallDecrement = 1e-9;
 
+namespace {
+
+bool in_front(std::span<const BearingTerm> frames, const Vec6& s) {
+  for (const auto& f : frames) {
+    if (!(f.b.dot(s.head<3>() + f.tau * s.tail<3>() - f.c) > 0)) return false;
+  }
+  return true;
+}
+
+// The 6x6 matrix [[A, B], [B, C]] of three symmetric 3x3 blocks.
+Mat6 blocks(const Sym3& A, const Sym3& B, const Sym3& C) {
+  const Mat3 b = to_mat3(B);
+  Mat6 M;
+  M << to_mat3(A), b, b, to_mat3(C);
+  return M;
+}
+
+}  // namespace
+
+// Predicted cost decrease below which a step is taken without comparing costs: the cost (~n/2
+// for n frames) is computed to ~1e-13 of itself (each whitened residual W E^T u loses eps/sigma
+// to rounding), so a smaller decrease cannot be verified (docs/math.md §6.3).
+constexpr double kUnresolvedDecrease = 1e-12;
+
 Solution solve_mle(const Problem& p) {
-  Solution start = solve_linear(p);
+  Solution start = linear_fit(p, false);
   if (start.status != Status::kOk) return start;
   Solution sol;
   sol.model = MotionModel::full();
@@ -162,37 +222,44 @@ Solution solve_mle(const Problem& p) {
   }
 
   const int n = static_cast<int>(p.obs.size());
+  std::vector<BearingTerm> frames(n);
+  for (int i = 0; i < n; ++i) frames[i] = bearing_term(p.obs[i], p.prep[i], p.ref.time_s);
+  const bool robust = opt.loss != RobustLoss::kNone;
   const double kscale = opt.loss_scale;
-  std::vector<double> weights(n, 1.0), sq(n, 0.0);
+  // Robust weights per frame and the squared residuals they are taken from (robust losses only).
+  std::vector<double> weights(robust ? n : 0, 1.0), sq(robust ? n : 0, 0.0);
 
-  // Gauss-Newton normal equations (weighted by the robust weights of the previous iterate) and
-  // the robust cost at s. False if a point coincides with a camera.
-  auto evaluate = [&](const Vec6& s, Mat6* H, Vec6* g, double* cost) {
-    // J = [A, tau A] with A = W E^T (I - u u^T) / |d| (2x3): accumulate A^T A once per frame.
-    Mat3 H00 = Mat3::Zero(), H01 = Mat3::Zero(), H11 = Mat3::Zero();
+  // At s: the robust cost, the gradient g and the curvature matrix H: the Gauss-Newton normal
+  // matrix (weighted by the robust weights of the previous iterate) or, `exact`, the Hessian of
+  // the plain cost (math.md §6.3). J = [A, tau A] per frame, so H is three 3x3 blocks, the sums
+  // of A^T A, tau A^T A and tau^2 A^T A. False if a point coincides with a camera.
+  auto evaluate = [&](const Vec6& s, bool exact, Mat6* H, Vec6* g, double* cost) {
+    Sym3 H00 = Sym3::Zero(), H01 = Sym3::Zero(), H11 = Sym3::Zero();
     Vec3 g0 = Vec3::Zero(), g1 = Vec3::Zero();
     double c = 0;
     for (int i = 0; i < n; ++i) {
-      const Observation& o = p.obs[i];
-      const double tau = o.time_s - p.ref.time_s;
-      const Vec3 d = s.head<3>() + tau * s.tail<3>() - o.camera_position();
-      const double nd = d.norm();
-      if (!(nd > 1e-12)) return false;
-      const Vec3 u = d / nd;
-      const Eigen::Matrix<double, 2, 3> WEt = p.prep[i].W * p.prep[i].E.transpose();
-      const Vec2 r = WEt * u;
-      const Eigen::Matrix<double, 2, 3> A = (WEt - (WEt * u) * u.transpose()) / nd;
-      sq[i] = r.squaredNorm();
-      c += robust_cost(opt.loss, kscale, sq[i]);
-      const Mat3 AtA = weights[i] * A.transpose() * A;
-      const Vec3 Atr = weights[i] * A.transpose() * r;
-      H00 += AtA;
-      H01 += tau * AtA;
-      H11 += tau * tau * AtA;
-      g0 += Atr;
-      g1 += tau * Atr;
+      const BearingTerm& f = frames[i];
+      double r2;
+      Vec3 grad;
+      Sym3 M;
+      if (!bearing_derivatives(f, s.head<3>() + f.tau * s.tail<3>() - f.c, exact, &r2, &grad, &M)) {
+        return false;
+      }
+      if (robust) {
+        sq[i] = r2;
+        c += robust_cost(opt.loss, kscale, r2);
+        M *= weights[i];
+        grad *= weights[i];
+      } else {
+        c += r2;
+      }
+      H00 += M;
+      H01 += f.tau * M;
+      H11 += (f.tau * f.tau) * M;
+      g0 += grad;
+      g1 += f.tau * grad;
     }
-    *H << H00, H01, H01.transpose(), H11;
+    *H = blocks(H00, H01, H11);
     *g << g0, g1;
     *cost = 0.5 * c;
     return true;
@@ -205,15 +272,25 @@ Solution solve_mle(const Problem& p) {
   Mat6 H;
   Vec6 g;
   double cost = 0;
+  // Plain least squares steps by Newton's method, which converges quadratically (a third fewer
+  // evaluations than Gauss-Newton here), where its Hessian is positive definite; the robust losses
+  // by Gauss-Newton on the reweighted problem. `exact`: H at s is the Hessian.
+  bool exact = !robust;
   const auto at_camera = [&] {
     sol.status = Status::kFailed;
     sol.message = "the track passes through a camera centre: no bearing is defined there";
     return sol;
   };
-  if (!evaluate(s, &H, &g, &cost)) return at_camera();
-  if (opt.loss != RobustLoss::kNone) {
+  // H at s as the Gauss-Newton matrix, where it is the Hessian.
+  const auto gauss_newton_at_s = [&] {
+    if (!exact) return true;
+    exact = false;
+    return evaluate(s, false, &H, &g, &cost);
+  };
+  if (!evaluate(s, exact, &H, &g, &cost)) return at_camera();
+  if (robust) {
     reweight();
-    if (!evaluate(s, &H, &g, &cost)) return at_camera();
+    if (!evaluate(s, false, &H, &g, &cost)) return at_camera();
   }
   double lambda = 1e-4;
   bool converged = false;
@@ -225,19 +302,37 @@ Solution solve_mle(const Problem& p) {
     while (!accepted && lambda < 1e12) {
       Mat6 Hd = H;
       Hd.diagonal() *= (1.0 + lambda);
-      const Vec6 delta = Hd.ldlt().solve(-g);
+      Vec6 delta;
+      // The Hessian by Cholesky (no pivoting: cheaper), which fails where it is not positive
+      // definite, away from a minimum; then Gauss-Newton there.
+      Eigen::LLT<Mat6> llt;
+      if (exact && llt.compute(Hd).info() == Eigen::Success) {
+        delta = llt.solve(-g);
+      } else {
+        if (!gauss_newton_at_s()) return at_camera();
+        Hd = H;
+        Hd.diagonal() *= (1.0 + lambda);
+        delta = Hd.ldlt().solve(-g);
+      }
       const Vec6 s_new = s + delta;
+      // A Newton step whose predicted decrease the cost cannot resolve is taken without the
+      // comparison, and is the last: the quadratic model is exact to far below it.
+      const bool unresolved =
+          exact && -g.dot(delta) - 0.5 * delta.dot(H * delta) <= kUnresolvedDecrease * (1.0 + cost);
+      const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
+      // The last point needs the Gauss-Newton matrix (the information, for the covariance).
+      const bool exact_new = !robust && !(small || unresolved);
       Mat6 H_new;
       Vec6 g_new;
       double cost_new = 0;
-      if (delta.allFinite() && in_front(p, s_new, nullptr) &&
-          evaluate(s_new, &H_new, &g_new, &cost_new) && cost_new <= cost) {
-        converged = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff()) ||
-                    cost - cost_new <= 1e-14 * cost;
+      if (delta.allFinite() && in_front(frames, s_new) &&
+          evaluate(s_new, exact_new, &H_new, &g_new, &cost_new) && (cost_new <= cost || unresolved)) {
+        converged = small || unresolved || (!exact && cost - cost_new <= 1e-14 * cost);
         s = s_new;
         H = H_new;
         g = g_new;
         cost = cost_new;
+        exact = exact_new;
         lambda = std::max(lambda / 10, 1e-12);
         accepted = true;
       } else {
@@ -247,6 +342,7 @@ Solution solve_mle(const Problem& p) {
     if (!accepted) {
       // No step lowered the cost. That is a minimum only if the Gauss-Newton decrement g^T H^-1 g
       // (the cost reduction a full step predicts) is at rounding level; otherwise stop as failed.
+      if (!gauss_newton_at_s()) return at_camera();
       const double decrement = g.dot(H.ldlt().solve(g));
       if (std::isfinite(decrement) && decrement <= kStallDecrement * (1.0 + cost)) {
         converged = true;
@@ -256,17 +352,20 @@ Solution solve_mle(const Problem& p) {
         break;
       }
     }
-    if (opt.loss != RobustLoss::kNone && !converged) {
+    if (robust && !converged) {
       reweight();
-      if (!evaluate(s, &H, &g, &cost)) return at_camera();
+      if (!evaluate(s, false, &H, &g, &cost)) return at_camera();
     }
   }
+  if (converged && !gauss_newton_at_s()) return at_camera();
   sol.iterations = it;
   sol.cost = cost;
   sol.s = s;
-  if (opt.loss != RobustLoss::kNone) {
+  if (robust) {
     reweight();
     sol.weights = weights;
+  } else {
+    sol.information = MatS(H);  // information() at s: the last evaluation's Gauss-Newton matrix
   }
   if (stalled) {
     sol.status = Status::kFailed;

@@ -85,6 +85,17 @@ bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6&
   return true;
 }
 
+BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_ref) {
+  const Mat23 WEt = prep.W * prep.E.transpose();
+  const Mat3 Q = WEt.transpose() * WEt;
+  BearingTerm f;
+  f.c = obs.camera_position();
+  f.tau = obs.time_s - t_ref;
+  f.b = obs.b_world();
+  f.Q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
+  return f;
+}
+
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
   std::vector<Prepared> out(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) {
@@ -112,6 +123,8 @@ MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
     const double w = weights.empty() ? 1.0 : weights[i];
     info += w * J.transpose() * J;
   }
+  // The full model's G is the identity: skip the (dynamic-size, costly) product, same values.
+  if (model.G.cols() == 6 && model.G.isIdentity(0)) return info;
   return model.G.transpose() * info * model.G;
 }
 
@@ -123,7 +136,25 @@ std::optional<MatS> inverse_with_rcond_fixed(const MatS& A, double* rcond) {
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }
+template <int K>
+std::optional<MatS> inverse_above_fixed(const MatS& A, double min_rcond, double* rcond) {
+  const auto inv = scaled_inverse_above(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
+  if (!inv) return std::nullopt;
+  return MatS(*inv);
+}
 }  // namespace
+
+std::optional<MatS> inverse_above(const MatS& A, double min_rcond, double* rcond) {
+  *rcond = 0;
+  switch (A.rows()) {
+    case 3: return inverse_above_fixed<3>(A, min_rcond, rcond);
+    case 4: return inverse_above_fixed<4>(A, min_rcond, rcond);
+    case 6: return inverse_above_fixed<6>(A, min_rcond, rcond);
+    default: break;
+  }
+  FLYLOC_CHECK(false, "motion models have 3, 4 or 6 parameters");
+  return std::nullopt;
+}
 
 std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond) {
   *rcond = 0;

@@ -2,6 +2,7 @@
 // Internal: the bearing likelihood shared by mle, the CRLB and the observability checks, and the
 // motion models (full constant velocity, stationary, velocity along one direction).
 #include <Eigen/Dense>
+#include <cmath>
 #include <optional>
 #include <span>
 #include <string>
@@ -54,6 +55,61 @@ struct Prepared {
 };
 [[nodiscard]] std::vector<Prepared> prepare(std::span<const Observation> obs);
 
+/// A symmetric 3x3 matrix by the six entries of its upper triangle (xx, xy, xz, yy, yz, zz): mle's
+/// per-frame sums at the entries that differ (for speed: half the arithmetic of a Mat3).
+using Sym3 = Eigen::Matrix<double, 6, 1>;
+[[nodiscard]] inline Mat3 to_mat3(const Sym3& a) {
+  Mat3 m;
+  m << a(0), a(1), a(2), a(1), a(3), a(4), a(2), a(4), a(5);
+  return m;
+}
+/// The upper triangle of x y^T + y x^T.
+[[nodiscard]] inline Sym3 sym_outer2(const Vec3& x, const Vec3& y) {
+  // The constructor, not the comma initializer: the entries stay in registers.
+  return Sym3(2 * x(0) * y(0), x(0) * y(1) + y(0) * x(1), x(0) * y(2) + y(0) * x(2), 2 * x(1) * y(1),
+              x(1) * y(2) + y(1) * x(2), 2 * x(2) * y(2));
+}
+
+/// One frame of the bearing cost (docs/math.md §6.1) laid out for mle's inner loop: the camera
+/// centre c, the time tau from the reference, the measured world bearing b (for the in-front
+/// test), and Q = (W E^T)^T (W E^T), through which the whitened residual r = W E^T u enters the
+/// cost, |r|^2 = u^T Q u, and its derivatives (bearing_derivatives).
+struct BearingTerm {
+  Vec3 c;
+  double tau;
+  Vec3 b;
+  Sym3 Q;
+};
+[[nodiscard]] BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_ref);
+
+/// Derivatives of f = |r|^2 / 2 with respect to the target position p, at d = p - c (docs/math.md
+/// §6.3): with u = d / |d|, q = Q u, a = |r|^2 = u^T q and t = q - a u,
+///   grad f = t / |d|                                             (= A^T r)
+///   A^T A  = (Q - u m^T - m u^T) / |d|^2,  m = q - a u / 2         (Gauss-Newton, exact = false)
+///   hess f = (Q - a I - 2 (u t^T + t u^T)) / |d|^2                 (exact = true)
+/// into *curvature. False when d is (nearly) zero: no bearing. Always inlined: it is mle's inner
+/// loop, where a call per frame costs as much as the arithmetic.
+[[gnu::always_inline]] inline bool bearing_derivatives(const BearingTerm& f, const Vec3& d, bool exact,
+                                                       double* r2, Vec3* grad, Sym3* curvature) {
+  const double n2 = d.squaredNorm();
+  if (!(n2 > 1e-24)) return false;
+  const double inv = 1 / std::sqrt(n2);
+  const Vec3 u = d * inv;
+  const Sym3& Q = f.Q;
+  const Vec3 q(Q(0) * u(0) + Q(1) * u(1) + Q(2) * u(2), Q(1) * u(0) + Q(3) * u(1) + Q(4) * u(2),
+               Q(2) * u(0) + Q(4) * u(1) + Q(5) * u(2));
+  const double a = u.dot(q);
+  const Vec3 t = q - a * u;
+  *r2 = a;
+  *grad = inv * t;
+  if (exact) {
+    *curvature = (inv * inv) * (Q - sym_outer2(u, 2 * t) - Sym3(a, 0, 0, a, 0, a));
+  } else {
+    *curvature = (inv * inv) * (Q - sym_outer2(u, q - 0.5 * a * u));
+  }
+  return true;
+}
+
 /// Fisher information in theta space at state s. With `prepared`, the tangent planes of the
 /// measured bearings (cheap, for estimates); without, those of the predicted directions (exact,
 /// for the CRLB at a given truth).
@@ -90,5 +146,54 @@ std::optional<M> scaled_inverse(const M& A, double* rcond) {
 /// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with the scaled matrix's reciprocal
 /// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
+
+/// A lower bound on the reciprocal condition (smallest over largest eigenvalue) of a positive
+/// definite K x K matrix S with unit diagonal, from its inverse: the largest eigenvalue is at most
+/// tr S = K and the smallest at least 1 / tr(S^-1). 0 when S_inv is not finite and positive.
+template <class M>
+double rcond_lower_bound(const M& S_inv) {
+  const double tr = S_inv.trace();
+  if (!(tr > 0) || !std::isfinite(tr) || !S_inv.allFinite()) return 0;
+  return 1.0 / (static_cast<double>(S_inv.rows()) * tr);
+}
+/// Below this the bound is not used to accept a matrix: an exactly singular one (a null direction)
+/// pivots at rounding level, ~1e-16, and such a bound would be noise.
+constexpr double kRcondBoundFloor = 1e-10;
+/// Whether an LDLT has every pivot strictly positive, so that its solve is the inverse (a zero
+/// pivot passes isPositive(), and the solve zeroes its direction, as a pseudo-inverse). Then
+/// tr(S^-1) >= 1 / (smallest pivot), so a bound above kRcondBoundFloor rules out a
+/// rounding-level pivot too.
+template <class L>
+bool positive_pivots(const L& ldlt) {
+  return ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all();
+}
+
+/// scaled_inverse(A) when its rcond is at least min_rcond, else empty (with *rcond set, for the
+/// message). The same inverse and verdict as scaled_inverse, for speed without its eigenvalues
+/// where rcond_lower_bound of the inverse (which the LDLT gives anyway) already passes the test;
+/// *rcond is then that bound.
+template <class M>
+std::optional<M> scaled_inverse_above(const M& A, double min_rcond, double* rcond) {
+  using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
+  *rcond = 0;
+  const V d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const V s = d.array().rsqrt();
+  const M S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::LDLT<M> ldlt(S);
+  if (positive_pivots(ldlt)) {
+    const M S_inv = ldlt.solve(M::Identity(A.rows(), A.cols()));
+    const double bound = rcond_lower_bound(S_inv);
+    if (bound >= kRcondBoundFloor && bound >= min_rcond) {
+      *rcond = bound;
+      return M(s.asDiagonal() * S_inv * s.asDiagonal());
+    }
+  }
+  auto inv = scaled_inverse(A, rcond);
+  if (!inv || *rcond < min_rcond) return std::nullopt;
+  return inv;
+}
+/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels).
+[[nodiscard]] std::optional<MatS> inverse_above(const MatS& A, double min_rcond, double* rcond);
 
 }  // namespace flyloc::detail

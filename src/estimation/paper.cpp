@@ -6,6 +6,8 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "flyloc/core/check.hpp"
+
 #include "solvers.hpp"
 
 namespace flyloc::detail {
@@ -15,7 +17,8 @@ namespace {
 // x = y x up along the flight line; the drone flies towards -x, camera n at (-s_n, 0).
 struct PaperFrame {
   Vec3 origin, x, y;
-  std::vector<double> s, u, t;  // baseline, tan(theta) of the horizontal bearing, time
+  // Baseline, tan(theta) of the horizontal bearing, time; per frame (at most 4: kept off the heap).
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1> s, u, t;
   double max_offset = 0;        // largest distance of a camera from the flight line, m
 };
 
@@ -39,9 +42,15 @@ std::optional<PaperFrame> paper_frame(const Problem& p, std::string* why) {
     return std::nullopt;
   }
   f.x = f.y.cross(Vec3::UnitZ());
-  for (const auto& o : p.obs) {
+  FLYLOC_CHECK(p.obs.size() <= 4, "the closed forms use at most 4 frames");
+  const auto n = static_cast<Eigen::Index>(p.obs.size());
+  f.s.resize(n);
+  f.u.resize(n);
+  f.t.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Observation& o = p.obs[static_cast<std::size_t>(i)];
     const Vec3 dc = o.camera_position() - f.origin;
-    f.s.push_back(-dc.dot(f.x));
+    f.s[i] = -dc.dot(f.x);
     f.max_offset = std::max(f.max_offset, std::abs(dc.dot(f.y)));
     const Vec3 b = o.b_world();
     const double by = b.dot(f.y);
@@ -50,8 +59,8 @@ std::optional<PaperFrame> paper_frame(const Problem& p, std::string* why) {
                          o.frame);
       return std::nullopt;
     }
-    f.u.push_back(b.dot(f.x) / by);
-    f.t.push_back(o.time_s);
+    f.u[i] = b.dot(f.x) / by;
+    f.t[i] = o.time_s;
   }
   return f;
 }

@@ -23,6 +23,8 @@ struct Solution {
   MotionModel model;                 ///< what the method assumed (for the covariance)
   std::optional<MatS> cov_theta;     ///< the method's own covariance, if not inverse information
   std::vector<double> weights;       ///< robust weights per observation (empty: all 1)
+  /// information(obs, s, ..., weights, prep) when the solver has it already (mle: its last H).
+  std::optional<MatS> information;
   int iterations = 0;
   double cost = 0;
   /// false: the method has its own validity test (the paper's: in front at the last frame), so

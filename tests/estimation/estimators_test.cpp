@@ -324,6 +324,68 @@ TEST(Model, ResidualJacobianMatchesNumeric) {
   }
 }
 
+// mle's per-frame derivatives (bearing_derivatives) against central differences of the cost
+// |r|^2 / 2 and of its gradient, and its Gauss-Newton block against J^T J of residual().
+TEST(Model, BearingDerivativesMatchNumeric) {
+  Geometry g;
+  g.yaw_deg = 20;
+  g.roll_deg = 7;
+  const auto truth = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
+  std::mt19937_64 rng(12);
+  const auto obs = testing::observe(g, truth, kCam, 3.0, &rng);
+  ASSERT_FALSE(obs.empty());
+  const auto prep = detail::prepare(obs);
+  // Near the truth (small residuals) and 1 m off it (large ones).
+  for (const Vec3& offset : {Vec3(0.01, -0.02, 0.005), Vec3(0.6, -0.5, 0.4)}) {
+    for (std::size_t i = 0; i < obs.size(); i += 3) {
+      const detail::BearingTerm f = detail::bearing_term(obs[i], prep[i], truth.time_s);
+      const Vec3 d = truth.position_at(obs[i].time_s) + offset - f.c;
+      const auto cost = [&](const Vec3& x) {
+        double r2 = 0;
+        Vec3 gr;
+        detail::Sym3 M;
+        EXPECT_TRUE(detail::bearing_derivatives(f, x, false, &r2, &gr, &M));
+        return 0.5 * r2;
+      };
+      double r2 = 0;
+      Vec3 grad;
+      detail::Sym3 gn, hess;
+      ASSERT_TRUE(detail::bearing_derivatives(f, d, false, &r2, &grad, &gn));
+      ASSERT_TRUE(detail::bearing_derivatives(f, d, true, &r2, &grad, &hess));
+      // |r|^2 and J^T J as residual() has them.
+      Vec6 s = Vec6::Zero();
+      s.head<3>() = d + obs[i].camera_position();
+      Vec2 r;
+      detail::Mat26 J;
+      ASSERT_TRUE(detail::residual(obs[i], prep[i].E, prep[i].W, s, obs[i].time_s, &r, &J));
+      EXPECT_NEAR(r2, r.squaredNorm(), 1e-9 * (1 + r.squaredNorm()));
+      const Mat3 JtJ = J.leftCols<3>().transpose() * J.leftCols<3>();
+      EXPECT_LT((detail::to_mat3(gn) - JtJ).norm(), 1e-9 * JtJ.norm());
+      const double h = 1e-5 * d.norm();
+      for (int k = 0; k < 3; ++k) {
+        Vec3 dp = d, dm = d;
+        dp(k) += h;
+        dm(k) -= h;
+        const double num = (cost(dp) - cost(dm)) / (2 * h);
+        EXPECT_NEAR(grad(k), num, 1e-6 * (1 + grad.norm())) << "gradient " << k;
+        double r2p, r2m;
+        Vec3 gp, gm;
+        detail::Sym3 Mp, Mm;
+        ASSERT_TRUE(detail::bearing_derivatives(f, dp, false, &r2p, &gp, &Mp));
+        ASSERT_TRUE(detail::bearing_derivatives(f, dm, false, &r2m, &gm, &Mm));
+        const Vec3 col = (gp - gm) / (2 * h);
+        EXPECT_LT((col - detail::to_mat3(hess).col(k)).norm(), 1e-5 * (1 + detail::to_mat3(hess).norm()))
+            << "Hessian column " << k;
+      }
+    }
+  }
+  double r2;
+  Vec3 grad;
+  detail::Sym3 M;
+  EXPECT_FALSE(detail::bearing_derivatives(detail::bearing_term(obs[0], prep[0], 0), Vec3::Zero(), true,
+                                           &r2, &grad, &M));
+}
+
 TEST(Model, TangentBasisIsOrthonormalAndHorizontalFirst) {
   for (const Vec3& b : {Vec3(0, 1, 0), Vec3(0.3, 0.9, -0.2).normalized(), Vec3(0, 0, -1),
                         Vec3(1e-12, 0, 1).normalized()}) {
@@ -386,6 +448,39 @@ TEST(ScaledInverse, ASingularInformationHasNoInverse) {
     double rc = 1;
     const auto inv = flyloc::detail::inverse_with_rcond(A, &rc);
     returned += inv.has_value() && rc >= 1e-12;
+    // The fast path's bound must not accept it either.
+    double rc_fast = 1;
+    returned += flyloc::detail::inverse_above(A, 1e-12, &rc_fast).has_value();
   }
   EXPECT_EQ(returned, 0);
+}
+
+// inverse_above (the bound first, the eigenvalues only where it does not settle the test) gives
+// inverse_with_rcond's inverse and verdict, on random matrices from well to badly conditioned.
+TEST(ScaledInverse, TheBoundedTestAgreesWithTheEigenvalues) {
+  std::mt19937_64 rng(32);
+  std::normal_distribution<double> n(0.0, 1.0);
+  int fast = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Eigen::Matrix<double, 6, 6> B;
+    for (int i = 0; i < 6; ++i) {
+      for (int j = 0; j < 6; ++j) B(i, j) = n(rng);
+    }
+    // Condition from ~1 to ~1e-16: one direction shrunk.
+    B.col(0) *= std::pow(10.0, -8.0 * (trial % 3));
+    const flyloc::detail::MatS A = B * B.transpose() + 1e-3 * flyloc::Mat6::Identity() * (trial % 2);
+    double rc = 0, rc_fast = 0;
+    const auto inv = flyloc::detail::inverse_with_rcond(A, &rc);
+    for (const double min_rcond : {1e-12, 1e-6}) {
+      const auto inv_fast = flyloc::detail::inverse_above(A, min_rcond, &rc_fast);
+      const bool passes = inv.has_value() && rc >= min_rcond;
+      ASSERT_EQ(inv_fast.has_value(), passes) << "trial " << trial << " rcond " << rc;
+      if (passes) {
+        EXPECT_EQ(*inv_fast, *inv);  // the same LDLT: bit-identical
+        EXPECT_LE(rc_fast, rc * (1 + 1e-9));
+        fast += rc_fast != rc;
+      }
+    }
+  }
+  EXPECT_GT(fast, 0);  // the bound did settle some
 }
