@@ -8,7 +8,7 @@
 // Both start from flyloc's pseudo-linear estimate (mle's own start).
 //
 // This file has the binary's main(): before the benchmarks it solves every problem both ways and
-// exits 1 unless the solutions agree to kMaxRelDiff relative; after them it prints the CPU-time
+// exits 1 unless the solutions agree (kTargetRelDiff, kMaxRelDiff); after them it prints the CPU-time
 // ratio Ceres / flyloc against the issue's target of 10.
 #include <benchmark/benchmark.h>
 #include <ceres/ceres.h>
@@ -27,13 +27,16 @@ namespace {
 
 using namespace flyloc;
 
-// The issue asks for 1e-9. Neither solver gets there on its own: both accept a step only if the
-// cost (~40: half a chi-square with 78 degrees of freedom) goes down, and in double precision it
-// resolves the weakest direction (the range, sigma ~0.5 m) only to ~sqrt(eps cost) sigma ~ 1e-7 m,
-// ~1e-8 of a 17 m position. Measured on these 64 problems (docs/method.md, mle): flyloc is within
-// 1.6e-8 of the optimum (found by Gauss-Newton steps, which need no cost comparison), Ceres 6.9e-9,
-// the two 1.1e-8 apart. The check fails above kMaxRelDiff, a margin over that floor that a different
-// optimum or a stopped solve (>> 1e-6) cannot pass.
+// The issue asks for 1e-9. Ceres's Levenberg-Marquardt does not get there on its own: it accepts a
+// step only if the cost (~40: half a chi-square with 78 degrees of freedom) goes down, and in double
+// precision the cost (each whitened residual W E^T u loses eps/sigma to rounding) resolves the
+// weakest direction (the range, sigma ~0.5 m) only to ~1e-6 sigma, ~1e-8 of a 17 m position.
+// flyloc's mle takes its last Newton step without that comparison where the cost cannot resolve
+// it (docs/math.md §6.3), so it ends at the optimum to ~1e-11. The check therefore has two parts:
+// flyloc against Ceres's own answer, to kMaxRelDiff (the floor of cost-compared steps, measured
+// 8.1e-9 on these 64 problems; a different optimum or a stopped solve, >> 1e-6, cannot pass), and
+// flyloc against the optimum that Gauss-Newton steps on Ceres's Jacobians reach from Ceres's
+// answer (no cost comparison), to the issue's 1e-9.
 constexpr double kTargetRelDiff = 1e-9;
 constexpr double kMaxRelDiff = 5e-8;
 constexpr double kMinSpeedup = 10;
@@ -87,7 +90,9 @@ struct BearingResidual {
 };
 
 // As tight as Ceres goes: it stops on a step below 1e-14 of the state (mle stops on a step below
-// 1e-10 of the state or a relative cost decrease below 1e-14).
+// 1e-10 of the state or after a Newton step whose predicted decrease is below 1e-12 of the cost).
+// Tolerances of 0 only add iterations (26 instead of 21) at the same answer, as do non-monotonic
+// steps (and they stop farther from the optimum, 3e-8).
 ceres::Solver::Options ceres_options() {
   ceres::Solver::Options o;
   // The fastest of Ceres's dense solvers here (DENSE_QR: 98 instead of 80 us CPU per solve).
@@ -170,7 +175,7 @@ double rel_diff(const Vec6& a, const Vec6& b) {
                   (a.tail<3>() - b.tail<3>()).norm() / b.tail<3>().norm());
 }
 
-// Every problem solved both ways; false (and why, printed) unless all agree to kMaxRelDiff.
+// Every problem solved both ways; false (and why, printed) unless all agree (kTargetRelDiff, kMaxRelDiff).
 bool check_agreement() {
   const auto options = ceres_options();
   double worst = 0, worst_exact = 0;
@@ -196,12 +201,13 @@ bool check_agreement() {
     ceres_iterations = std::max(ceres_iterations, static_cast<int>(summary.iterations.size()) - 1);
     flyloc_iterations = std::max(flyloc_iterations, e.iterations);
   }
-  const bool ok = worst <= kMaxRelDiff;
-  std::printf("ceres peer: %zu paper 40-frame problems, max relative difference flyloc mle vs Ceres %.2e "
-              "(issue's target %.0e: %s; fails above %.0e: %s); flyloc vs the Gauss-Newton optimum %.2e; "
-              "iterations at most %d (flyloc) and %d (Ceres)\n",
-              paper40().size(), worst, kTargetRelDiff, worst <= kTargetRelDiff ? "met" : "not met",
-              kMaxRelDiff, ok ? "ok" : "FAILED", worst_exact, flyloc_iterations, ceres_iterations);
+  const bool ok = worst <= kMaxRelDiff && worst_exact <= kTargetRelDiff;
+  std::printf("ceres peer: %zu paper 40-frame problems, max relative difference flyloc mle vs the optimum "
+              "by Gauss-Newton steps from Ceres's answer %.2e (issue's target %.0e: %s), vs Ceres's "
+              "answer itself %.2e (fails above %.0e: %s); iterations at most %d (flyloc) and %d (Ceres)\n",
+              paper40().size(), worst_exact, kTargetRelDiff, worst_exact <= kTargetRelDiff ? "met" : "FAILED",
+              worst, kMaxRelDiff, worst <= kMaxRelDiff ? "ok" : "FAILED", flyloc_iterations,
+              ceres_iterations);
   return ok;
 }
 
