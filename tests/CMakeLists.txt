@@ -97,6 +97,14 @@ add_dependencies(mission_peers_test flyloc)
 add_test(NAME architecture_includes
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/includes.cmake)
 set_tests_properties(architecture_includes PROPERTIES LABELS unit)
+# The library's InputError messages name fields, not flags; the second run proves the check bites.
+add_test(NAME architecture_no_flags
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/no_flags.cmake)
+add_test(NAME architecture_no_flags_catches
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/architecture/flag_fixture
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/no_flags.cmake)
+set_tests_properties(architecture_no_flags architecture_no_flags_catches PROPERTIES LABELS unit)
+set_tests_properties(architecture_no_flags_catches PROPERTIES WILL_FAIL TRUE)
 
 # Packaging as code (docs/packaging.md): the installed tree used by an outside project, the .deb.
 add_subdirectory(package)

@@ -163,7 +163,7 @@ void add_eval(CLI::App& app) {
   k->add_flag("--json", b->json, "JSON (groups and every case) instead of markdown");
   k->add_option("--out", b->out, "write to this file instead of stdout");
   k->add_option("--report", b->report, "also write an HTML report with plots (docs/report.md)");
-  k->callback([b, k] { run_cases(*b, *k); });
+  k->callback([b, k] { with_field_flags({{"at_frame", "--at-frame"}}, [&] { run_cases(*b, *k); }); });
 }
 
 }  // namespace flyloc::cli

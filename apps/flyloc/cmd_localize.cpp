@@ -289,8 +289,12 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
 
 // The geo formats need the WGS84 tie: fail before any work or any file.
 void check_geo_flags(const LocalizeArgs& a, const Telemetry& telemetry) {
-  if (!a.geojson.empty()) (void)io::geo_origin({}, telemetry, "--geojson");
-  if (!a.kml.empty()) (void)io::geo_origin({}, telemetry, "--kml");
+  if (telemetry.origin) return;  // io::geo_origin's tie
+  for (const auto& [flag, file] : {std::pair<const char*, const std::string&>{"--geojson", a.geojson}, {"--kml", a.kml}}) {
+    if (!file.empty()) {
+      throw InputError(flag, 0, "", "needs a geodetic origin: give telemetry with lat_deg/lon_deg/alt_m or --origin");
+    }
+  }
 }
 
 // The same checks for pose streams, before any frame is read: their WGS84 tie and agl_m.
@@ -508,7 +512,10 @@ void add_localize(CLI::App& app) {
   c->add_flag("--stream", a->stream,
               "one JSON line per frame per target (flyloc.estimate/1), each target re-solved on its "
               "recent frames as they arrive (--detections, --video or --images)");
-  c->callback([a, c] { run(*a, *c); });
+  c->callback([a, c] {
+    with_field_flags({{"target", "--target"}, {"at_frame", "--at-frame"}, {"images", "--images"}, {"fps", "--fps"}},
+                     [&] { run(*a, *c); });
+  });
 }
 
 }  // namespace flyloc::cli

@@ -118,7 +118,7 @@ void add_report(CLI::App& app) {
                 "detection noise to draw the residuals with, px (default: the one the result assumed)");
   c->add_option("--thumb-width", a->sources.thumbnails.width_px, "thumbnail width, px")->capture_default_str();
   c->add_option("--title", a->title, "page title")->capture_default_str();
-  c->callback([a, c] { run(*a, *c); });
+  c->callback([a, c] { with_field_flags({{"images", "--frames"}, {"fps", "--fps"}}, [&] { run(*a, *c); }); });
 }
 
 }  // namespace flyloc::cli

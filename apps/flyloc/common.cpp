@@ -86,6 +86,21 @@ void check_valid(const std::string& problem, std::initializer_list<FieldFlag> fi
   throw InputError(best->flag, 0, "", problem.substr(best->field.size() + 1));
 }
 
+void with_field_flags(std::initializer_list<FieldFlag> fields, const std::function<void()>& body) {
+  try {
+    body();
+  } catch (const InputError& e) {
+    if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw;
+    for (const FieldFlag& f : fields) {
+      if (f.field != e.field()) continue;
+      const std::string prefix = "'" + f.field + "': ";  // core/error.cpp's layout of such an error
+      const std::string what = e.what();
+      throw InputError(f.flag, 0, "", what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+    }
+    throw;
+  }
+}
+
 void check_output_file(const std::string& flag, const std::string& path) {
   if (const std::string bad = io::output_file_problem(path); !bad.empty()) {
     throw InputError(flag, 0, "", fmt::format("cannot write '{}': {}", path, bad));

@@ -2,6 +2,7 @@
 // Shared helpers of the CLI: parsing list flags, checking flags and outputs, the progress bar,
 // the output table.
 #include <cstdio>
+#include <functional>
 #include <initializer_list>
 #include <optional>
 #include <string>
@@ -43,6 +44,10 @@ struct FieldFlag {
 /// entry with an empty flag (a field no flag set this time) is skipped.
 void check_valid(const std::string& problem, std::initializer_list<FieldFlag> fields,
                  const std::string& source = "");
+/// Runs `body`; an InputError the library raised about one of its fields (no file, no line, the
+/// field named: "'at_frame': frame 5 has no telemetry row") is rethrown naming the field's flag
+/// ("--at-frame: frame 5 has no telemetry row"). Any other error passes unchanged.
+void with_field_flags(std::initializer_list<FieldFlag> fields, const std::function<void()>& body);
 
 /// Outputs are checked before any work (docs/cli.md, "Outputs"): exit 2 naming `flag` and the
 /// path unless `path` can be written as a file (its folder exists) ...

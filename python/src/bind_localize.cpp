@@ -220,14 +220,12 @@ py::tuple localize(const py::kwargs& kwargs) {
     py::gil_scoped_release nogil;
     record = flyloc::run(rc);
   } catch (const InputError& e) {
-    // pipeline/localize.cpp names the CLI's flags (--target, --at-frame) for a target without
-    // detections or a reference frame without a pose: here they are keywords.
-    if (e.source().rfind("--", 0) != 0) throw;
-    std::string keyword = e.source().substr(2);
-    std::replace(keyword.begin(), keyword.end(), '-', '_');
-    const std::string prefix = e.source() + ": ";
+    // An error about a configuration field (a target without detections, a reference frame
+    // without a pose) names the field, which is the keyword here.
+    if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw;
+    const std::string prefix = "'" + e.field() + "': ";
     const std::string what = e.what();
-    throw InputError("localize", 0, keyword, what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+    throw InputError("localize", 0, e.field(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
   }
   return py::make_tuple(io::result_to_json(record.result), telemetry_dict(record.telemetry));
 }

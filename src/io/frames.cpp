@@ -114,13 +114,23 @@ class VideoSource : public FrameSource {
   std::chrono::steady_clock::time_point start_{};
 };
 
+// image_sequence() of the open_images() pattern: its errors name the reader's `images` field.
+std::vector<NumberedFile> images_field(const std::string& pattern, int first_frame) {
+  try {
+    return image_sequence(pattern, "", first_frame);
+  } catch (const InputError& e) {
+    if (!e.source().empty()) throw;  // about one file: that file is named
+    throw InputError("", 0, "images", e.what());
+  }
+}
+
 class ImageSource : public FrameSource {
  public:
   ImageSource(const std::string& pattern, double fps, int first_frame)
-      : files_(image_sequence(pattern, "--images", first_frame)), fps_(fps) {}
+      : files_(images_field(pattern, first_frame)), fps_(fps) {}
   // Each image at its frame's capture time, from a frames file.
   ImageSource(const std::string& pattern, std::span<const FrameTime> times, const std::string& times_source)
-      : files_(image_sequence(pattern, "--images", 1)), fps_(0) {
+      : files_(images_field(pattern, 1)), fps_(0) {
     std::map<int, double> by_frame;
     for (const FrameTime& t : times) by_frame[t.frame] = t.time_s;
     for (const NumberedFile& f : files_) {
@@ -230,7 +240,7 @@ std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame
 }
 
 std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps, int first_frame) {
-  if (!(fps > 0)) throw InputError("--fps", 0, "", "must be positive");
+  if (!(fps > 0)) throw InputError("", 0, "fps", "must be positive");
   return std::make_unique<ImageSource>(pattern, fps, first_frame);
 }
 

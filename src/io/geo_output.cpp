@@ -188,8 +188,8 @@ Geodetic geo_origin(const LocalizeResult& result, const Telemetry& telemetry,
   if (result.origin) return *result.origin;
   if (telemetry.origin) return *telemetry.origin;
   throw InputError(what, 0, "",
-                   "needs a geodetic origin: give telemetry with lat_deg/lon_deg/alt_m "
-                   "or --origin");
+                   "needs a geodetic origin: telemetry with lat_deg/lon_deg/alt_m, or an origin given "
+                   "with it");
 }
 
 std::string result_to_geojson(const LocalizeResult& result, const Telemetry& telemetry) {

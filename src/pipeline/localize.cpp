@@ -104,7 +104,7 @@ LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options)
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   if (options.target) {
     if (!std::binary_search(ids.begin(), ids.end(), *options.target)) {
-      throw InputError("--target", 0, "", fmt::format("no detections of target {}", *options.target));
+      throw InputError("", 0, "target", fmt::format("no detections of target {}", *options.target));
     }
     ids = {*options.target};
   }
@@ -113,7 +113,7 @@ LocalizeResult localize(const LocalizeInput& in, const LocalizeOptions& options)
   if (options.at_frame) {
     const CameraSample* s = in.telemetry.find(*options.at_frame);
     if (!s) {
-      throw InputError("--at-frame", 0, "",
+      throw InputError("", 0, "at_frame",
                        fmt::format("frame {} has no telemetry row", *options.at_frame));
     }
     est.reference = reference_at(*s);

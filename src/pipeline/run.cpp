@@ -164,7 +164,7 @@ void push_inputs(RunSession& session, const RunConfig& c, const std::function<vo
   const PoseConfig& p = c.poses;
   std::map<int, std::pair<std::string, int>> needed;  // frame -> where it was asked for
   for (const Detection& d : *c.detections) needed.try_emplace(d.frame, c.detections_source, d.source_line);
-  if (c.localize.at_frame) needed.try_emplace(*c.localize.at_frame, "at_frame", 0);
+  if (c.localize.at_frame) needed.try_emplace(*c.localize.at_frame, "", 0);  // no file: the at_frame field
   std::vector<FrameTime> times;
   if (p.fps) {
     std::vector<int> frames;
@@ -176,7 +176,7 @@ void push_inputs(RunSession& session, const RunConfig& c, const std::function<vo
     for (const auto& [frame, from] : needed) {
       const auto it = listed.find(frame);
       if (it == listed.end()) {
-        throw InputError(from.first, from.second, from.second > 0 ? "frame" : "",
+        throw InputError(from.first, from.second, from.second > 0 ? "frame" : from.first.empty() ? "at_frame" : "",
                          fmt::format("frame {} has no time in {}", frame, p.frame_times_source));
       }
       times.push_back(it->second);

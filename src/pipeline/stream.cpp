@@ -136,7 +136,7 @@ void stream_localize(const LocalizeInput& in, const StreamLocalizeOptions& optio
   ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   if (const auto& target = options.localize.target) {
     if (!std::binary_search(ids.begin(), ids.end(), *target)) {
-      throw InputError("--target", 0, "", fmt::format("no detections of target {}", *target));
+      throw InputError("", 0, "target", fmt::format("no detections of target {}", *target));
     }
     ids = {*target};
   }

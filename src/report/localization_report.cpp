@@ -436,7 +436,7 @@ std::string localization_report_html(const LocalizationReportInput& in) {
             "grey one.</p>\n";
     body += frame_strip(in, views);
   } else {
-    body += "<p class='note'>No frames were given (--frames, --video or --images), so no thumbnails.</p>\n";
+    body += "<p class='note'>No frames were given (images or a video), so no thumbnails.</p>\n";
   }
   body += "</section>\n";
   return page::document(in.title, body);

@@ -300,6 +300,22 @@ TEST(Localize, MleReportedAtARequestedFrame) {
   EXPECT_NEAR(l.target.at("time_s").get<double>(), truth.number(20, "time_s"), 1e-12);  // frame 21
 }
 
+// The library names its fields (target, at_frame); the CLI names the flag that set them.
+TEST(Localize, ErrorsAboutAnOptionNameItsFlag) {
+  Sandbox sb;
+  const std::string sim = sb.simulate("paper", 3);
+  ASSERT_FALSE(HasFailure());
+  for (const auto& [extra, said] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--target", "7"}, "--target: no detections of target 7"},
+           {{"--target", "7", "--stream"}, "--target: no detections of target 7"},
+           {{"--at-frame", "99"}, "--at-frame: frame 99 has no telemetry row"}}) {
+    const Localized l = localize(sb, sim, "mle", extra);
+    EXPECT_EQ(l.run.code, 2) << l.run;
+    EXPECT_TRUE(contains(l.run.err, said)) << l.run;
+    EXPECT_FALSE(contains(l.run.err, "'target'") || contains(l.run.err, "'at_frame'")) << l.run;
+  }
+}
+
 TEST(Localize, WithoutOutWritesTheSameJsonToStdout) {
   Sandbox sb;
   const std::string sim = sb.simulate("paper", 3);

@@ -62,7 +62,20 @@ TEST(Frames, ImagesAtTheTimesOfAFramesFile) {
 
 TEST(Frames, ErrorsNameTheInput) {
   const fs::path d = fresh_dir("errors");
-  EXPECT_THROW((void)open_images((d / "*.png").string()), InputError);
+  try {  // the reader's fields, not the CLI's flags
+    (void)open_images((d / "*.png").string());
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "");
+    EXPECT_EQ(e.field(), "images");
+    EXPECT_NE(std::string(e.what()).find("no file matches"), std::string::npos) << e.what();
+  }
+  try {
+    (void)open_images((d / "*.png").string(), 0.0);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "fps");
+  }
   std::ofstream(d / "bad.png") << "not a png";
   auto src = open_images((d / "*.png").string());
   try {

@@ -33,7 +33,23 @@ TEST(Localize, EveryTargetOfTwo) {
   only2.target = 2;
   EXPECT_EQ(localize({out.camera, out.telemetry, out.detections, "sim"}, only2).targets.size(), 1u);
   only2.target = 7;
-  EXPECT_THROW((void)localize({out.camera, out.telemetry, out.detections, "sim"}, only2), InputError);
+  try {
+    (void)localize({out.camera, out.telemetry, out.detections, "sim"}, only2);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {  // the option's field, not a flag (apps/ maps it)
+    EXPECT_EQ(e.source(), "");
+    EXPECT_EQ(e.field(), "target");
+    EXPECT_STREQ(e.what(), "'target': no detections of target 7");
+  }
+  LocalizeOptions at;
+  at.at_frame = 99;
+  try {
+    (void)localize({out.camera, out.telemetry, out.detections, "sim"}, at);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "");
+    EXPECT_EQ(e.field(), "at_frame");
+  }
 }
 
 TEST(Localize, UnassociatedKeepsTheMostConfidentAndMissingTelemetryNamesTheLine) {

@@ -296,7 +296,13 @@ TEST(StreamLocalize, BadInputThrowsBeforeTheFirstAnswer) {
 
   StreamLocalizeOptions only;
   only.localize.target = 7;
-  EXPECT_THROW(stream_localize({out.camera, out.telemetry, out.detections, "sim"}, only, count), InputError);
+  try {
+    stream_localize({out.camera, out.telemetry, out.detections, "sim"}, only, count);
+    ADD_FAILURE() << "expected InputError";
+  } catch (const InputError& e) {  // the option's field, not a flag
+    EXPECT_EQ(e.source(), "");
+    EXPECT_EQ(e.field(), "target");
+  }
   only.localize.target = 1;
   stream_localize({out.camera, out.telemetry, out.detections, "sim"}, only, count);
   EXPECT_EQ(emitted, 40);
