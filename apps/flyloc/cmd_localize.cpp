@@ -1,6 +1,7 @@
 // flyloc localize: camera + telemetry (or baselines) + detections -> result JSON.
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
@@ -20,7 +21,9 @@
 #include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/flightlog/read.hpp"
+#include "flyloc/flightlog/live.hpp"
 #include "flyloc/flightlog/telemetry.hpp"
+#include "flyloc/pipeline/live.hpp"
 #include "flyloc/pipeline/run.hpp"
 #include "flyloc/report/html.hpp"
 
@@ -40,6 +43,9 @@ struct LocalizeArgs {
   // A flight log as the pose source (docs/formats.md, "Flight logs"), with the camera's mounting.
   std::string ulog, tlog, dataflash, dji_srt, camera_mount, camera_attitude = "auto", tlog_clock = "receive";
   bool agl_from_log = false;  // the log's height above home as the camera's height above the ground
+  // Live MAVLink telemetry as the pose source (docs/cli.md, "localize --mavlink").
+  std::string mavlink;
+  std::optional<double> mavlink_timeout_s;  // default kMavlinkTimeoutS
   // Pixels in: a video or images, a detector, the tracker.
   std::string video, images, detector = "hog", model, detections_out, target = "all";
   double min_height_px = 60.0;
@@ -52,6 +58,7 @@ struct LocalizeArgs {
 };
 
 constexpr double kImagesFps = 5.0;  // --fps default for --images
+constexpr double kMavlinkTimeoutS = 5.0;  // --mavlink-timeout default
 
 // Which flags give the camera poses: exactly one source, and flags that belong together.
 // The flight-log flag given, or empty.
@@ -64,21 +71,24 @@ std::string log_flag(const LocalizeArgs& a) {
 }
 
 int log_sources(const LocalizeArgs& a) {
-  return !a.ulog.empty() + !a.tlog.empty() + !a.dataflash.empty() + !a.dji_srt.empty();
+  return !a.ulog.empty() + !a.tlog.empty() + !a.dataflash.empty() + !a.dji_srt.empty() + !a.mavlink.empty();
 }
+
+// A flight log or live MAVLink: vehicle telemetry made camera poses, interpolated at frame times.
+std::string vehicle_flag(const LocalizeArgs& a) { return !a.mavlink.empty() ? "--mavlink" : log_flag(a); }
 
 void check_pose_flags(const LocalizeArgs& a) {
   const int sources =
       !a.telemetry.empty() + !a.baselines.empty() + (!a.gps.empty() || !a.attitude.empty()) + log_sources(a);
-  constexpr const char* kSources = "--telemetry, --baselines, --gps and --attitude, or a flight log (--ulog, "
-                                   "--tlog, --dataflash, --dji-srt)";
+  constexpr const char* kSources = "--telemetry, --baselines, --gps and --attitude, a flight log (--ulog, "
+                                   "--tlog, --dataflash, --dji-srt) or --mavlink";
   if (sources == 0) throw InputError("--telemetry", 0, "", fmt::format("camera poses are needed: give {}", kSources));
   if (sources > 1) {
-    const std::string flag = !log_flag(a).empty() ? log_flag(a) : !a.baselines.empty() ? "--baselines" : "--gps";
+    const std::string flag = !vehicle_flag(a).empty() ? vehicle_flag(a) : !a.baselines.empty() ? "--baselines" : "--gps";
     throw InputError(flag, 0, "", fmt::format("give one source of camera poses: {}", kSources));
   }
-  if (!log_flag(a).empty() && a.sync == "frame") {
-    throw InputError("--sync", 0, "", fmt::format("{} is interpolated at the frame times: drop --sync frame", log_flag(a)));
+  if (!vehicle_flag(a).empty() && a.sync == "frame") {
+    throw InputError("--sync", 0, "", fmt::format("{} is interpolated at the frame times: drop --sync frame", vehicle_flag(a)));
   }
   if (a.gps.empty() != a.attitude.empty()) {
     throw InputError(a.gps.empty() ? "--attitude" : "--gps", 0, "",
@@ -104,12 +114,12 @@ void check_pose_flags(const LocalizeArgs& a) {
   }
   if (!a.images.empty() && !a.frame_times.empty()) {
     if (a.fps) throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
-    if (log_flag(a).empty() && a.sync != "time") {
+    if (vehicle_flag(a).empty() && a.sync != "time") {
       throw InputError("--frame-times", 0, "", "times the images for interpolated poses: add --sync time, or give a "
                                                "flight log");
     }
   }
-  if (pixels && log_flag(a).empty() && (!a.gps.empty() || (!a.frame_times.empty() && a.images.empty()) ||
+  if (pixels && vehicle_flag(a).empty() && (!a.gps.empty() || (!a.frame_times.empty() && a.images.empty()) ||
                                         a.first_frame_time_s)) {
     throw InputError(!a.gps.empty() ? "--gps" : !a.frame_times.empty() ? "--frame-times" : "--first-frame-time-s",
                      0, "", "works with --detections; with --video or --images give --telemetry "
@@ -120,7 +130,7 @@ void check_pose_flags(const LocalizeArgs& a) {
 // The detections path interpolates streams at frame times when given streams or frame times, or
 // --sync time; it matches telemetry rows by frame number otherwise.
 bool interpolates(const LocalizeArgs& a) {
-  const bool by_time = !a.gps.empty() || !a.frame_times.empty() || !log_flag(a).empty();
+  const bool by_time = !a.gps.empty() || !a.frame_times.empty() || !vehicle_flag(a).empty();
   if (by_time && a.sync == "frame") {
     throw InputError("--sync", 0, "", "--gps/--attitude and --frame-times interpolate by time: drop --sync frame");
   }
@@ -144,7 +154,7 @@ std::optional<Geodetic> origin_flag(const LocalizeArgs& a) {
 
 // The file the camera poses came from, for messages.
 std::string pose_source(const LocalizeArgs& a) {
-  for (const std::string* f : {&a.telemetry, &a.gps, &a.ulog, &a.tlog, &a.dataflash, &a.dji_srt}) {
+  for (const std::string* f : {&a.telemetry, &a.gps, &a.ulog, &a.tlog, &a.dataflash, &a.dji_srt, &a.mavlink}) {
     if (!f->empty()) return *f;
   }
   return a.baselines;
@@ -199,6 +209,25 @@ TelemetryStreams log_streams(const LocalizeArgs& a, std::vector<std::string>& no
 // pipeline's (pipeline/run.hpp).
 PoseConfig pose_config(const LocalizeArgs& a, bool pixels) {
   PoseConfig p;
+  if (!a.mavlink.empty()) {  // the streams arrive during the run (pipeline/live.hpp)
+    p.streams = TelemetryStreams{};
+    p.sync = FrameSync::kTime;
+    p.time_offset_s = a.time_offset_s.value_or(0.0);
+    p.source = a.mavlink;
+    if (pixels) return p;
+    if (!a.frame_times.empty() && a.fps) throw InputError("--fps", 0, "", "give either --frame-times or --fps, not both");
+    if (a.first_frame_time_s && !a.fps) throw InputError("--first-frame-time-s", 0, "", "goes with --fps");
+    if (a.frame_times.empty() && !a.fps) {
+      throw InputError("--frame-times", 0, "", "--mavlink poses are matched by time: give each frame's time on the "
+                                               "receive clock (UNIX s) with --frame-times FILE, or --fps F with "
+                                               "--first-frame-time-s T");
+    }
+    if (!a.frame_times.empty()) p.frame_times = io::read_frame_times(a.frame_times);
+    p.frame_times_source = a.frame_times.empty() ? "--fps" : a.frame_times;
+    p.fps = a.fps;
+    p.first_frame_time_s = a.first_frame_time_s;
+    return p;
+  }
   if (pixels && !log_flag(a).empty()) {  // the frames bring their own times
     p.streams = log_streams(a, p.notes);
     p.sync = FrameSync::kTime;
@@ -269,10 +298,23 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
                                      "read twice: write --detections-out and run flyloc report on a recording");
     }
   }
-  if (log_flag(a).empty()) {
+  if (vehicle_flag(a).empty()) {
     for (const char* flag : {"--camera-mount", "--camera-attitude", "--agl-from-log"}) {
       reject_if_given(c, flag, "makes the camera's attitude from a flight log (--ulog, --tlog, --dataflash, "
-                               "--dji-srt); --telemetry and --gps/--attitude give the camera's own attitude");
+                               "--dji-srt) or --mavlink; --telemetry and --gps/--attitude give the camera's own "
+                               "attitude");
+    }
+  }
+  if (a.mavlink.empty()) {
+    reject_if_given(c, "--mavlink-timeout", "bounds the wait for --mavlink telemetry");
+  } else {
+    if (!a.video.empty() && !io::is_live_video(a.video)) {
+      throw InputError("--video", 0, "", "is a recorded file, on its own clock; --mavlink telemetry is live: give a "
+                                         "camera device or stream URL, or record a tlog and give --tlog");
+    }
+    if (!a.video.empty()) reject_if_given(c, "--time-offset-s", "is measured by flyloc for a live --video with --mavlink");
+    if (a.mavlink_timeout_s && !(*a.mavlink_timeout_s > 0 && std::isfinite(*a.mavlink_timeout_s))) {
+      throw InputError("--mavlink-timeout", 0, "", "must be a positive number of seconds");
     }
   }
   if (a.tlog.empty()) reject_if_given(c, "--tlog-clock", "chooses the clock of a --tlog");
@@ -307,6 +349,54 @@ void check_stream_pose_flags(const LocalizeArgs& a, const CLI::App& c, const Tel
                      pose_source(a));
 }
 
+// A live --video's frames on the receive clock of --mavlink (UNIX s): its capture clock (steady, 0 at
+// the first frame) plus the UNIX time the first frame was returned at, so the first frame's decoding
+// (milliseconds) is the error.
+class ReceiveClockFrames : public FrameSource {
+ public:
+  explicit ReceiveClockFrames(std::unique_ptr<FrameSource> frames) : frames_(std::move(frames)) {}
+  std::optional<Frame> next() override {
+    std::optional<Frame> f = frames_->next();
+    if (!f) return f;
+    if (!offset_s_) {
+      const auto now = std::chrono::system_clock::now().time_since_epoch();
+      offset_s_ = std::chrono::duration<double>(now).count() - f->time_s;
+    }
+    f->time_s += *offset_s_;
+    return f;
+  }
+  [[nodiscard]] std::optional<int> count() const override { return frames_->count(); }
+
+ private:
+  std::unique_ptr<FrameSource> frames_;
+  std::optional<double> offset_s_;
+};
+
+// The --mavlink pose source, with the flight-log flags that make camera poses.
+std::unique_ptr<flightlog::MavlinkPoseSource> open_mavlink(const LocalizeArgs& a) {
+  flightlog::MavlinkPoseOptions o;
+  o.endpoint = a.mavlink;
+  if (!a.camera_mount.empty()) o.poses.mount = parse_camera_mount(a.camera_mount);
+  if (a.camera_attitude == "auto" || a.camera_attitude == "mount") o.poses.attitude = flightlog::CameraAttitudeSource::kMount;
+  else if (a.camera_attitude == "gimbal") o.poses.attitude = flightlog::CameraAttitudeSource::kGimbal;
+  else throw InputError("--camera-attitude", 0, "", fmt::format("unknown source '{}' (auto, gimbal, mount)", a.camera_attitude));
+  o.poses.origin = origin_flag(a);
+  o.poses.agl_from_relative_alt = a.agl_from_log;
+  return std::make_unique<flightlog::MavlinkPoseSource>(o);
+}
+
+// How a live run ended, on stderr (the result is on stdout or in --out).
+void report_live(const LocalizeArgs& a, const flightlog::MavlinkPoseSource& live, const LiveSummary& s) {
+  if (a.quiet) return;
+  std::fprintf(stderr, "flyloc: %s: %d positions, %d camera attitudes (%s) from system %d; %d frames%s\n",
+               a.mavlink.c_str(), s.positions, s.attitudes, live.attitude_source().c_str(), live.stats().sysid,
+               s.frames_pushed,
+               s.telemetry_stopped ? fmt::format(", then no telemetry for {:g} s: {} frames not localized",
+                                                 a.mavlink_timeout_s.value_or(kMavlinkTimeoutS), s.frames_left)
+                                         .c_str()
+                                   : "");
+}
+
 void run(const LocalizeArgs& a, const CLI::App& c) {
   check_applicable(a, c);
   if (a.stream) check_stream_flags(c, a.target == "auto");
@@ -334,7 +424,9 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
   std::unique_ptr<detection::Detector> detector;
   std::unique_ptr<FrameSource> frames;
   if (pixels) {
-    if (rc.poses.streams) {  // before minutes of frames
+    if (!a.mavlink.empty()) {
+      // checked on the record: the poses arrive during the run
+    } else if (rc.poses.streams) {  // before minutes of frames
       check_stream_pose_flags(a, c, *rc.poses.streams);
     } else {
       check_geo_flags(a, *rc.poses.per_frame);
@@ -362,6 +454,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     detector = detection::make_detector(d);
     if (!a.video.empty()) {
       frames = io::open_video(a.video);
+      if (!a.mavlink.empty()) frames = std::make_unique<ReceiveClockFrames>(std::move(frames));
     } else if (!a.frame_times.empty()) {
       frames = io::open_images(a.images, io::read_frame_times(a.frame_times), a.frame_times);
     } else {
@@ -387,6 +480,16 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                               {"poses.baselines", "--baselines"}, {"localize.target", "--target"},
                               {"longest_track_only", "--target"}},
               "localize");
+  std::unique_ptr<flightlog::MavlinkPoseSource> live;
+  LiveRunOptions live_options;
+  if (!a.mavlink.empty()) {
+    live = open_mavlink(a);
+    live_options.telemetry_timeout_s = a.mavlink_timeout_s.value_or(kMavlinkTimeoutS);
+    live_options.session.stream = a.stream;
+    if (a.stream) {
+      return write_stream(rc, *live, live_options, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
+    }
+  }
   if (a.stream && pixels) return write_stream(rc, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
   if (a.stream) {
     const Telemetry poses = detection_poses(rc);
@@ -396,11 +499,15 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                         a.quiet);
   }
   RunRecord record;
-  {
+  if (live) {
+    LiveSummary summary;
+    record = run_live(rc, *live, live_options, {}, &summary);
+    report_live(a, *live, summary);
+  } else {
     Progress progress("localize");
     record = flyloc::run(rc, [&](int done, int total) { progress.update(done, total); });
   }
-  if (!pixels) {
+  if (!pixels || live) {
     check_geo_flags(a, record.telemetry);
     check_ground_flags(a.est, c, record.telemetry, pose_source(a));
   }
@@ -472,6 +579,11 @@ void add_localize(CLI::App& app) {
                 "with a flight log: auto (its gimbal if any, else the mount), gimbal or mount")->capture_default_str();
   c->add_flag("--agl-from-log", a->agl_from_log,
               "with a flight log: its height above home as the camera's height above the ground (flat ground)");
+  c->add_option("--mavlink", a->mavlink,
+                "live MAVLink telemetry as the pose source: udp://[host]:port (listen) or udpout://host:port; "
+                "poses on the receive clock (UNIX s), frames timed on it (docs/cli.md)");
+  c->add_option("--mavlink-timeout", a->mavlink_timeout_s,
+                "with --mavlink: stop after this many seconds without telemetry (default 5)");
   c->add_option("--tlog-clock", a->tlog_clock,
                 "--tlog sample times: receive (the ground station's UNIX stamps) or boot (time_boot_ms)")
       ->capture_default_str();
@@ -513,7 +625,8 @@ void add_localize(CLI::App& app) {
               "one JSON line per frame per target (flyloc.estimate/1), each target re-solved on its "
               "recent frames as they arrive (--detections, --video or --images)");
   c->callback([a, c] {
-    with_field_flags({{"target", "--target"}, {"at_frame", "--at-frame"}, {"images", "--images"}, {"fps", "--fps"}},
+    with_field_flags({{"target", "--target"}, {"at_frame", "--at-frame"}, {"images", "--images"}, {"fps", "--fps"},
+                      {"endpoint", "--mavlink"}},
                      [&] { run(*a, *c); });
   });
 }

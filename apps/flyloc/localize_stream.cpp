@@ -95,4 +95,24 @@ void write_stream(const RunConfig& config, const std::string& out, const std::st
   lines.finish(files);
 }
 
+void write_stream(const RunConfig& config, LivePoseSource& poses, const LiveRunOptions& options,
+                  const std::string& out, const std::string& detections_out, bool quiet) {
+  Lines lines(out, quiet);
+  LiveSummary summary;
+  const RunRecord record = run_live(
+      config, poses, options,
+      [&](const std::vector<StreamEstimate>& answers) {
+        for (const StreamEstimate& e : answers) lines.add(e);
+      },
+      &summary);
+  io::OutputTransaction files;
+  if (!detections_out.empty()) files.add(detections_out, io::detections_to_csv(record.tracks));
+  if (!quiet) {
+    std::fprintf(stderr, "flyloc: %s: %d positions, %d attitudes; %d frames%s\n", poses.name().c_str(),
+                 summary.positions, summary.attitudes, summary.frames_pushed,
+                 summary.telemetry_stopped ? ", then the telemetry stopped" : "");
+  }
+  lines.finish(files);
+}
+
 }  // namespace flyloc::cli

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "flyloc/pipeline/localize.hpp"
+#include "flyloc/pipeline/live.hpp"
 #include "flyloc/pipeline/run.hpp"
 
 namespace CLI {
@@ -28,5 +29,10 @@ void write_stream(const LocalizeInput& input, const LocalizeOptions& options, co
 /// until it ends. `detections_out`, if set, gets the tracks at the end (with `out`, atomically).
 /// Input errors stop the stream where they are met (a frame without a pose, an unreadable frame).
 void write_stream(const RunConfig& config, const std::string& out, const std::string& detections_out, bool quiet);
+
+/// The same with live poses (localize --mavlink; pipeline/live.hpp): detections or frames pushed
+/// as the telemetry reaches their times, each push's lines written as they come.
+void write_stream(const RunConfig& config, LivePoseSource& poses, const LiveRunOptions& options,
+                  const std::string& out, const std::string& detections_out, bool quiet);
 
 }  // namespace flyloc::cli

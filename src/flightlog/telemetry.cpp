@@ -15,17 +15,6 @@ const Quat& q_enu_ned() {
   return q;
 }
 
-// The vehicle's attitude at t, slerp between its neighbours; empty outside the span.
-std::optional<Quat> body_attitude_at(const std::vector<LogAttitude>& attitudes, double t) {
-  if (attitudes.empty() || t < attitudes.front().time_s || t > attitudes.back().time_s) return std::nullopt;
-  const auto after = std::upper_bound(attitudes.begin(), attitudes.end(), t,
-                                      [](double v, const LogAttitude& a) { return v < a.time_s; });
-  if (after == attitudes.end()) return attitudes.back().q_ned_frd;
-  const auto before = std::prev(after);  // after != begin: t >= front
-  const double u = (t - before->time_s) / (after->time_s - before->time_s);
-  return before->q_ned_frd.slerp(u, after->q_ned_frd);
-}
-
 const char* reference_name(GimbalReference r) {
   switch (r) {
     case GimbalReference::kEarth: return "gimbal (earth)";
@@ -70,6 +59,18 @@ std::vector<PositionSample> positions_of(const FlightLog& log, const LogPoseOpti
 }
 
 }  // namespace
+
+std::optional<Quat> body_attitude_at(const std::vector<LogAttitude>& attitudes, double t) {
+  if (attitudes.empty() || t < attitudes.front().time_s || t > attitudes.back().time_s) return std::nullopt;
+  const auto after = std::upper_bound(attitudes.begin(), attitudes.end(), t,
+                                      [](double v, const LogAttitude& a) { return v < a.time_s; });
+  if (after == attitudes.end()) return attitudes.back().q_ned_frd;
+  const auto before = std::prev(after);  // after != begin: t >= front
+  const double u = (t - before->time_s) / (after->time_s - before->time_s);
+  return before->q_ned_frd.slerp(u, after->q_ned_frd);
+}
+
+const char* gimbal_reference_name(GimbalReference r) { return reference_name(r); }
 
 Mat3 R_frd_cam() {
   Mat3 R;  // columns: camera x = gimbal y (right), camera y = gimbal z (down), camera z = gimbal x

@@ -15,7 +15,7 @@
 #include "flyloc/flightlog/flight_log.hpp"
 #include "flyloc/mavlink/messages.hpp"
 #include "flyloc/mavlink/parser.hpp"
-#include "flyloc/vehicle/ned_enu.hpp"
+#include "mavlink_samples.hpp"
 
 namespace flyloc::flightlog {
 namespace {
@@ -28,20 +28,14 @@ constexpr std::size_t kStampLength = 8;
 constexpr std::int64_t kRebootStepMs = 5000;
 // Records a ground station writes one after another are stamped well within an hour.
 constexpr std::uint64_t kFollowerWindowUs = 3600ull * 1000000;
-// GIMBAL_DEVICE_FLAGS (common.xml).
-constexpr std::uint16_t kGimbalYawLock = 16, kGimbalYawInVehicleFrame = 32,
-                        kGimbalYawInEarthFrame = 64;
-constexpr double kCdegToRad = kPi / 18000.0;
-
-using Payload = std::variant<mav::GlobalPositionInt, mav::Attitude, mav::AttitudeQuaternion,
-                             mav::GimbalDeviceAttitudeStatus, mav::MountStatus>;
+using detail::PoseMessage;
 
 // One decoded frame the reader may use.
 struct Record {
   std::int64_t index = 0;  // 1-based record number
   double stamp_s = 0;      // receive time, UNIX s
   std::uint8_t sysid = 0, compid = 0;
-  Payload payload;
+  PoseMessage payload;
 };
 
 bool is_start(std::uint8_t b) { return b == mav::kStxV2 || b == mav::kStxV1; }
@@ -85,14 +79,6 @@ bool record_can_follow(std::span<const std::uint8_t> bytes, std::size_t at,
   if (at + kStampLength >= bytes.size() || !is_start(bytes[at + kStampLength])) return false;
   const std::uint64_t next_us = big_endian_u64(&bytes[at]);
   return (next_us > stamp_us ? next_us - stamp_us : stamp_us - next_us) <= kFollowerWindowUs;
-}
-
-template <class M>
-void keep_as(const mav::Frame& frame, Record& record, std::vector<Record>& out) {
-  if (auto m = mav::decode<M>(frame)) {
-    record.payload = *m;
-    out.push_back(record);
-  }
 }
 
 // Pass 1: every record framed, the frames of a known id checked by the parser (CRC_EXTRA), the
@@ -151,18 +137,10 @@ std::vector<Record> scan(std::span<const std::uint8_t> bytes, TlogStats& st) {
                .sysid = frame->header.sysid,
                .compid = frame->header.compid,
                .payload = {}};
-      switch (frame->msgid) {
-        case mav::GlobalPositionInt::kId:
-          ++st.positions_by_sysid[r.sysid];
-          keep_as<mav::GlobalPositionInt>(*frame, r, out);
-          break;
-        case mav::Attitude::kId: keep_as<mav::Attitude>(*frame, r, out); break;
-        case mav::AttitudeQuaternion::kId: keep_as<mav::AttitudeQuaternion>(*frame, r, out); break;
-        case mav::GimbalDeviceAttitudeStatus::kId:
-          keep_as<mav::GimbalDeviceAttitudeStatus>(*frame, r, out);
-          break;
-        case mav::MountStatus::kId: keep_as<mav::MountStatus>(*frame, r, out); break;
-        default: break;
+      if (frame->msgid == mav::GlobalPositionInt::kId) ++st.positions_by_sysid[r.sysid];
+      if (std::optional<PoseMessage> m = detail::pose_message(*frame)) {
+        r.payload = std::move(*m);
+        out.push_back(std::move(r));
       }
     }
     pos = expected = next;
@@ -179,12 +157,8 @@ template <class M>
 bool holds(const Record& r) {
   return std::holds_alternative<M>(r.payload);
 }
-bool is_attitude(const Record& r) {
-  return holds<mav::Attitude>(r) || holds<mav::AttitudeQuaternion>(r);
-}
-bool is_gimbal(const Record& r) {
-  return holds<mav::GimbalDeviceAttitudeStatus>(r) || holds<mav::MountStatus>(r);
-}
+bool is_attitude(const Record& r) { return detail::is_attitude(r.payload); }
+bool is_gimbal(const Record& r) { return detail::is_gimbal(r.payload); }
 
 // The key with the largest count (the smallest key among equals); nullopt for an empty map.
 template <class K>
@@ -238,17 +212,7 @@ std::pair<int, int> choose_vehicle(const std::vector<Record>& records, const Tlo
   return {*sysid, *compid};
 }
 
-std::uint32_t time_boot_ms(const Record& r) {
-  return std::visit(
-      [](const auto& m) -> std::uint32_t {
-        if constexpr (requires { m.time_boot_ms; }) {
-          return m.time_boot_ms;
-        } else {
-          return 0;
-        }
-      },
-      r.payload);
-}
+std::uint32_t time_boot_ms(const Record& r) { return detail::time_boot_ms(r.payload); }
 
 // A vehicle sample on its way into the log: the record, its boot segment and, for a gimbal
 // sample, the autopilot's clock at its receive time (kBoot).
@@ -257,19 +221,6 @@ struct Placed {
   int boot = 0;
   double boot_clock_offset_s = std::nan("");  // receive stamp - time_boot of the last timed sample
 };
-
-bool finite_unit(const Quat& q) {
-  const double norm = q.norm();
-  return std::isfinite(norm) && norm > 0.5 && norm < 1.5;
-}
-
-GimbalReference device_reference(std::uint16_t flags) {
-  if ((flags & kGimbalYawInEarthFrame) != 0) return GimbalReference::kEarth;
-  if ((flags & kGimbalYawInVehicleFrame) != 0) return GimbalReference::kEarthVehicleYaw;
-  // Neither (older gimbals): YAW_LOCK means earth frame, else vehicle frame.
-  return (flags & kGimbalYawLock) != 0 ? GimbalReference::kEarth
-                                       : GimbalReference::kEarthVehicleYaw;
-}
 
 }  // namespace
 
@@ -385,62 +336,21 @@ FlightLog parse_tlog(std::span<const std::uint8_t> bytes, const std::string& sou
       continue;
     }
     if (const auto* g = std::get_if<mav::GlobalPositionInt>(&r.payload)) {
-      if (g->lat == 0 && g->lon == 0) {
-        count_skip(log, "no_fix");
-        continue;
-      }
       const std::int64_t first = first_amsl[static_cast<std::size_t>(p.boot)];
-      if (g->alt == g->relative_alt && first >= 0 && r.index < first) {
+      if (!(g->lat == 0 && g->lon == 0) && g->alt == g->relative_alt && first >= 0 && r.index < first) {
         count_skip(log, "no_amsl");
         continue;
       }
-      const Geodetic geo{.lat_deg = g->lat / 1e7, .lon_deg = g->lon / 1e7, .alt_m = g->alt / 1e3};
-      if (!geodetic_problem(geo).field.empty()) {
-        count_skip(log, "bad_value");
-        continue;
-      }
-      b.positions.push_back({.time_s = t_s,
-                             .geodetic = geo,
-                             .local_ned = std::nullopt,
-                             .relative_alt_m = g->relative_alt / 1e3,
-                             .place = {mav::GlobalPositionInt::kName, r.index}});
-    } else if (const auto* a = std::get_if<mav::Attitude>(&r.payload)) {
-      const Quat q = vehicle::q_ned_frd_from_euler(a->roll, a->pitch, a->yaw);
-      if (!finite_unit(q)) {
-        count_skip(log, "bad_value");
-        continue;
-      }
-      b.attitudes.push_back(
-          {.time_s = t_s, .q_ned_frd = q, .place = {mav::Attitude::kName, r.index}});
-    } else if (const auto* aq = std::get_if<mav::AttitudeQuaternion>(&r.payload)) {
-      const Quat q(aq->q1, aq->q2, aq->q3, aq->q4);
-      if (!finite_unit(q)) {
-        count_skip(log, "bad_value");
-        continue;
-      }
-      b.attitudes.push_back({.time_s = t_s,
-                             .q_ned_frd = q.normalized(),
-                             .place = {mav::AttitudeQuaternion::kName, r.index}});
-    } else if (const auto* d = std::get_if<mav::GimbalDeviceAttitudeStatus>(&r.payload)) {
-      const Quat q(d->q[0], d->q[1], d->q[2], d->q[3]);
-      const bool both_frames = (d->flags & kGimbalYawInEarthFrame) != 0 &&
-                               (d->flags & kGimbalYawInVehicleFrame) != 0;  // not allowed
-      if (!finite_unit(q) || both_frames) {
-        count_skip(log, "bad_value");
-        continue;
-      }
-      b.gimbal.push_back({.time_s = t_s,
-                          .q = q.normalized(),
-                          .reference = device_reference(d->flags),
-                          .place = {mav::GimbalDeviceAttitudeStatus::kName, r.index}});
-    } else if (const auto* m = std::get_if<mav::MountStatus>(&r.payload)) {
-      // pointing_a pitch, _b roll, _c yaw, applied yaw, pitch, roll (ArduPilot's Euler order).
-      b.gimbal.push_back({.time_s = t_s,
-                          .q = vehicle::q_ned_frd_from_euler(m->pointing_b * kCdegToRad,
-                                                             m->pointing_a * kCdegToRad,
-                                                             m->pointing_c * kCdegToRad),
-                          .reference = options.mount_status_reference,
-                          .place = {mav::MountStatus::kName, r.index}});
+    }
+    detail::Sample sample = detail::sample_of(r.payload, t_s, r.index, options.mount_status_reference);
+    if (auto* s = std::get_if<LogPosition>(&sample.value)) {
+      b.positions.push_back(std::move(*s));
+    } else if (auto* a = std::get_if<LogAttitude>(&sample.value)) {
+      b.attitudes.push_back(std::move(*a));
+    } else if (auto* g = std::get_if<LogGimbal>(&sample.value)) {
+      b.gimbal.push_back(std::move(*g));
+    } else {
+      count_skip(log, sample.skipped);
     }
   }
 

@@ -6,6 +6,7 @@
 /// the frame times (core/telemetry_streams.hpp), as from flyloc's own CSV streams.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "flyloc/core/flight_log.hpp"
 #include "flyloc/core/telemetry_streams.hpp"
@@ -49,6 +50,13 @@ struct LogPoseSummary {
 /// The camera's attitude of a gimbal sample; `q_ned_frd_body` is the vehicle's attitude at the
 /// same time (needed for kEarthVehicleYaw and kBody; ignored for kEarth).
 [[nodiscard]] Quat camera_attitude_from_gimbal(const LogGimbal& gimbal, const Quat& q_ned_frd_body);
+
+/// The vehicle's attitude at t, slerp between its neighbours in `attitudes` (increasing time);
+/// empty outside their span.
+[[nodiscard]] std::optional<Quat> body_attitude_at(const std::vector<LogAttitude>& attitudes, double t);
+
+/// "gimbal (earth)", "gimbal (vehicle yaw)" or "gimbal (body)": LogPoseSummary::attitude_source.
+[[nodiscard]] const char* gimbal_reference_name(GimbalReference reference);
 
 /// The streams of a log. Throws InputError (source: the log's file) when the log cannot give
 /// poses: fewer than 2 positions or attitudes, no gimbal samples with kGimbal, local NED
