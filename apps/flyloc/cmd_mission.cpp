@@ -18,6 +18,7 @@
 #include "flyloc/io/atomic_file.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
+#include "flyloc/io/geofence.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/io/truth.hpp"
@@ -42,7 +43,20 @@ struct MissionArgs {
   std::string pattern = "accelerate";
   std::string failsafe = "hold";
   double pixel_sigma = 3.0;
+  std::string geofence;  // GeoJSON polygon; empty = the circle only
+  std::string home;      // --sim: lat,lon,alt of the take-off point (places --geofence)
 };
+
+// The --geofence polygon in the mission's ENU about home, checked as a fence around take-off.
+std::vector<Vec2> fence_about(const std::vector<Geodetic>& fence, const Geodetic& home, const std::string& file) {
+  const LocalFrame frame(home);
+  std::vector<Vec2> out;
+  for (const Geodetic& g : fence) out.push_back(frame.to_enu({g.lat_deg, g.lon_deg, home.alt_m}).head<2>());
+  if (const std::string bad = mission::polygon_problem(out); !bad.empty()) {
+    throw InputError(file, 0, "coordinates", bad + fmt::format(" (home {:.7f}, {:.7f})", home.lat_deg, home.lon_deg));
+  }
+  return out;
+}
 
 std::atomic<bool> g_operator_stop{false};
 extern "C" void on_sigint(int) { g_operator_stop.store(true); }
@@ -112,8 +126,19 @@ void run(const MissionArgs& a, const CLI::App& c) {
   o.failsafe = a.failsafe == "land" ? vehicle::Failsafe::kLand : vehicle::Failsafe::kHold;
   check_valid(o.validate(), {{"cycles", "--cycles"}, {"pixel_sigma", "--pixel-sigma"}, {"seed", "--seed"}});
   check_output_folder("--out", a.out);
+  std::vector<Geodetic> fence;  // read before any connection: a bad file is exit 2 at once
+  if (!a.geofence.empty()) fence = io::read_geofence(a.geofence);
+  if (mav) reject_if_given(c, "--home", "places the --sim take-off; with --mavlink home is the autopilot's HOME_POSITION");
+  if (a.geofence.empty()) reject_if_given(c, "--home", "places --geofence (the simulated world is metres about take-off)");
 
   sim::Scenario world = mission::paper_world(a.seed);
+  if (a.sim && !fence.empty()) {
+    if (a.home.empty()) {
+      throw InputError("--geofence", 0, "", "with --sim needs --home LAT,LON,ALT: where the simulated take-off is");
+    }
+    world.origin = parse_origin(a.home, "--home");
+    o.limits.geofence_polygon = fence_about(fence, *world.origin, a.geofence);
+  }
   std::unique_ptr<vehicle::Vehicle> owned;
   vehicle::MavlinkVehicle* mavlink_vehicle = nullptr;
   std::optional<LocalFrame> frame;  // --mavlink: the tangent frame at home
@@ -133,6 +158,12 @@ void run(const MissionArgs& a, const CLI::App& c) {
       std::printf("  connected; home %.7f, %.7f, %.1f m\n", home->lat_deg, home->lon_deg, home->alt_m);
     } else {
       std::printf("  connected; home unknown: no CAMERA_TRACKING_GEO_STATUS will be sent\n");
+    }
+    if (!fence.empty()) {
+      if (!home) {
+        throw InputError("--geofence", 0, "", "the autopilot sent no HOME_POSITION: the fence cannot be placed");
+      }
+      o.limits.geofence_polygon = fence_about(fence, *home, a.geofence);
     }
     mavlink_vehicle = opened.vehicle.get();
     owned = std::move(opened.vehicle);
@@ -212,6 +243,9 @@ void add_mission(CLI::App& app) {
   c->add_flag("--no-advisor", a->no_advisor, "fly --pattern every cycle instead of the advisor's choice");
   c->add_option("--pattern", a->pattern, "with --no-advisor: accelerate, sine or constant")->capture_default_str();
   c->add_option("--failsafe", a->failsafe, "on link loss (--mavlink: heartbeat loss) or Ctrl-C: hold or land")->capture_default_str();
+  c->add_option("--geofence", a->geofence,
+                "a polygon geofence: GeoJSON Polygon (or one in a Feature/FeatureCollection), lon/lat WGS84");
+  c->add_option("--home", a->home, "with --sim --geofence: the take-off point lat,lon,alt");
   c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise, px (simulated and assumed)")->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
 }

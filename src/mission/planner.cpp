@@ -89,6 +89,11 @@ std::string MissionOptions::validate() const {
   if (!positive(limits.geofence_radius_m)) return "limits.geofence_radius_m must be a positive number";
   if (limits.geofence_center.norm() >= limits.geofence_radius_m)
     return "limits.geofence_radius_m must put the take-off point inside the geofence";
+  if (!limits.geofence_polygon.empty()) {
+    if (const std::string bad = polygon_problem(limits.geofence_polygon); !bad.empty()) {
+      return "limits.geofence_polygon " + bad;
+    }
+  }
   if (!non_negative(limits.lookahead_s)) return "limits.lookahead_s must be >= 0";
   if (!non_negative(limits.breach_margin_m)) return "limits.breach_margin_m must be >= 0";
   if (!non_negative(failsafe_observe_s)) return "failsafe_observe_s must be >= 0";
@@ -190,6 +195,70 @@ std::vector<CandidateScore> score_candidates(const MissionOptions& o, const Came
   return out;
 }
 
+namespace {
+
+// The point of the polygon's boundary nearest q.
+Vec2 nearest_on_boundary(const std::vector<Vec2>& poly, const Vec2& q) {
+  Vec2 best = poly.front();
+  double best_d = INFINITY;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& a = poly[i];
+    const Vec2 e = poly[(i + 1) % poly.size()] - a;
+    const double t = std::clamp((q - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+    const Vec2 c = a + t * e;
+    if ((q - c).norm() < best_d) best = c, best_d = (q - c).norm();
+  }
+  return best;
+}
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Whether segments ab and cd cross or touch.
+bool segments_meet(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return true;
+  const auto on = [](const Vec2& p, const Vec2& q, const Vec2& r) {  // r on segment pq, given collinear
+    return std::min(p.x(), q.x()) <= r.x() && r.x() <= std::max(p.x(), q.x()) && std::min(p.y(), q.y()) <= r.y() &&
+           r.y() <= std::max(p.y(), q.y());
+  };
+  return (d1 == 0 && on(a, b, c)) || (d2 == 0 && on(a, b, d)) || (d3 == 0 && on(c, d, a)) || (d4 == 0 && on(c, d, b));
+}
+
+}  // namespace
+
+bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& q) {
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
+    const Vec2& a = poly[i];
+    const Vec2& b = poly[j];
+    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
+      in = !in;
+    }
+  }
+  return in;
+}
+
+std::string polygon_problem(const std::vector<Vec2>& poly, const Vec2& home) {
+  if (poly.size() < 3) return fmt::format("needs at least 3 vertices, not {}", poly.size());
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    if (!poly[i].allFinite()) return fmt::format("vertex {} is not finite", i);
+  }
+  const std::size_t n = poly.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t j = i + 1; j < n; ++j) {
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;  // neighbours share a vertex
+      if (segments_meet(poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n])) {
+        return fmt::format("edges {} and {} cross: not a simple polygon", i, j);
+      }
+    }
+  }
+  double area2 = 0;
+  for (std::size_t i = 0; i < n; ++i) area2 += cross(poly[i], poly[(i + 1) % n]);
+  if (!(std::abs(area2) > 1e-6)) return "has no area";
+  if (!inside_polygon(poly, home)) return "must put the take-off point inside the geofence";
+  return "";
+}
+
 LimitedSetpoint apply_limits(const vehicle::VehicleState& s, const vehicle::VelocitySetpoint& sp,
                              const SafetyLimits& L) {
   LimitedSetpoint out{sp, "", ""};
@@ -221,6 +290,27 @@ LimitedSetpoint apply_limits(const vehicle::VehicleState& s, const vehicle::Velo
   };
   circle(Vec2::Zero(), L.max_distance_m, "max_distance_m");
   circle(L.geofence_center, L.geofence_radius_m, "geofence_radius_m");
+  // The polygon, as the circles: outward = from the nearest boundary point toward the point past it.
+  if (!L.geofence_polygon.empty()) {
+    const Vec2 p = s.p_world.head<2>(), ps = stop.head<2>();
+    const char* field = "geofence_polygon";
+    if (!inside_polygon(L.geofence_polygon, p)) {
+      const Vec2 c = nearest_on_boundary(L.geofence_polygon, p);
+      if ((p - c).norm() > L.breach_margin_m && out.breach.empty()) out.breach = field;
+      const Vec2 n = (p - c).normalized();
+      if (n.allFinite()) {
+        v.head<2>() += (-v.head<2>().dot(n) - 1.0) * n;  // outward part removed, 1 m/s inward
+        out.limit = field;
+      }
+    } else if (!inside_polygon(L.geofence_polygon, ps)) {
+      const Vec2 n = (ps - nearest_on_boundary(L.geofence_polygon, ps)).normalized();
+      const double outward = v.head<2>().dot(n);
+      if (n.allFinite() && outward > 0) {
+        v.head<2>() -= outward * n;
+        out.limit = field;
+      }
+    }
+  }
   return out;
 }
 

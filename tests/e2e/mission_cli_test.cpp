@@ -82,5 +82,58 @@ TEST(MissionCli, FlagsAreCheckedBeforeFlying) {
   EXPECT_EQ(Json::parse(read_text(sb.path("e") + "/result.json")).at("targets").at(0).at("status"), "ok");
 }
 
+// --geofence: a GeoJSON square 12 m on a side about --home that the burst would cross. The
+// mission flies inside it (the steps it limited marked), and a bad file is exit 2 naming the file
+// and the field.
+TEST(MissionCli, PolygonGeofenceFromGeoJson) {
+  Sandbox sb;
+  const double lat = 47.3977419, lon = 8.5455938;
+  const double dlat = 6 / 111132.0, dlon = 6 / (111132.0 * std::cos(lat * M_PI / 180));  // 6 m, to 0.5 %
+  const auto corner = [&](double sy, double sx) {
+    std::string p = "[";
+    p += std::to_string(lon + sx * dlon);
+    p += ',';
+    p += std::to_string(lat + sy * dlat);
+    return p + "]";
+  };
+  std::string ring = "[";
+  for (const auto& [sy, sx] : {std::pair{-1, -1}, {-1, 1}, {1, 1}, {1, -1}, {-1, -1}}) {
+    if (ring.size() > 1) ring += ',';
+    ring += corner(sy, sx);
+  }
+  ring += "]";
+  write_text(sb.path("fence.geojson"),
+             R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {}, "geometry": )"
+             R"({"type": "Point", "coordinates": [8.5, 47.3]}}, {"type": "Feature", "properties": {}, "geometry": )"
+             R"({"type": "Polygon", "coordinates": [)" + ring + "]}}]}");
+  const std::string home = "47.3977419,8.5455938,488";
+  const Outcome r = sb.run({"mission", "--sim", "--measurement-level", "--cycles", "1", "--geofence",
+                            sb.path("fence.geojson"), "--home", home, "--out", sb.path("m")});
+  ASSERT_EQ(r.code, 0) << r;
+  const Table log = Table::read(sb.path("m") + "/flight_log.csv");
+  int limited = 0;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    limited += static_cast<int>(log.number(i, "limited"));
+    EXPECT_LT(std::max(std::abs(log.number(i, "x_m")), std::abs(log.number(i, "y_m"))), 6 * 1.005 + 5) << i;
+  }
+  EXPECT_GT(limited, 0);
+
+  write_text(sb.path("open.geojson"), R"({"type": "Polygon", "coordinates": [[[8.5, 47.3], [8.6, 47.3], [8.6, 47.4]]]})");
+  const Outcome open = sb.run({"mission", "--sim", "--measurement-level", "--geofence", sb.path("open.geojson"), "--home",
+                               home, "--out", sb.path("n")});
+  EXPECT_EQ(open.code, 2) << open;
+  EXPECT_TRUE(contains(open.err, sb.path("open.geojson")) && contains(open.err, "'coordinates[0]'")) << open;
+  write_text(sb.path("far.geojson"), R"({"type": "Polygon", "coordinates": [[[9.5, 47.3], [9.6, 47.3], [9.6, 47.4], [9.5, 47.3]]]})");
+  const Outcome far = sb.run({"mission", "--sim", "--measurement-level", "--geofence", sb.path("far.geojson"), "--home",
+                              home, "--out", sb.path("n")});
+  EXPECT_EQ(far.code, 2) << far;
+  EXPECT_TRUE(contains(far.err, "take-off point inside")) << far;
+  const Outcome nohome = sb.run({"mission", "--sim", "--measurement-level", "--geofence", sb.path("fence.geojson"),
+                                 "--out", sb.path("n")});
+  EXPECT_EQ(nohome.code, 2) << nohome;
+  EXPECT_TRUE(contains(nohome.err, "--home")) << nohome;
+  EXPECT_FALSE(fs::exists(sb.path("n")));
+}
+
 }  // namespace
 }  // namespace flyloc::e2e

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "flyloc/core/rotation.hpp"
 #include "flyloc/estimation/crlb.hpp"
@@ -178,6 +179,87 @@ TEST(mission_safety, LimitsRemoveTheOutwardPart) {
   s.v_world = Vec3::Zero();
   r = apply_limits(s, {Vec3::Zero(), {}}, L);
   EXPECT_NEAR(r.setpoint.v_world.y(), 1.0, 1e-12);
+}
+
+// A square 20 m on a side about home, as a polygon, and the hand-computed cases of the fence.
+std::vector<Vec2> square(double half) { return {{-half, -half}, {half, -half}, {half, half}, {-half, half}}; }
+
+TEST(mission_safety, PolygonFenceRemovesTheOutwardPartLikeTheCircle) {
+  EXPECT_TRUE(inside_polygon(square(10), Vec2(9, 9)));
+  EXPECT_FALSE(inside_polygon(square(10), Vec2(11, 0)));
+  const std::vector<Vec2> ell{{-10, -10}, {10, -10}, {10, 0}, {0, 0}, {0, 10}, {-10, 10}};  // an L
+  EXPECT_TRUE(inside_polygon(ell, Vec2(-5, 5)));
+  EXPECT_FALSE(inside_polygon(ell, Vec2(5, 5)));  // the notch
+  EXPECT_EQ(polygon_problem(square(10)), "");
+  EXPECT_EQ(polygon_problem(ell, Vec2(-1, -1)), "");
+  EXPECT_NE(polygon_problem({{0, 0}, {1, 0}}), "");                                   // 2 vertices
+  EXPECT_NE(polygon_problem({{-1, -1}, {1, 1}, {1, -1}, {-1, 1}}).find("cross"), std::string::npos);  // a bow tie
+  EXPECT_NE(polygon_problem({{5, 5}, {6, 5}, {6, 6}}).find("take-off"), std::string::npos);
+  EXPECT_NE(polygon_problem({{-1, 0}, {0, 0}, {1, 0}}).find("area"), std::string::npos);
+  MissionOptions o;
+  o.limits.geofence_polygon = {{5, 5}, {6, 5}, {6, 6}};
+  EXPECT_EQ(o.validate().rfind("limits.geofence_polygon ", 0), 0u) << o.validate();
+
+  SafetyLimits L;
+  L.geofence_polygon = square(10);
+  L.lookahead_s = 2;
+  vehicle::VehicleState s;
+  s.p_world = Vec3(8, 0, 5);
+  s.v_world = Vec3(2, 0, 0);  // stops at x = 12: past the east edge, whose outward normal is +x
+  auto r = apply_limits(s, {Vec3(3, 1, 0), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_polygon");
+  EXPECT_NEAR(r.setpoint.v_world.x(), 0, 1e-12);
+  EXPECT_NEAR(r.setpoint.v_world.y(), 1, 1e-12);  // along the edge stays
+  r = apply_limits(s, {Vec3(-3, 0, 0), {}}, L);  // flying back in: left alone
+  EXPECT_EQ(r.limit, "");
+  EXPECT_EQ(r.setpoint.v_world, Vec3(-3, 0, 0));
+  // Into the L's notch from inside: its inner edge y = 0 (outward +y for the east arm) stops it.
+  L.geofence_polygon = ell;
+  s.p_world = Vec3(5, -2, 5);
+  s.v_world = Vec3(0, 2, 0);  // stops at (5, 2), in the notch
+  r = apply_limits(s, {Vec3(0, 2, 0), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_polygon");
+  EXPECT_NEAR(r.setpoint.v_world.y(), 0, 1e-12);
+  // Past the fence: pushed back at 1 m/s toward the nearest edge; far past it, a breach.
+  L.geofence_polygon = square(10);
+  s.p_world = Vec3(12, 0, 5);
+  s.v_world = Vec3::Zero();
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_NEAR(r.setpoint.v_world.x(), -1.0, 1e-12);
+  EXPECT_EQ(r.breach, "");
+  s.p_world = Vec3(16, 0, 5);  // 6 m past, more than breach_margin_m (5)
+  EXPECT_EQ(apply_limits(s, {Vec3::Zero(), {}}, L).breach, "geofence_polygon");
+}
+
+// A fence the first burst would cross: the polygon ends the mission as the circle of the same
+// reach does (the same outcome), limiting the setpoints, and the vehicle stays inside it.
+TEST(mission_loop, PolygonFenceTheBurstWouldCrossLimitsItAsTheCircleDoes) {
+  const auto fly = [](const std::function<void(SafetyLimits&)>& set) {
+    vehicle::SimVehicle sim(north());
+    MissionOptions o = measurement(1);
+    o.cycles = 1;
+    set(o.limits);
+    return run_mission(sim, o, paper_world(1));
+  };
+  const MissionRecord circle = fly([](SafetyLimits& L) { L.geofence_radius_m = 6; });
+  const MissionRecord polygon = fly([](SafetyLimits& L) { L.geofence_polygon = square(6); });
+  const MissionRecord none = fly([](SafetyLimits&) {});
+  const auto limited_by = [](const MissionRecord& r, const std::string& field) {
+    for (const auto& e : r.events) {
+      if (e.kind == "limit" && e.message.find(field) != std::string::npos) return true;
+    }
+    return false;
+  };
+  double reach = 0;  // how far the unfenced burst flies from home
+  for (const auto& row : none.log) reach = std::max(reach, row.p_world.head<2>().norm());
+  ASSERT_GT(reach, 6 * std::sqrt(2.0));  // so both fences are crossed
+  EXPECT_FALSE(limited_by(none, "geofence"));
+  EXPECT_TRUE(limited_by(circle, "limits.geofence_radius_m"));
+  EXPECT_TRUE(limited_by(polygon, "limits.geofence_polygon"));
+  EXPECT_EQ(polygon.outcome, circle.outcome) << polygon.message << " / " << circle.message;
+  for (const auto& row : polygon.log) {
+    EXPECT_LT(row.p_world.head<2>().cwiseAbs().maxCoeff(), 6 + SafetyLimits{}.breach_margin_m) << row.time_s;
+  }
 }
 
 // A SimVehicle that cuts its link (or raises the operator's stop) at a vehicle time, and counts

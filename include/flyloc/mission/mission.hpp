@@ -45,13 +45,16 @@ struct Manoeuvre {
   [[nodiscard]] std::string name() const;  ///< "accelerate-left", "sine-right", ...
 };
 
-/// Limits checked before every setpoint (docs/mission.md, "Safety"). The geofence is a circle
-/// (a polygon is not implemented).
+/// Limits checked before every setpoint (docs/mission.md, "Safety"). The geofence is a circle,
+/// and also a polygon when one is given.
 struct SafetyLimits {
   double max_altitude_m = 30;        ///< above the take-off point
   double max_distance_m = 250;       ///< horizontal distance from home (the take-off point)
   Vec2 geofence_center = Vec2::Zero();  ///< ENU m
   double geofence_radius_m = 300;
+  /// A polygon geofence, ENU m (x east, y north), vertices in order without repeating the first;
+  /// empty: none. A simple polygon (no edge crosses another) around the take-off point.
+  std::vector<Vec2> geofence_polygon;
   /// The setpoint is limited where the position the vehicle would reach by stopping from its
   /// current velocity (p + v tau) crosses a limit: its outward part is removed.
   double lookahead_s = 2.0;
@@ -195,7 +198,15 @@ struct LimitedSetpoint {
   std::string breach;   ///< the limit the vehicle is past by more than breach_margin_m, empty: none
 };
 /// The setpoint with its outward part removed at each limit the stopping point p + v lookahead
-/// crosses, and an inward push (1 m/s) where the vehicle is already past one.
+/// crosses, and an inward push (1 m/s) where the vehicle is already past one. For the polygon the
+/// outward direction is from the boundary point nearest the stopping point (the vehicle when it
+/// is outside) toward it.
+/// Whether q lies inside the polygon (even-odd rule; a point on an edge may count either way).
+[[nodiscard]] bool inside_polygon(const std::vector<Vec2>& polygon, const Vec2& q);
+/// Empty when the polygon can be a geofence around `home`, else a sentence (at least 3 finite
+/// vertices, a non-zero area, no edge crossing another, home inside).
+[[nodiscard]] std::string polygon_problem(const std::vector<Vec2>& polygon, const Vec2& home = Vec2::Zero());
+
 [[nodiscard]] LimitedSetpoint apply_limits(const vehicle::VehicleState& state,
                                            const vehicle::VelocitySetpoint& setpoint, const SafetyLimits& limits);
 
