@@ -313,6 +313,10 @@ void check_applicable(const LocalizeArgs& a, const CLI::App& c) {
                                          "camera device or stream URL, or record a tlog and give --tlog");
     }
     if (!a.video.empty()) reject_if_given(c, "--time-offset-s", "is measured by flyloc for a live --video with --mavlink");
+    if (!a.images.empty() && a.frame_times.empty()) {
+      throw InputError("--images", 0, "", "with --mavlink needs --frame-times: each image's time on the receive clock "
+                                          "(UNIX s)");
+    }
     if (a.mavlink_timeout_s && !(*a.mavlink_timeout_s > 0 && std::isfinite(*a.mavlink_timeout_s))) {
       throw InputError("--mavlink-timeout", 0, "", "must be a positive number of seconds");
     }

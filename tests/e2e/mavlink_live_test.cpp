@@ -284,6 +284,10 @@ TEST(MavlinkLive, NoTelemetryIsExitTwoNamingTheEndpoint) {
                               "--fps", "5", "--mavlink", "tcp://1.2.3.4:5"});
   EXPECT_EQ(bad.code, 2) << bad;
   EXPECT_TRUE(contains(bad.err, "--mavlink")) << bad;
+  const Outcome images = sb.run({"localize", "--camera", sim + "/camera.yaml", "--images", sb.path("f_*.png"),
+                                 "--mavlink", "udp://127.0.0.1:14540"});
+  EXPECT_EQ(images.code, 2) << images;
+  EXPECT_TRUE(contains(images.err, "--images") && contains(images.err, "--frame-times")) << images;
   const Outcome recorded = sb.run({"localize", "--camera", sim + "/camera.yaml", "--video", sb.path("x.mp4"),
                                    "--mavlink", "udp://127.0.0.1:14540"});
   EXPECT_EQ(recorded.code, 2) << recorded;
