@@ -70,11 +70,13 @@ void MavlinkPoseSource::heartbeat() {
 PoseUpdate MavlinkPoseSource::poll(double timeout_s) {
   PoseUpdate out;
   heartbeat();
-  // One datagram per receive, so that each is stamped when it is read.
+  // Each datagram stamped when it reached the socket (the kernel's stamp), else when it is read:
+  // one per receive, so that a late read does not share a stamp with the next.
   for (int i = 0; i < options_.max_datagrams_per_poll; ++i) {
     std::vector<mav::Datagram> got = udp_->receive(i == 0 ? timeout_s : 0.0, 1);
     if (got.empty()) break;
-    const double stamp_s = now();
+    const double kernel_s = got.front().received_unix_s;
+    const double stamp_s = std::isfinite(kernel_s) ? kernel_s : now();
     ++stats_.datagrams;
     for (const mav::Frame& f : parser_.push(got.front().bytes)) take(f, stamp_s, out);
   }

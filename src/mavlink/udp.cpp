@@ -5,6 +5,8 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <array>
@@ -131,6 +133,9 @@ std::optional<UdpLink> UdpLink::open(const UdpEndpoint& endpoint, std::string* e
   const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
   if (fd < 0) return fail(system_error("socket"));
   UdpLink link(fd, endpoint);  // closes fd on the failures below
+  // The kernel's arrival time of each datagram (Datagram::received_unix_s); best effort.
+  const int on = 1;
+  (void)::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on);
   if (endpoint.mode == UdpMode::kListen) {
     if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
       return fail(system_error("bind"));
@@ -223,9 +228,16 @@ std::vector<Datagram> UdpLink::receive(double timeout_s, std::size_t max_datagra
   buffer.resize(65536);  // the largest UDP payload, so nothing is truncated
   while (out.size() < max_datagrams) {
     sockaddr_in from{};
-    socklen_t len = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, buffer.data(), buffer.size(), 0,
-                                 reinterpret_cast<sockaddr*>(&from), &len);
+    iovec iov{.iov_base = buffer.data(), .iov_len = buffer.size()};
+    alignas(cmsghdr) std::array<char, CMSG_SPACE(sizeof(timeval))> control{};
+    msghdr msg{};
+    msg.msg_name = &from;
+    msg.msg_namelen = sizeof from;
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control.data();
+    msg.msg_controllen = control.size();
+    const ssize_t n = ::recvmsg(fd_, &msg, 0);
     if (n < 0) {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) ++stats_.receive_errors;
       break;
@@ -240,8 +252,16 @@ std::vector<Datagram> UdpLink::receive(double timeout_s, std::size_t max_datagra
       peer_addr_ = from.sin_addr.s_addr;
       peer_port_ = from.sin_port;
     }
+    double received_unix_s = std::nan("");
+    for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMP) {
+        timeval tv{};
+        std::memcpy(&tv, CMSG_DATA(c), sizeof tv);
+        received_unix_s = static_cast<double>(tv.tv_sec) + static_cast<double>(tv.tv_usec) * 1e-6;
+      }
+    }
     out.push_back({std::vector<std::uint8_t>(buffer.begin(), buffer.begin() + n),
-                   address_text(from.sin_addr.s_addr, from.sin_port)});
+                   address_text(from.sin_addr.s_addr, from.sin_port), received_unix_s});
   }
   return out;
 }

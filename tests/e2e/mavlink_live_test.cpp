@@ -23,11 +23,12 @@ namespace {
 namespace mav = flyloc::mavlink;
 
 const Geodetic kOrigin{.lat_deg = 47.3977419, .lon_deg = 8.5455938, .alt_m = 488.0};
-constexpr double kLeadInS = 0.5;    // the first pose held before the first frame
+constexpr double kLeadInS = 1.0;    // the first pose held before the first frame
 constexpr double kStartInS = 3.0;   // the binary's start-up, before the first sample
-// Receipt after the actual send: the loopback and the receiver's poll (poll_s, 20 ms), on a loaded
-// machine. The sender's own lateness behind its schedule is measured and added.
-constexpr double kReceiptDelayS = 0.05;
+// The receiver stamps each datagram with the kernel's arrival time (SO_TIMESTAMP), which on
+// loopback falls inside the sender's sendto(): between the sender's clock reads around it. This
+// margin covers the clock reads themselves.
+constexpr double kClockReadS = 0.001;
 
 std::string num(double v) {
   char b[64];
@@ -35,26 +36,36 @@ std::string num(double v) {
   return b;
 }
 
+// ",v1,v2,...": the columns after time_s.
+std::string row_of(std::initializer_list<double> values) {
+  std::string r;
+  for (const double v : values) {
+    r += ',';
+    r += num(v);
+  }
+  return r;
+}
+
 double unix_now() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
 
-// One scheduled message: at `t_s` after the flight's start.
+// One scheduled message: at `t_s` after the flight's start; `row` its sample as the receiver
+// decodes it, the columns after time_s of a --gps or --attitude file.
 struct Scheduled {
   double t_s = 0;
   std::optional<mav::GlobalPositionInt> position;
   std::optional<mav::AttitudeQuaternion> attitude;
+  std::string row;
 };
 
 // The simulator's streams as the autopilot would send them (degE7, mm, float quaternions of the
-// body FRD in NED, the camera fixed on the airframe: mount 0,0,0), and the same samples as the
-// receiver decodes them, written as --gps/--attitude files on the clock the sender uses.
+// body FRD in NED, the camera fixed on the airframe: mount 0,0,0).
 struct Flight {
   std::vector<Scheduled> messages;
-  std::string gps_csv = "time_s,lat_deg,lon_deg,alt_m\n", attitude_csv = "time_s,qw,qx,qy,qz\n";
 };
 
-Flight flight_of(const std::string& sim, double t0_unix) {
+Flight flight_of(const std::string& sim) {
   const Table gps = Table::read(sim + "/gps.csv"), att = Table::read(sim + "/attitude.csv");
   const LocalFrame frame(kOrigin);
   const Quat R_cam_body(vehicle::R_body_cam({}).transpose());
@@ -77,8 +88,8 @@ Flight flight_of(const std::string& sim, double t0_unix) {
                              .relative_alt = static_cast<std::int32_t>(std::lround(p.z() * 1e3))};
     for (const double t : times(gps, r)) {
       m.time_boot_ms = static_cast<std::uint32_t>(std::lround((t + 100) * 1e3));
-      f.messages.push_back({.t_s = t, .position = m, .attitude = std::nullopt});
-      f.gps_csv += num(t0_unix + t) + "," + num(m.lat / 1e7) + "," + num(m.lon / 1e7) + "," + num(m.alt / 1e3) + "\n";
+      f.messages.push_back({.t_s = t, .position = m, .attitude = std::nullopt,
+                            .row = row_of({m.lat / 1e7, m.lon / 1e7, m.alt / 1e3})});
     }
   }
   for (std::size_t r = 0; r < att.rows.size(); ++r) {
@@ -91,9 +102,8 @@ Flight flight_of(const std::string& sim, double t0_unix) {
     const Quat cam = flightlog::camera_attitude_from_body(sent, {});
     for (const double t : times(att, r)) {
       m.time_boot_ms = static_cast<std::uint32_t>(std::lround((t + 100) * 1e3));
-      f.messages.push_back({.t_s = t, .position = std::nullopt, .attitude = m});
-      f.attitude_csv += num(t0_unix + t) + "," + num(cam.w()) + "," + num(cam.x()) + "," + num(cam.y()) + "," +
-                        num(cam.z()) + "\n";
+      f.messages.push_back({.t_s = t, .position = std::nullopt, .attitude = m,
+                            .row = row_of({cam.w(), cam.x(), cam.y(), cam.z()})});
     }
   }
   std::stable_sort(f.messages.begin(), f.messages.end(),
@@ -102,8 +112,8 @@ Flight flight_of(const std::string& sim, double t0_unix) {
 }
 
 // The autopilot: waits for the binary's HEARTBEAT (so it knows where to send), then sends each
-// message at t0 + t_s on the system clock. Bounded: a fixed list, and the heartbeat waited for
-// until t0 at the latest.
+// message at t0 + t_s on the system clock, noting the clock just before and after its send.
+// Bounded: a fixed list, and the heartbeat waited for until the lead-in at the latest.
 class Sender {
  public:
   Sender() {
@@ -126,10 +136,13 @@ class Sender {
       for (const Scheduled& m : flight.messages) {
         const double at = t0_unix + m.t_s;
         std::this_thread::sleep_for(std::chrono::duration<double>(std::max(0.0, at - unix_now())));
-        late_s_ = std::max(late_s_.load(), unix_now() - at);
         const mav::Header h{.seq = seq++, .sysid = 1, .compid = 1};
-        if (m.position) (void)udp_->send(mav::encode(*m.position, h));
-        if (m.attitude) (void)udp_->send(mav::encode(*m.attitude, h));
+        const std::vector<std::uint8_t> bytes = m.position ? mav::encode(*m.position, h) : mav::encode(*m.attitude, h);
+        const double before = unix_now();
+        (void)udp_->send(bytes);
+        const double after = unix_now();
+        sent_s_.push_back(before);
+        send_s_ = std::max(send_s_, after - before);
       }
     });
   }
@@ -138,13 +151,16 @@ class Sender {
   }
   ~Sender() { join(); }
   [[nodiscard]] bool heard_heartbeat() const { return heartbeat_; }
-  [[nodiscard]] double late_s() const { return late_s_; }
+  /// After join(): when each message went out (the clock before its send), and the longest send.
+  [[nodiscard]] const std::vector<double>& sent_s() const { return sent_s_; }
+  [[nodiscard]] double longest_send_s() const { return send_s_; }
 
  private:
   std::optional<mav::UdpLink> udp_;
   std::thread thread_;
   std::atomic<bool> heartbeat_ = false;
-  std::atomic<double> late_s_ = 0;
+  std::vector<double> sent_s_;  // written by the thread, read after join()
+  double send_s_ = 0;
 };
 
 Vec position(const std::string& result_json) {
@@ -176,9 +192,7 @@ struct LiveFlight {
     EXPECT_EQ(simulated.code, 0) << simulated;
     sim = sb.path("sim");
     t0 = std::floor(unix_now()) + kStartInS + 1;
-    flight = flight_of(sim, t0);
-    write_text(sb.path("gps.csv"), flight.gps_csv);
-    write_text(sb.path("attitude.csv"), flight.attitude_csv);
+    flight = flight_of(sim);
     const Table frames = Table::read(sim + "/frames.csv");
     std::string live_frames = "frame,time_s\n";
     for (std::size_t r = 0; r < frames.rows.size(); ++r) {
@@ -206,11 +220,22 @@ struct LiveFlight {
     const Outcome r = sb.run(args);
     sender.join();
     EXPECT_TRUE(sender.heard_heartbeat()) << r;
-    max_delay_s = sender.late_s() + kReceiptDelayS;
-    EXPECT_LT(max_delay_s, kLeadInS) << "the sender fell far behind its schedule: the lead-in no longer covers it";
+    // The same samples at the times they went out, as files.
+    std::string gps = "time_s,lat_deg,lon_deg,alt_m\n", attitude = "time_s,qw,qx,qy,qz\n";
+    for (std::size_t i = 0; i < sender.sent_s().size(); ++i) {
+      const Scheduled& m = flight.messages[i];
+      std::string& file = m.position ? gps : attitude;
+      file += num(sender.sent_s()[i]);
+      file += m.row;
+      file += '\n';
+    }
+    write_text(sb.path("gps.csv"), gps);
+    write_text(sb.path("attitude.csv"), attitude);
+    EXPECT_EQ(sender.sent_s().size(), flight.messages.size());
+    max_delay_s = sender.longest_send_s() + kClockReadS;
     return r;
   }
-  double max_delay_s = 0;  // of the last live run: the bound on any sample's receipt delay
+  double max_delay_s = 0;  // of the last live run: the bound on any sample's stamp after its file time
   // The same samples as --gps/--attitude files; `delay_s` stamps them that much late
   // (--time-offset-s), as a receipt delay would.
   [[nodiscard]] Outcome files(double delay_s, const std::vector<std::string>& more) const {
@@ -221,12 +246,11 @@ struct LiveFlight {
   }
 };
 
-// The live samples are the files' samples stamped later by their delay d in [0, max_delay_s] (the
-// sender's lateness, the loopback, the receiver's poll): the pose at frame time T is the files'
-// pose at T - d, which --time-offset-s d reproduces. The tolerance is how far the estimate moves
-// for the largest delay, so it follows from the flight's speed and geometry rather than from a
-// guess. (It takes the delay as common to the samples, which the 20 Hz stream on one socket makes
-// it to within the poll's jitter.)
+// The live samples are the files' samples (at the times they were sent) stamped later by a delay
+// d in [0, max_delay_s] (the kernel stamps each on arrival, inside the send): the pose at frame
+// time T is the files' pose at T - d, which --time-offset-s d reproduces. Both interpolate the
+// same 20 Hz samples, so the streamed rate's interpolation error is common to them; the tolerance
+// is how far the estimate moves for the largest delay, from the flight's speed and geometry.
 TEST(MavlinkLive, LocalizesOnStreamedTelemetryAsOnTheSameSamplesFromFiles) {
   LiveFlight s;
   ASSERT_FALSE(HasFailure());

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
+#include <thread>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -148,6 +150,27 @@ TEST(MavlinkUdp, ListenRepliesToTheLastSender) {
   EXPECT_EQ(a.stats().datagrams_sent, 1u);
   EXPECT_EQ(a.stats().datagrams_received, 1u);
   EXPECT_EQ(server.stats().send_errors + server.stats().receive_errors, 0u);
+}
+
+// Each datagram carries the kernel's arrival time on the system clock: after it was sent, before
+// it was read, even when it waited in the socket.
+TEST(MavlinkUdp, DatagramsCarryTheirArrivalTime) {
+  UdpLink server = open_or_fail("udp://127.0.0.1:0");
+  UdpLink a = open_or_fail("udpout://127.0.0.1:" + std::to_string(server.local_port()));
+  const auto unix_now = [] {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+  };
+  const double before = unix_now();
+  ASSERT_TRUE(a.send(Bytes{1}));
+  const double sent = unix_now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // it waits in the socket
+  const auto got = receive_n(server, 1);
+  const double read = unix_now();
+  ASSERT_EQ(got.size(), 1u);
+  ASSERT_TRUE(std::isfinite(got[0].received_unix_s));
+  EXPECT_GE(got[0].received_unix_s, before - 1e-6);  // the kernel's clock has microseconds
+  EXPECT_LE(got[0].received_unix_s, sent + 1e-6);    // loopback delivers inside the send
+  EXPECT_GE(read - got[0].received_unix_s, 0.09);
 }
 
 TEST(MavlinkUdp, ReceiveIsBoundedInTimeAndCount) {

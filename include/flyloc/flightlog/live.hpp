@@ -5,8 +5,9 @@
 /// message), stamped by the receive clock and made camera poses as telemetry_from_log makes
 /// them: the same mount, camera-attitude, origin and agl options.
 ///
-/// The receive clock is the system clock (UNIX s, std::chrono::system_clock) when each datagram
-/// is read: the clock of a tlog's receive stamps. Frames must be timed on it.
+/// The receive clock is the system clock (UNIX s) when each datagram reached the socket (the
+/// kernel's stamp, mavlink::Datagram::received_unix_s; when it is read, where the system gives
+/// none): the clock of a tlog's receive stamps. Frames must be timed on it.
 #include <cstdint>
 #include <deque>
 #include <optional>

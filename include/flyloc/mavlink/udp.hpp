@@ -11,6 +11,7 @@
 /// An empty bind_host (or 0.0.0.0) listens on every interface. A listening port of 0 lets the
 /// system pick one (UdpLink::local_port() says which), for tests.
 #include <cstddef>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -48,6 +49,9 @@ struct EndpointParse {
 struct Datagram {
   std::vector<std::uint8_t> bytes;
   std::string from;  ///< "a.b.c.d:port"
+  /// When the datagram reached the socket: the kernel's stamp (SO_TIMESTAMP), UNIX s on the
+  /// system clock; NaN when the system gave none.
+  double received_unix_s = std::nan("");
 };
 
 struct UdpStats {
