@@ -160,6 +160,11 @@ TEST(MavlinkUdp, DatagramsCarryTheirArrivalTime) {
   const auto unix_now = [] {
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   };
+  // Linux switches arrival stamps on shortly after the first socket asks (a deferred static key);
+  // until then a datagram is stamped when it is read. One datagram and a pause let it switch.
+  ASSERT_TRUE(a.send(Bytes{0}));
+  ASSERT_EQ(receive_n(server, 1).size(), 1u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   const double before = unix_now();
   ASSERT_TRUE(a.send(Bytes{1}));
   const double sent = unix_now();
