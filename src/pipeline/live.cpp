@@ -9,6 +9,7 @@
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/pipeline/telemetry_sync.hpp"
+#include "detection_times.hpp"
 
 namespace flyloc {
 
@@ -76,32 +77,6 @@ class Feed {
   int positions_ = 0, attitudes_ = 0;
 };
 
-// The detections' frames with their times, as run() asks for them (each detection's frame, and
-// at_frame's).
-std::vector<FrameTime> detection_times(const RunConfig& c) {
-  const PoseConfig& p = c.poses;
-  std::map<int, std::pair<std::string, int>> needed;  // frame -> where it was asked for
-  for (const Detection& d : *c.detections) needed.try_emplace(d.frame, c.detections_source, d.source_line);
-  if (c.localize.at_frame) needed.try_emplace(*c.localize.at_frame, "", 0);
-  if (p.fps) {
-    std::vector<int> frames;
-    for (const auto& [frame, from] : needed) frames.push_back(frame);
-    return frame_times_from_rate(frames, *p.fps, p.first_frame_time_s.value_or(0.0));
-  }
-  std::map<int, FrameTime> listed;
-  for (const FrameTime& f : p.frame_times) listed.emplace(f.frame, f);
-  std::vector<FrameTime> times;
-  for (const auto& [frame, from] : needed) {
-    const auto it = listed.find(frame);
-    if (it == listed.end()) {
-      throw InputError(from.first, from.second, from.second > 0 ? "frame" : from.first.empty() ? "at_frame" : "",
-                       fmt::format("frame {} has no time in {}", frame, p.frame_times_source));
-    }
-    times.push_back(it->second);
-  }
-  return times;
-}
-
 }  // namespace
 
 RunRecord run_live(const RunConfig& config, LivePoseSource& poses, const LiveRunOptions& options,
@@ -116,7 +91,7 @@ RunRecord run_live(const RunConfig& config, LivePoseSource& poses, const LiveRun
                      "poses.frame_times: live poses need each detection frame's time: give frame_times or fps");
   }
   if (const std::string bad = c.validate_session(); !bad.empty()) throw InputError("run configuration", 0, "", bad);
-  const std::vector<FrameTime> times = c.detections ? detection_times(c) : std::vector<FrameTime>{};
+  const std::vector<FrameTime> times = c.detections ? detail::detection_times(c) : std::vector<FrameTime>{};
 
   // The first position gives the world origin; the session starts with it.
   Feed feed(poses, options);

@@ -10,6 +10,7 @@
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/pipeline/session.hpp"
 #include "flyloc/pipeline/telemetry_sync.hpp"
+#include "detection_times.hpp"
 
 namespace flyloc {
 namespace {
@@ -137,6 +138,30 @@ RunAssumptions assumptions_of(const RunConfig& c, bool poses_have_agl) {
   return a;
 }
 
+std::vector<FrameTime> detail::detection_times(const RunConfig& c) {
+  const PoseConfig& p = c.poses;
+  std::map<int, std::pair<std::string, int>> needed;  // frame -> where it was asked for
+  for (const Detection& d : *c.detections) needed.try_emplace(d.frame, c.detections_source, d.source_line);
+  if (c.localize.at_frame) needed.try_emplace(*c.localize.at_frame, "", 0);  // no file: the at_frame field
+  if (p.fps) {
+    std::vector<int> frames;
+    for (const auto& [frame, from] : needed) frames.push_back(frame);
+    return frame_times_from_rate(frames, *p.fps, p.first_frame_time_s.value_or(0.0));
+  }
+  std::map<int, FrameTime> listed;
+  for (const FrameTime& f : p.frame_times) listed.emplace(f.frame, f);
+  std::vector<FrameTime> times;
+  for (const auto& [frame, from] : needed) {
+    const auto it = listed.find(frame);
+    if (it == listed.end()) {
+      throw InputError(from.first, from.second, from.second > 0 ? "frame" : from.first.empty() ? "at_frame" : "",
+                       fmt::format("frame {} has no time in {}", frame, p.frame_times_source));
+    }
+    times.push_back(it->second);
+  }
+  return times;
+}
+
 namespace {
 
 // Pushes the configuration's inputs into a session whose poses are all there (closed): the
@@ -161,27 +186,7 @@ void push_inputs(RunSession& session, const RunConfig& c, const std::function<vo
     for (const auto& [frame, dets] : by_frame) (void)session.push_detections({frame, 0, 0}, dets);
     return;
   }
-  const PoseConfig& p = c.poses;
-  std::map<int, std::pair<std::string, int>> needed;  // frame -> where it was asked for
-  for (const Detection& d : *c.detections) needed.try_emplace(d.frame, c.detections_source, d.source_line);
-  if (c.localize.at_frame) needed.try_emplace(*c.localize.at_frame, "", 0);  // no file: the at_frame field
-  std::vector<FrameTime> times;
-  if (p.fps) {
-    std::vector<int> frames;
-    for (const auto& [frame, from] : needed) frames.push_back(frame);
-    times = frame_times_from_rate(frames, *p.fps, p.first_frame_time_s.value_or(0.0));
-  } else {
-    std::map<int, FrameTime> listed;
-    for (const FrameTime& f : p.frame_times) listed.emplace(f.frame, f);
-    for (const auto& [frame, from] : needed) {
-      const auto it = listed.find(frame);
-      if (it == listed.end()) {
-        throw InputError(from.first, from.second, from.second > 0 ? "frame" : from.first.empty() ? "at_frame" : "",
-                         fmt::format("frame {} has no time in {}", frame, p.frame_times_source));
-      }
-      times.push_back(it->second);
-    }
-  }
+  const std::vector<FrameTime> times = detail::detection_times(c);
   (void)session.close_poses();
   static const std::vector<Detection> kNone;
   for (const FrameTime& t : times) {
