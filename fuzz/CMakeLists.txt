@@ -3,7 +3,7 @@
 # -fsanitize=fuzzer-no-link,address,undefined. Each target links only the module it fuzzes (io,
 # mavlink for mavlink_parser, flightlog for the flight-log readers) and what that depends on.
 set(FLYLOC_FUZZ_TARGETS camera_file telemetry streams baselines detections truth scenario_json
-    result_json case_truth mavlink_parser dataflash ulog dji_srt tlog)
+    result_json case_truth geofence mavlink_parser dataflash ulog dji_srt tlog)
 foreach(_t ${FLYLOC_FUZZ_TARGETS})
   add_executable(fuzz_${_t} ${_t}_fuzz.cpp)
   if(_t STREQUAL "mavlink_parser")
