@@ -38,7 +38,8 @@ struct Family {
   // With agl, the truth is a draw from the ground cue's own model: the ground is a plane through
   // the target's base whose slope is drawn per trial from the estimator's prior, the agl has a
   // common error drawn from its prior, and the box edges have independent noise. Without it the
-  // ground is flat and the agl exact.
+  // ground is flat and the agl exact, and the estimator is given those priors (slope and agl
+  // sigma 0).
   bool ground_draw = false;
 };
 
@@ -286,10 +287,15 @@ FamilyEvalResult run_family_eval(const FamilyEvalOptions& opt) {
     const std::vector<MethodSpec> methods = methods_for(fam);
     sim::Scenario sc = fam.scenario();
     sc.measurement.pixel_sigma = opt.pixel_sigma;
-    sc.measurement.edge_noise = fam.ground_draw;
+    sc.measurement.edge_noise = fam.agl;  // the ground cue reads the box bottom
     const int id = sc.targets.front().id;
     EstimateOptions base = opt.estimate;
     if (fam.size_prior) base.size_prior_m = Vec2(kSizePriorMean, kSizePriorSigma);
+    // A flat ground and an exact agl: the ground cue is told so, and its bound is that model's.
+    if (fam.agl && !fam.ground_draw) {
+      base.ground_slope_sigma_rad = 0;
+      base.agl_sigma_m = 0;
+    }
     std::vector<EstimateOptions> est(methods.size(), base);
     for (std::size_t m = 0; m < methods.size(); ++m) est[m].loss = methods[m].loss;
     std::vector<std::vector<MethodTrial>> trials(static_cast<std::size_t>(opt.trials));

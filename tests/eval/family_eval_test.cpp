@@ -273,6 +273,26 @@ TEST(eval_families, GroundsErrorsMatchItsCovarianceOnTheDescendingGrid) {
   }
 }
 
+// constant-speed-ground: a flat ground and an exact agl, and the estimator told so; with its other
+// nuisances off, as above, ground's and auto's errors are a draw of their covariances (mean NEES in
+// chi2(3n)/n) and the table's bound is the one they reach.
+TEST(eval_families, ConstantSpeedGroundIsAtItsBound) {
+  FamilyEvalOptions o = small({"constant-speed-ground"}, 60);
+  o.estimate.camera_sigma_m = 0;
+  o.estimate.baseline_sigma = 0;
+  o.estimate.aim_sigma_fraction = 0;
+  o.estimate.velocity_change_sigma_mps = 0;
+  const auto r = run_family_eval(o);
+  for (const char* m : {"ground", "auto"}) {
+    const auto& g = row(r, "constant-speed-ground", m);
+    ASSERT_EQ(g.ok, g.trials) << m;
+    EXPECT_EQ(g.nees_infinite, 0) << m;
+    const double k = 3.0 * g.ok;
+    EXPECT_GT(g.nees_mean * g.ok, testing::chi2_quantile(k, -kZ99)) << m << " mean NEES " << g.nees_mean;
+    EXPECT_LT(g.nees_mean * g.ok, testing::chi2_quantile(k, kZ99)) << m << " mean NEES " << g.nees_mean;
+  }
+}
+
 TEST(eval_families, JsonHasTheSchema) {
   const auto r = run_family_eval(small({"descending-p45-a50"}, 2));
   const std::string j = to_json(r);
