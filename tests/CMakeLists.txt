@@ -103,8 +103,12 @@ add_test(NAME architecture_no_flags
 add_test(NAME architecture_no_flags_catches
          COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/architecture/flag_fixture
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/no_flags.cmake)
-set_tests_properties(architecture_no_flags architecture_no_flags_catches PROPERTIES LABELS unit)
-set_tests_properties(architecture_no_flags_catches PROPERTIES WILL_FAIL TRUE)
+add_test(NAME architecture_no_flags_catches_status
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/architecture/status_flag_fixture
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/architecture/no_flags.cmake)
+set_tests_properties(architecture_no_flags architecture_no_flags_catches architecture_no_flags_catches_status
+                     PROPERTIES LABELS unit)
+set_tests_properties(architecture_no_flags_catches architecture_no_flags_catches_status PROPERTIES WILL_FAIL TRUE)
 
 # Packaging as code (docs/packaging.md): the installed tree used by an outside project, the .deb.
 add_subdirectory(package)

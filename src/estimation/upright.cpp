@@ -993,11 +993,12 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   return out;
 }
 
-// Which cues would resolve a depth the bearings and sizes leave open, for messages.
+// Which cues would resolve a depth the bearings and sizes leave open, for messages (by the names
+// of the telemetry column and the options, which the CLI and Python share; no flags here).
 std::string missing_cues(const Cues& have, bool boxes) {
   std::vector<std::string> cues;
-  if (!have.ground && boxes) cues.push_back("the camera's height above the ground (an agl_m telemetry column or --agl-m)");
-  if (!have.prior && boxes) cues.push_back("a prior on the object's size (--size-prior-m)");
+  if (!have.ground && boxes) cues.push_back("the camera's height above the ground (the telemetry's agl_m column, or one agl_m for every frame)");
+  if (!have.prior && boxes) cues.push_back("a prior on the object's size (size_prior_m)");
   if (!boxes) cues.push_back("detection boxes (their bottom edge, with the camera's height above ground)");
   cues.push_back("a drone that accelerates");
   std::string s;
@@ -1443,8 +1444,8 @@ Estimate solve_upright(Method method, const Problem& p) {
     return fail(Status::kInsufficient, fmt::format("{} needs a detection box in every frame (its top and bottom)", name));
   }
   if (method == Method::kGround && !agl) {
-    return fail(Status::kInsufficient, "ground needs the camera's height above the ground: an agl_m telemetry "
-                                       "column or --agl-m");
+    return fail(Status::kInsufficient, "ground needs the camera's height above the ground: the telemetry's "
+                                       "agl_m column, or one agl_m for every frame");
   }
   Solution lin = solve_linear(p);
   std::vector<VecP> extra;

@@ -255,7 +255,7 @@ PaperEvalResult run_paper_eval(const PaperEvalOptions& opt) {
     }
     row.mle_roll_ignored = roll_ignored.stats("mle, roll ignored");
     row.wind = {wind[0].stats("mle, wind, baselines uncorrected"),
-                wind[1].stats("mle, wind, baselines corrected (--wind-mps)"),
+                wind[1].stats("mle, wind, baselines corrected (wind_mps)"),
                 wind[2].stats("mle, wind, GPS telemetry")};
     row.crlb_all_m = horizontal_crlb(sc, opt.pixel_sigma, false);
     row.crlb_paper_m = horizontal_crlb(sc, opt.pixel_sigma, true);
@@ -397,7 +397,7 @@ std::string to_markdown(const PaperEvalResult& r) {
       "\n## Wind: {:.1f} m/s tail wind along the flight line, gusts {:.2f} m/s (1 sigma, 2 s)\n\n"
       "Paper sec. 7.2: the wind carries the drone, so still-air calibrated baselines are wrong by "
       "the drift. mle with the baselines as calibrated, corrected by the known steady wind "
-      "(`--wind-mps`, the paper's multiplier; gusts stay uncorrected), and with GPS positions:\n\n",
+      "(`wind_mps`, the paper's multiplier; gusts stay uncorrected), and with GPS positions:\n\n",
       o.wind_mps, o.gust_sigma_mps);
   s += "| direction | uncorrected: pos err median m | p90 | corrected: pos err median m | p90 | "
        "GPS: pos err median m | p90 |\n|---|---|---|---|---|---|---|\n";

@@ -197,7 +197,7 @@ std::string wind_table(const eval::PaperEvalResult& r) {
   if (rows.empty()) return {};
   return page::table("eval-wind",
                      {"direction", "pos err median m, baselines uncorrected", "p90",
-                      "pos err median m, corrected (--wind-mps)", "p90", "pos err median m, GPS", "p90"},
+                      "pos err median m, corrected (wind_mps)", "p90", "pos err median m, GPS", "p90"},
                      rows,
                      fmt::format("Wind: {} m/s tail wind along the flight line, gusts {} m/s (1σ): mle with "
                                  "still-air baselines, corrected by the paper's multiplier, and with GPS",

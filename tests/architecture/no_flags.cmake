@@ -1,6 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 # The library names fields, never the CLI's flags (docs/architecture.md, "Errors"): an InputError
-# raised in src/ or include/ whose arguments hold a string literal with "--word" fails here. Only
+# raised in src/ or include/ whose arguments hold a string literal with "--word" fails here, and so
+# does any other such literal on a line that is not a comment. Only
 # apps/ maps fields to flags. Run by ctest (architecture_no_flags):
 #   cmake -DSOURCE_DIR=<repo> -P no_flags.cmake
 # The check reads each `InputError(` up to the `;` that ends its statement; a message built into
@@ -35,7 +36,23 @@ foreach(f IN LISTS files)
     string(SUBSTRING "${rest}" 11 -1 rest)
   endwhile()
 endforeach()
+# Any other string literal of the library (status messages, table labels) names no flag either:
+# each line that is not a comment.
+foreach(f IN LISTS files)
+  file(STRINGS ${f} lines)
+  set(n 0)
+  foreach(line IN LISTS lines)
+    math(EXPR n "${n} + 1")
+    if(line MATCHES "^[ \t]*//")
+      continue()
+    endif()
+    if(line MATCHES "\"[^\"]*--[a-z][^\"]*\"")
+      file(RELATIVE_PATH rel ${SOURCE_DIR} ${f})
+      string(APPEND failures "${rel}:${n}: ${CMAKE_MATCH_0}\n")
+    endif()
+  endforeach()
+endforeach()
 if(failures)
-  message(FATAL_ERROR "InputError messages of the library that name CLI flags (name the field; apps/ maps "
-                      "it to the flag):\n${failures}")
+  message(FATAL_ERROR "Library strings that name CLI flags (name the field or option; apps/ maps it to "
+                      "the flag):\n${failures}")
 endif()

@@ -157,8 +157,9 @@ TEST(Upright, ConstantDroneSpeedWithoutACueIsUnobservableAndNamesTheCues) {
     const Estimate e = estimate(m, obs);
     EXPECT_EQ(e.status, Status::kUnobservable) << to_string(m) << ": " << e.message;
     if (m != Method::kMle) {
-      EXPECT_NE(e.message.find("--agl-m"), std::string::npos) << e.message;
-      EXPECT_NE(e.message.find("--size-prior-m"), std::string::npos) << e.message;
+      EXPECT_NE(e.message.find("agl_m"), std::string::npos) << e.message;
+      EXPECT_NE(e.message.find("size_prior_m"), std::string::npos) << e.message;
+      EXPECT_EQ(e.message.find("--"), std::string::npos) << e.message;  // the library names no flags
     }
   }
 }
