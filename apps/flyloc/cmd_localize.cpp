@@ -57,7 +57,7 @@ struct LocalizeArgs {
   std::optional<double> wind_mps;  // wind along the flight line, corrects --baselines
 };
 
-constexpr double kImagesFps = 5.0;  // --fps default for --images
+constexpr double kImagesFps = io::kDefaultImagesFps;  // --fps default for --images
 constexpr double kMavlinkTimeoutS = 5.0;  // --mavlink-timeout default
 
 // Which flags give the camera poses: exactly one source, and flags that belong together.

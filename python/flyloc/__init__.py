@@ -184,6 +184,8 @@ class Result:
     assumptions: Optional[Dict[str, Any]]  #: what the run assumed: method, pixel noise, sources, ...
     telemetry: Optional[Dict[str, Any]]  #: localize only: the camera pose used for each frame (read_telemetry's dict)
     text: str  #: the result JSON
+    tracks: Optional[np.ndarray] = None  #: localize only: the detections localized, (N, 7), ids = target ids
+    raw_detections: Optional[np.ndarray] = None  #: localize on pixels: every detector box, (N, 7), id -1
 
     @classmethod
     def from_json(cls, text: str, telemetry: Optional[Dict[str, Any]] = None) -> "Result":
@@ -199,6 +201,21 @@ class Result:
     def to_dict(self) -> Dict[str, Any]:
         """The result JSON, parsed."""
         return json.loads(self.text)
+
+    def to_geojson(self) -> str:
+        """The result as RFC 7946 GeoJSON text, what ``flyloc localize --geojson`` writes: each
+        answered target's point, 95 % horizontal ellipse and track, the drone's path (from
+        ``telemetry``). Needs a geodetic origin (the result's, or the telemetry's); InputError
+        otherwise."""
+        return _flyloc.result_output("geojson", self.text, self.telemetry)
+
+    def to_kml(self) -> str:
+        """The result as KML 2.2 text (``--kml``); needs a geodetic origin as to_geojson."""
+        return _flyloc.result_output("kml", self.text, self.telemetry)
+
+    def to_csv(self) -> str:
+        """One row per target (``--csv``; docs/formats.md)."""
+        return _flyloc.result_output("csv", self.text, None)
 
     def target(self, id: int) -> Target:
         """The target with this id; KeyError if there is none."""
@@ -263,7 +280,13 @@ def method_names() -> List[str]:
     return list(_flyloc.method_names())
 
 
-def localize(*, camera: CameraArg, detections: DetectionsArg,
+def localize(*, camera: CameraArg, detections: Optional[DetectionsArg] = None,
+             images: Optional[str] = None,
+             video: Optional[str] = None,
+             detector: Optional[str] = None,
+             min_height_px: Optional[float] = None,
+             model: Optional[PathLike] = None,
+             full_frame: Optional[bool] = None,
              telemetry: Optional[TelemetryArg] = None,
              gps: Optional[Union[PathLike, np.ndarray]] = None,
              attitude: Optional[Union[PathLike, np.ndarray]] = None,
@@ -306,7 +329,14 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
 
     Inputs (each a file path or numpy data; docs/python.md, "Inputs"):
       camera: a camera file, or a dict as read_camera returns.
-      detections: a MOT file, or an (N, 7) array frame, id, left, top, width, height, conf.
+      detections: a MOT file, or an (N, 7) array frame, id, left, top, width, height, conf. Or
+        pixels instead (docs/python.md, "Pixels"):
+      images: a glob pattern of image files (frame numbers from the names), timed by frame_times
+        or fps (default 5); or video: a video file, a camera device or a stream URL, on its own
+        clock. detector: "hog" (default; people min_height_px tall and up, default 60), "haar",
+        "dnn" (model: an ONNX file) or "mot" (replays detections); the boxes are tracked and every
+        confirmed track localized. full_frame: search every frame whole (default: the tracks'
+        predicted regions between full searches).
       Camera poses, one of:
         telemetry: a pose per frame: a telemetry file, a dict as read_telemetry returns, or an
           (N, 8) array frame, time_s, x_m, y_m, z_m, yaw_deg, pitch_deg, roll_deg. Matched to the
@@ -346,8 +376,10 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
         motion its model test cannot see and its manoeuvre windows (defaults 2.5, 0.5, True).
 
     Returns a Result: ``result.targets`` (one Target per id: status, position, velocity,
-    position_cov 3x3, ...), ``result.assumptions``, ``result.telemetry`` (the poses used) and
-    ``result.to_json()``. A target the data cannot determine has status "unobservable" with a
+    position_cov 3x3, ...), ``result.assumptions``, ``result.telemetry`` (the poses used),
+    ``result.tracks`` (the detections localized, (N, 7), ids = target ids), with pixels
+    ``result.raw_detections`` (every box the detector gave, id -1), and ``result.to_json()``
+    (``to_geojson()``, ``to_kml()``, ``to_csv()``: the files of --geojson, --kml, --csv). A target the data cannot determine has status "unobservable" with a
     message, not an exception.
 
     Raises InputError for bad input: a malformed file (its path, line and column), bad array data
@@ -356,8 +388,10 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
 
     The GIL is released while the library localizes.
     """
-    text, poses = _flyloc.localize(
+    text, poses, tracks, raw = _flyloc.localize(
         camera=_path_or(camera), detections=_array_or_path(detections),
+        images=None if images is None else os.fspath(images), video=None if video is None else os.fspath(video),
+        detector=detector, min_height_px=min_height_px, model=_path_or(model), full_frame=full_frame,
         telemetry=_telemetry_arg(telemetry), gps=_array_or_path(gps), attitude=_array_or_path(attitude),
         baselines=_path_or(baselines), ulog=_path_or(ulog), tlog=_path_or(tlog), dataflash=_path_or(dataflash),
         dji_srt=_path_or(dji_srt), tlog_clock=tlog_clock,
@@ -371,7 +405,10 @@ def localize(*, camera: CameraArg, detections: DetectionsArg,
         size_prior_m=None if size_prior_m is None else list(size_prior_m),
         ground_slope_deg=ground_slope_deg, speed_sigma_mps=speed_sigma_mps,
         velocity_change_sigma_mps=velocity_change_sigma_mps, manoeuvre_windows=manoeuvre_windows)
-    return Result.from_json(text, telemetry=poses)
+    result = Result.from_json(text, telemetry=poses)
+    result.tracks = tracks
+    result.raw_detections = raw
+    return result
 
 
 def preset_names() -> List[str]:

@@ -46,8 +46,12 @@ def read_result(path: str) -> str:
 def method_names() -> List[str]:
     """The estimators, in the order of the library's Method enum."""
 
-def localize(**keywords: Any) -> Tuple[str, Dict[str, Any]]:
-    """The result JSON text and the poses used (read_telemetry's dict); see flyloc.localize."""
+def localize(**keywords: Any) -> Tuple[str, Dict[str, Any], np.ndarray, Optional[np.ndarray]]:
+    """The result JSON text, the poses used (read_telemetry's dict), the tracks localized and, with
+    pixels, every detector box; see flyloc.localize."""
+
+def result_output(kind: str, text: str, telemetry: Optional[Dict[str, Any]] = None) -> str:
+    """The result JSON text as GeoJSON, KML or CSV text; see flyloc.Result.to_geojson."""
 
 def simulate(**keywords: Any) -> Dict[str, Any]:
     """camera, telemetry, true_telemetry, detections, truth, false_detections, scenario_json; see

@@ -1,8 +1,10 @@
 // The readers of the fixed formats (docs/formats.md), returning numpy arrays and dicts.
 #include "bindings.hpp"
+#include "flyloc/core/error.hpp"
 #include "convert.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
+#include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/io/truth.hpp"
@@ -27,6 +29,20 @@ void bind_io(py::module_& m) {
         py::arg("path"), "A frames file as an (N, 2) array: frame, time_s.");
   m.def("read_result", [](const std::string& path) { return io::result_to_json(io::read_result_file(path)); },
         py::arg("path"), "A result file read and checked by the library, written back as result JSON text.");
+  m.def(
+      "result_output",
+      [](const std::string& kind, const std::string& text, const py::object& telemetry) {
+        // The result as localize --geojson / --kml / --csv write it; the telemetry (the poses the
+        // run used) gives the drone's path and, without the result's own, the geodetic origin.
+        const LocalizeResult result = io::parse_result(text, "<result>");
+        const Telemetry poses = telemetry.is_none() ? Telemetry{} : telemetry_arg(telemetry, "telemetry", std::nullopt);
+        if (kind == "csv") return io::result_to_csv(result);
+        if (kind == "geojson") return io::result_to_geojson(result, poses);
+        if (kind == "kml") return io::result_to_kml(result, poses);
+        throw InputError("result_output", 0, "kind", "must be geojson, kml or csv");
+      },
+      py::arg("kind"), py::arg("text"), py::arg("telemetry") = py::none(),
+      "The result JSON text as GeoJSON, KML or CSV text (kind geojson, kml, csv); see flyloc.Result.to_geojson.");
 }
 
 }  // namespace flyloc::python

@@ -17,9 +17,11 @@
 #include "convert.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
+#include "flyloc/detection/make_detector.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/flightlog/read.hpp"
 #include "flyloc/flightlog/telemetry.hpp"
+#include "flyloc/io/frames.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
 #include "flyloc/pipeline/run.hpp"
@@ -166,8 +168,10 @@ TelemetryStreams log_streams(Kwargs& k, const char* key, const std::optional<Geo
   return streams;
 }
 
-// The camera poses, as cmd_localize's pose_config reads them from its flags.
-PoseConfig pose_config(Kwargs& k) {
+// The camera poses, as cmd_localize's pose_config reads them from its flags. With pixels the
+// frames bring their times (the images' frame_times or fps, a video's clock): the poses are matched
+// by frame number, or interpolated with sync='time' or from a flight log.
+PoseConfig pose_config(Kwargs& k, bool pixels) {
   const std::string& fn = k.function();
   const py::object telemetry = k.get("telemetry"), baselines = k.get("baselines"), gps = k.get("gps"),
                    attitude = k.get("attitude"), frame_times = k.get("frame_times");
@@ -207,17 +211,30 @@ PoseConfig pose_config(Kwargs& k) {
   if (sync && *sync != "frame" && *sync != "time") {
     throw InputError(fn, 0, "sync", fmt::format("unknown sync '{}' (frame, time)", *sync));
   }
+  if (pixels && (!gps.is_none() || first_frame_time_s)) {
+    throw InputError(fn, 0, !gps.is_none() ? "gps" : "first_frame_time_s",
+                     "works with detections; with video or images give telemetry (and sync='time' to interpolate "
+                     "it) or a flight log");
+  }
+  if (pixels && log) {  // interpolated at the frames' own times
+    PoseConfig p;
+    p.streams = log_streams(k, log, origin, p.notes);
+    p.sync = FrameSync::kTime;
+    p.time_offset_s = time_offset_s.value_or(0.0);
+    p.source = k.get(log).cast<std::string>();
+    return p;
+  }
   if (baselines.is_none()) {
     if (direction) throw InputError(fn, 0, "direction", "is the flight direction of baselines; telemetry and gps give the camera's pose");
     if (wind_mps) throw InputError(fn, 0, "wind_mps", "corrects calibrated baselines for the wind; measured positions already include it");
   } else if (sync) {
     throw InputError(fn, 0, "sync", "chooses how telemetry is matched to the frames; baselines are per frame");
   }
-  const bool by_time = !gps.is_none() || !frame_times.is_none() || sync == "time" || log;
-  if ((!gps.is_none() || !frame_times.is_none()) && sync == "frame") {
+  const bool by_time = !pixels && (!gps.is_none() || !frame_times.is_none() || sync == "time" || log);
+  if (!pixels && (!gps.is_none() || !frame_times.is_none()) && sync == "frame") {
     throw InputError(fn, 0, "sync", "gps/attitude and frame_times interpolate by time: drop sync='frame'");
   }
-  if (!by_time && (fps || first_frame_time_s || time_offset_s)) {
+  if (!by_time && !pixels && (fps || first_frame_time_s || time_offset_s)) {
     throw InputError(fn, 0, fps ? "fps" : first_frame_time_s ? "first_frame_time_s" : "time_offset_s",
                      "frame times and the time offset are for interpolated telemetry: add sync='time' (or give gps "
                      "and attitude)");
@@ -260,6 +277,12 @@ PoseConfig pose_config(Kwargs& k) {
     p.wind_mps = wind_mps;
     p.flight_direction = left ? Vec3(-1, 0, 0) : Vec3(1, 0, 0);
   }
+  if (pixels) {
+    p.sync = sync == "time" ? FrameSync::kTime : FrameSync::kFrame;
+    if (p.sync == FrameSync::kFrame && time_offset_s) {
+      throw InputError(fn, 0, "time_offset_s", "the time offset needs sync='time'");
+    }
+  }
   p.time_offset_s = time_offset_s.value_or(0.0);
   p.source = log                   ? k.get(log).cast<std::string>()
              : !telemetry.is_none() ? source_name(telemetry, "telemetry")
@@ -293,6 +316,92 @@ void check_ground(Kwargs& k, const PoseConfig& p) {
   }
 }
 
+// An error about a configuration field (a target without detections, a reference frame without a
+// pose, images that match no file) names the field, which is the keyword here: rethrown as the
+// keyword's; any other is rethrown as it is.
+[[noreturn]] void as_keyword_error(const InputError& e, const std::string& fn) {
+  if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw e;
+  const std::string prefix = "'" + e.field() + "': ";
+  const std::string what = e.what();
+  throw InputError(fn, 0, e.field(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+}
+
+// What the pixel path reads and runs: the frames and the detector, owned here for run()'s
+// PixelConfig, which holds them by pointer.
+struct PixelInputs {
+  std::unique_ptr<FrameSource> frames;
+  std::unique_ptr<detection::Detector> detector;
+};
+
+// Pixels in (images or video, a detector, the tracker), checked as cmd_localize checks its flags.
+PixelConfig pixel_config(Kwargs& k, PixelInputs& in) {
+  const std::string& fn = k.function();
+  const py::object images = k.get("images"), video = k.get("video"), detections = k.get("detections"),
+                   frame_times = k.get("frame_times");
+  if (!images.is_none() && !video.is_none()) throw InputError(fn, 0, "images", "give either video or images, not both");
+  const std::string kind = k.opt<std::string>("detector").value_or("hog");
+  if (kind != "dnn" && k.given("model")) throw InputError(fn, 0, "model", "is the ONNX model of detector='dnn'");
+  if (kind != "hog" && kind != "haar" && k.given("min_height_px")) {
+    throw InputError(fn, 0, "min_height_px",
+                     fmt::format("is the smallest person detector 'hog' or 'haar' looks for; detector '{}' has no "
+                                 "such setting", kind));
+  }
+  if (!detections.is_none() && kind != "mot") {
+    throw InputError(fn, 0, "detections", "with video or images the detections come from the detector; use "
+                                          "detector='mot' to replay them");
+  }
+  detection::DetectorOptions d;
+  d.kind = kind;
+  d.hog.min_height_px = d.haar.min_height_px = k.opt<double>("min_height_px").value_or(60.0);
+  d.dnn.model_path = k.opt<std::string>("model").value_or("");
+  if (kind == "mot") {
+    if (detections.is_none()) throw InputError(fn, 0, "detections", "detector='mot' replays detections: give them");
+    d.mot = detections_arg(detections, "detections");
+  }
+  check_valid(d.validate(), {{"kind", "detector"}, {"hog.min_height_px", "min_height_px"},
+                             {"haar.min_height_px", "min_height_px"}, {"dnn.model_path", "model"}},
+              fn);
+  const bool log = log_keyword(k) != nullptr;
+  const auto fps = k.opt<double>("fps");
+  if (!video.is_none()) {
+    if (!is_path(video)) throw InputError(fn, 0, "video", "must be a video file's path, a camera device or a stream URL");
+    if (fps || !frame_times.is_none()) {
+      throw InputError(fn, 0, fps ? "fps" : "frame_times", "gives the frame times of images; a video has its own");
+    }
+  } else {
+    if (!is_path(images)) throw InputError(fn, 0, "images", "must be a glob pattern of image files");
+    if (!frame_times.is_none() && fps) throw InputError(fn, 0, "fps", "give either frame_times or fps, not both");
+    if (!frame_times.is_none() && !log && k.opt<std::string>("sync") != "time") {
+      throw InputError(fn, 0, "frame_times", "times the images for interpolated poses: add sync='time', or give a "
+                                             "flight log");
+    }
+  }
+  PixelConfig px;
+  {
+    py::gil_scoped_release nogil;  // a detector may load a model, a video open a stream
+    in.detector = detection::make_detector(d);
+  }
+  const std::vector<FrameTime> times =
+      frame_times.is_none() ? std::vector<FrameTime>{} : frame_times_arg(frame_times, "frame_times");
+  try {
+    if (!video.is_none()) {
+      px.source = video.cast<std::string>();
+      in.frames = io::open_video(px.source);
+    } else {
+      px.source = images.cast<std::string>();
+      in.frames = frame_times.is_none() ? io::open_images(px.source, fps.value_or(io::kDefaultImagesFps))
+                                        : io::open_images(px.source, times, source_name(frame_times, "frame_times"));
+    }
+  } catch (const InputError& e) {
+    as_keyword_error(e, fn);
+  }
+  px.frames = in.frames.get();
+  px.detector = in.detector.get();
+  px.detector_name = kind;
+  px.restrict_to_predictions = !k.opt<bool>("full_frame").value_or(false);
+  return px;
+}
+
 py::tuple localize(const py::kwargs& kwargs) {
   Kwargs k("localize", kwargs);
   RunConfig rc;
@@ -301,12 +410,24 @@ py::tuple localize(const py::kwargs& kwargs) {
   const CameraModel camera = camera_arg(camera_arg_, "camera");
   rc.camera = &camera;
   rc.camera_source = source_name(camera_arg_, "camera");
-  rc.poses = pose_config(k);
+  const bool pixels = k.given("images") || k.given("video");
+  rc.poses = pose_config(k, pixels);
   check_ground(k, rc.poses);
-  const py::object detections = k.get("detections");
-  if (detections.is_none()) throw InputError("localize", 0, "detections", "must be given");
-  rc.detections = detections_arg(detections, "detections");
-  rc.detections_source = source_name(detections, "detections");
+  PixelInputs inputs;
+  if (pixels) {
+    rc.pixels = pixel_config(k, inputs);
+  } else {
+    for (const char* key : {"detector", "model", "min_height_px", "full_frame"}) {
+      if (k.given(key)) {
+        throw InputError("localize", 0, key, "configures detecting and tracking in video or images; detections are "
+                                             "localized as they are");
+      }
+    }
+    const py::object detections = k.get("detections");
+    if (detections.is_none()) throw InputError("localize", 0, "detections", "give detections, or video or images");
+    rc.detections = detections_arg(detections, "detections");
+    rc.detections_source = source_name(detections, "detections");
+  }
   k.finish();
   check_valid(rc.validate(),
               {{"poses.fps", "fps"}, {"poses.first_frame_time_s", "first_frame_time_s"}, {"poses.frame_times", "frame_times"},
@@ -319,14 +440,12 @@ py::tuple localize(const py::kwargs& kwargs) {
     py::gil_scoped_release nogil;
     record = flyloc::run(rc);
   } catch (const InputError& e) {
-    // An error about a configuration field (a target without detections, a reference frame
-    // without a pose) names the field, which is the keyword here.
-    if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw;
-    const std::string prefix = "'" + e.field() + "': ";
-    const std::string what = e.what();
-    throw InputError("localize", 0, e.field(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+    as_keyword_error(e, "localize");
   }
-  return py::make_tuple(io::result_to_json(record.result), telemetry_dict(record.telemetry));
+  // The tracks localized, and with pixels every box the detector gave (id -1).
+  return py::make_tuple(io::result_to_json(record.result), telemetry_dict(record.telemetry),
+                        detections_array(record.tracks),
+                        pixels ? py::object(detections_array(record.raw)) : py::object(py::none()));
 }
 
 }  // namespace

@@ -353,8 +353,9 @@ void write_result_file(const std::string& path, const LocalizeResult& result) {
   write_file_atomic(path, result_to_json(result));
 }
 
-LocalizeResult read_result_file(const std::string& path) {
-  const std::string text = read_text_file(path);
+LocalizeResult read_result_file(const std::string& path) { return parse_result(read_text_file(path), path); }
+
+LocalizeResult parse_result(const std::string& text, const std::string& path) {
   Json root;
   try {
     root = Json::parse(text);

@@ -38,9 +38,12 @@ struct NumberedFile {
 [[nodiscard]] std::vector<NumberedFile> image_sequence(const std::string& pattern, const std::string& source,
                                                        int first_frame = 1);
 
+/// The images' rate when no times are given (the CLI's --fps default, Python's).
+inline constexpr double kDefaultImagesFps = 5.0;
+
 /// Images of image_sequence() as frames; time is index / fps. Throws InputError as
 /// image_sequence(), or when an image cannot be read.
-[[nodiscard]] std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps = 5.0,
+[[nodiscard]] std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps = kDefaultImagesFps,
                                                        int first_frame = 1);
 
 /// Images of image_sequence() as frames, each at its frame number's time in `times` (a frames file,

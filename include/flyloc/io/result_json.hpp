@@ -18,5 +18,7 @@ void write_result_file(const std::string& path, const LocalizeResult& result);
 /// iterations, cost, detections, model, cues, size_m, rejected_frames, fit,
 /// covariance_first_order) may be absent. Throws InputError naming the file and key path.
 [[nodiscard]] LocalizeResult read_result_file(const std::string& path);
+/// The same for result JSON text; `source` names it in errors.
+[[nodiscard]] LocalizeResult parse_result(const std::string& text, const std::string& source);
 
 }  // namespace flyloc::io
