@@ -8,6 +8,8 @@ numpy arrays and return plain Python objects and numpy arrays. A walk-through: d
   :func:`read_detections`, :func:`read_truth`, :func:`read_frame_times`, :func:`read_result`.
 - :func:`localize`: what ``flyloc localize`` does, returning a :class:`Result` whose
   :meth:`Result.to_json` is the result file the command writes.
+- :class:`Session`: the same run frame by frame, for a live camera: poses, images or detections
+  pushed as they arrive, each push answering with ``flyloc localize --stream``'s estimate lines.
 - :func:`simulate`: what ``flyloc simulate`` simulates, as arrays.
 - :func:`crlb`: the Cramer-Rao bound of a target's state on its observations.
 - :func:`eval_families`, :func:`eval_paper`: the evaluations of ``flyloc eval``, as dicts.
@@ -36,6 +38,7 @@ __version__: str = _flyloc.__version__
 __all__ = [
     "InputError",
     "Result",
+    "Session",
     "Target",
     "crlb",
     "eval_families",
@@ -47,6 +50,7 @@ __all__ = [
     "read_camera",
     "read_detections",
     "read_frame_times",
+    "read_image",
     "read_result",
     "read_telemetry",
     "read_truth",
@@ -226,6 +230,12 @@ class Result:
 
     def __repr__(self) -> str:
         return f"Result({len(self.targets)} targets: {self.targets!r})"
+
+
+def read_image(path: PathLike) -> np.ndarray:
+    """Reads an image file (PNG, JPEG, ... as OpenCV decodes them) as an (H, W, 3) uint8 array of
+    BGR pixels: what :meth:`Session.push_frame` takes, without an image library in Python."""
+    return _flyloc.read_image(os.fspath(path))
 
 
 def read_camera(path: PathLike) -> Dict[str, Any]:
@@ -409,6 +419,103 @@ def localize(*, camera: CameraArg, detections: Optional[DetectionsArg] = None,
     result.tracks = tracks
     result.raw_detections = raw
     return result
+
+
+class Session:
+    """One run frame by frame (the library's RunSession; docs/python.md, "Live"): push poses and
+    frames (numpy images, detected and tracked) or detections as they arrive; each push returns the
+    estimates of the frames it posed, as ``flyloc localize --stream`` writes them (dicts of schema
+    ``flyloc.estimate/1``: frame, time_s, id, status, position, velocity, covariance, ...), and
+    ``finish()`` returns the :class:`Result` :func:`localize` gives for the same inputs.
+
+    Args:
+      camera: a camera file or a dict (read_camera's).
+      telemetry: poses known up front (a file, dict or array as for localize); more may be pushed.
+      sync: "frame" (default: a frame takes the pose of its frame number) or "time" (poses
+        interpolated at the frame's time minus time_offset_s).
+      origin: (lat_deg, lon_deg, alt_m) of the ENU origin.
+      pixels: True (default): push_frame with images, through detector ("hog", "haar", "dnn" with
+        model), min_height_px and full_frame as for localize; False: push_detections.
+      window_frames, solve_every: the stream's window (default 200 frames) and how often a
+        target is re-solved (default every frame).
+      method, pixel_sigma, target, loss, ...: localize's estimation keywords.
+
+    A frame waits (at most 64) until the poses cover it; close_poses() says no more poses will
+    come. Bad input raises InputError as localize does. The GIL is released during each push.
+    """
+
+    def __init__(self, *, camera: CameraArg, telemetry: Optional[TelemetryArg] = None,
+                 sync: Optional[str] = None, time_offset_s: Optional[float] = None,
+                 origin: Optional[Geodetic] = None, pixels: bool = True,
+                 detector: Optional[str] = None, min_height_px: Optional[float] = None,
+                 model: Optional[PathLike] = None, full_frame: Optional[bool] = None,
+                 window_frames: Optional[int] = None, solve_every: Optional[int] = None,
+                 method: str = "auto", pixel_sigma: float = 3.0, target: Optional[int] = None,
+                 loss: Optional[str] = None, loss_scale: Optional[float] = None,
+                 max_range_sigma_ratio: float = 1.0, agl_m: Optional[float] = None,
+                 size_prior_m: Optional[Tuple[float, float]] = None, ground_slope_deg: Optional[float] = None,
+                 speed_sigma_mps: Optional[float] = None, velocity_change_sigma_mps: Optional[float] = None,
+                 manoeuvre_windows: Optional[bool] = None) -> None:
+        self._s = _flyloc.Session(
+            camera=_path_or(camera), telemetry=_telemetry_arg(telemetry), sync=sync, time_offset_s=time_offset_s,
+            origin=origin, pixels=pixels, detector=detector, min_height_px=min_height_px, model=_path_or(model),
+            full_frame=full_frame, window_frames=window_frames, solve_every=solve_every, method=method,
+            pixel_sigma=pixel_sigma, frames=None, at_frame=None, target=target, loss=loss, loss_scale=loss_scale,
+            max_range_sigma_ratio=max_range_sigma_ratio, agl_m=agl_m,
+            size_prior_m=None if size_prior_m is None else list(size_prior_m), ground_slope_deg=ground_slope_deg,
+            speed_sigma_mps=speed_sigma_mps, velocity_change_sigma_mps=velocity_change_sigma_mps,
+            manoeuvre_windows=manoeuvre_windows)
+
+    def push_pose(self, frame: int, time_s: float, position: Sequence[float], *,
+                  ypr_deg: Optional[Sequence[float]] = None, R_world_cam: Optional[np.ndarray] = None,
+                  quaternion: Optional[Sequence[float]] = None, agl_m: Optional[float] = None) -> List[Dict[str, Any]]:
+        """The camera's pose at a frame (world ENU position, m; one attitude: ypr_deg (yaw, pitch,
+        roll of the camera, as telemetry.csv), R_world_cam or quaternion (qw, qx, qy, qz)); agl_m:
+        its height above the ground (the ground cue). Poses come in frame and time order."""
+        return _lines(self._s.push_pose(frame, time_s, list(position), ypr_deg=_list_or(ypr_deg),
+                                        R_world_cam=None if R_world_cam is None else np.asarray(R_world_cam, float),
+                                        quaternion=_list_or(quaternion), agl_m=agl_m))
+
+    def push_frame(self, image: np.ndarray, frame: int, time_s: float) -> List[Dict[str, Any]]:
+        """An (H, W, 3) uint8 BGR image (OpenCV's order; the camera's size), its frame number and
+        capture time; frames come in order."""
+        return _lines(self._s.push_frame(image, frame, time_s))
+
+    def push_detections(self, frame: int, time_s: float, detections: Optional[DetectionsArg] = None
+                        ) -> List[Dict[str, Any]]:
+        """The detections of one frame ((N, 7) frame, id, left, top, width, height, conf; the ids
+        are the targets), or None for a frame with none."""
+        return _lines(self._s.push_detections(frame, time_s, _array_or_path(detections)))
+
+    def close_poses(self) -> List[Dict[str, Any]]:
+        """No more poses will come: waiting frames are posed now, or InputError."""
+        return _lines(self._s.close_poses())
+
+    def finish(self) -> Result:
+        """Closes the poses and answers once over everything pushed: localize()'s Result."""
+        text, poses, tracks, raw = self._s.finish()
+        result = Result.from_json(text, telemetry=poses)
+        result.tracks = tracks
+        result.raw_detections = raw
+        return result
+
+    @property
+    def frames_posed(self) -> int:
+        """Frames pushed and posed so far."""
+        return int(self._s.frames_posed)
+
+    @property
+    def frames_waiting(self) -> int:
+        """Frames pushed that wait for their pose."""
+        return int(self._s.frames_waiting)
+
+
+def _list_or(v: Any) -> Any:
+    return None if v is None else [float(x) for x in v]
+
+
+def _lines(lines: List[str]) -> List[Dict[str, Any]]:
+    return [json.loads(line) for line in lines]
 
 
 def preset_names() -> List[str]:

@@ -50,6 +50,9 @@ def localize(**keywords: Any) -> Tuple[str, Dict[str, Any], np.ndarray, Optional
     """The result JSON text, the poses used (read_telemetry's dict), the tracks localized and, with
     pixels, every detector box; see flyloc.localize."""
 
+def read_image(path: str) -> np.ndarray:
+    """An image file as an (H, W, 3) uint8 BGR array."""
+
 def result_output(kind: str, text: str, telemetry: Optional[Dict[str, Any]] = None) -> str:
     """The result JSON text as GeoJSON, KML or CSV text; see flyloc.Result.to_geojson."""
 
@@ -71,3 +74,17 @@ def eval_paper(**keywords: Any) -> str:
 
 def family_names() -> List[str]:
     """The evaluation families, in the order they run."""
+
+class Session:
+    """flyloc.Session's engine; use flyloc.Session."""
+    def __init__(self, **keywords: Any) -> None: ...
+    def push_pose(self, frame: int, time_s: float, position: Any, ypr_deg: Any = ..., R_world_cam: Any = ...,
+                  quaternion: Any = ..., agl_m: Optional[float] = ...) -> List[str]: ...
+    def push_frame(self, image: np.ndarray, frame: int, time_s: float) -> List[str]: ...
+    def push_detections(self, frame: int, time_s: float, detections: Any = ...) -> List[str]: ...
+    def close_poses(self) -> List[str]: ...
+    def finish(self) -> Tuple[str, Dict[str, Any], np.ndarray, Optional[np.ndarray]]: ...
+    @property
+    def frames_posed(self) -> int: ...
+    @property
+    def frames_waiting(self) -> int: ...

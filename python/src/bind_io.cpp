@@ -1,9 +1,12 @@
 // The readers of the fixed formats (docs/formats.md), returning numpy arrays and dicts.
+#include <pybind11/numpy.h>
+
 #include "bindings.hpp"
 #include "flyloc/core/error.hpp"
 #include "convert.hpp"
 #include "flyloc/io/camera_file.hpp"
 #include "flyloc/io/detections.hpp"
+#include "flyloc/io/frames.hpp"
 #include "flyloc/io/geo_output.hpp"
 #include "flyloc/io/result_json.hpp"
 #include "flyloc/io/telemetry.hpp"
@@ -29,6 +32,17 @@ void bind_io(py::module_& m) {
         py::arg("path"), "A frames file as an (N, 2) array: frame, time_s.");
   m.def("read_result", [](const std::string& path) { return io::result_to_json(io::read_result_file(path)); },
         py::arg("path"), "A result file read and checked by the library, written back as result JSON text.");
+  m.def(
+      "read_image",
+      [](const std::string& path) {
+        // Through the frame reader (OpenCV's decoder), so that Python needs no image library.
+        std::optional<Frame> f = io::open_images(path)->next();
+        if (!f) throw InputError(path, 0, "", "no image");
+        py::array_t<std::uint8_t> out({py::ssize_t{f->image.height}, py::ssize_t{f->image.width}, py::ssize_t{3}});
+        std::copy(f->image.data.begin(), f->image.data.end(), out.mutable_data());
+        return out;
+      },
+      py::arg("path"), "An image file as an (H, W, 3) uint8 array of BGR pixels.");
   m.def(
       "result_output",
       [](const std::string& kind, const std::string& text, const py::object& telemetry) {

@@ -14,6 +14,7 @@
 
 #include "bindings.hpp"
 #include "common.hpp"
+#include "localize_keywords.hpp"
 #include "convert.hpp"
 #include "flyloc/core/error.hpp"
 #include "flyloc/core/rotation.hpp"
@@ -38,8 +39,8 @@ Vec2 size_prior(Kwargs& k) {
   return {(*v)[0], (*v)[1]};
 }
 
-// The estimation keywords (method, pixel_sigma, loss, ...), checked as cli::localize_options
-// (apps/flyloc/common.cpp) checks the flags: a keyword that cannot take effect is an error.
+}  // namespace
+
 LocalizeOptions localize_options(Kwargs& k) {
   const std::string& fn = k.function();
   LocalizeOptions opt;
@@ -94,6 +95,40 @@ LocalizeOptions localize_options(Kwargs& k) {
               fn);
   return opt;
 }
+
+[[noreturn]] void as_keyword_error(const InputError& e, const std::string& fn) {
+  if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw e;
+  const std::string prefix = "'" + e.field() + "': ";
+  const std::string what = e.what();
+  throw InputError(fn, 0, e.field(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
+}
+
+detection::DetectorOptions detector_options(Kwargs& k, bool mot) {
+  const std::string& fn = k.function();
+  const std::string kind = k.opt<std::string>("detector").value_or("hog");
+  if (kind != "dnn" && k.given("model")) throw InputError(fn, 0, "model", "is the ONNX model of detector='dnn'");
+  if (kind != "hog" && kind != "haar" && k.given("min_height_px")) {
+    throw InputError(fn, 0, "min_height_px",
+                     fmt::format("is the smallest person detector 'hog' or 'haar' looks for; detector '{}' has no "
+                                 "such setting", kind));
+  }
+  detection::DetectorOptions d;
+  d.kind = kind;
+  d.hog.min_height_px = d.haar.min_height_px = k.opt<double>("min_height_px").value_or(60.0);
+  d.dnn.model_path = k.opt<std::string>("model").value_or("");
+  if (kind == "mot") {
+    if (!mot) throw InputError(fn, 0, "detector", "'mot' replays a detections file; push the detections instead");
+    const py::object detections = k.get("detections");
+    if (detections.is_none()) throw InputError(fn, 0, "detections", "detector='mot' replays detections: give them");
+    d.mot = detections_arg(detections, "detections");
+  }
+  check_valid(d.validate(), {{"kind", "detector"}, {"hog.min_height_px", "min_height_px"},
+                             {"haar.min_height_px", "min_height_px"}, {"dnn.model_path", "model"}},
+              fn);
+  return d;
+}
+
+namespace {
 
 // The flight-log keywords of localize(), in the CLI's order of --ulog, --tlog, --dataflash, --dji-srt.
 constexpr std::pair<const char*, flightlog::LogFormat> kLogKeywords[] = {
@@ -316,16 +351,6 @@ void check_ground(Kwargs& k, const PoseConfig& p) {
   }
 }
 
-// An error about a configuration field (a target without detections, a reference frame without a
-// pose, images that match no file) names the field, which is the keyword here: rethrown as the
-// keyword's; any other is rethrown as it is.
-[[noreturn]] void as_keyword_error(const InputError& e, const std::string& fn) {
-  if (!e.source().empty() || e.line() != 0 || e.field().empty()) throw e;
-  const std::string prefix = "'" + e.field() + "': ";
-  const std::string what = e.what();
-  throw InputError(fn, 0, e.field(), what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what);
-}
-
 // What the pixel path reads and runs: the frames and the detector, owned here for run()'s
 // PixelConfig, which holds them by pointer.
 struct PixelInputs {
@@ -339,28 +364,12 @@ PixelConfig pixel_config(Kwargs& k, PixelInputs& in) {
   const py::object images = k.get("images"), video = k.get("video"), detections = k.get("detections"),
                    frame_times = k.get("frame_times");
   if (!images.is_none() && !video.is_none()) throw InputError(fn, 0, "images", "give either video or images, not both");
-  const std::string kind = k.opt<std::string>("detector").value_or("hog");
-  if (kind != "dnn" && k.given("model")) throw InputError(fn, 0, "model", "is the ONNX model of detector='dnn'");
-  if (kind != "hog" && kind != "haar" && k.given("min_height_px")) {
-    throw InputError(fn, 0, "min_height_px",
-                     fmt::format("is the smallest person detector 'hog' or 'haar' looks for; detector '{}' has no "
-                                 "such setting", kind));
-  }
+  const detection::DetectorOptions d = detector_options(k, true);
+  const std::string& kind = d.kind;
   if (!detections.is_none() && kind != "mot") {
     throw InputError(fn, 0, "detections", "with video or images the detections come from the detector; use "
                                           "detector='mot' to replay them");
   }
-  detection::DetectorOptions d;
-  d.kind = kind;
-  d.hog.min_height_px = d.haar.min_height_px = k.opt<double>("min_height_px").value_or(60.0);
-  d.dnn.model_path = k.opt<std::string>("model").value_or("");
-  if (kind == "mot") {
-    if (detections.is_none()) throw InputError(fn, 0, "detections", "detector='mot' replays detections: give them");
-    d.mot = detections_arg(detections, "detections");
-  }
-  check_valid(d.validate(), {{"kind", "detector"}, {"hog.min_height_px", "min_height_px"},
-                             {"haar.min_height_px", "min_height_px"}, {"dnn.model_path", "model"}},
-              fn);
   const bool log = log_keyword(k) != nullptr;
   const auto fps = k.opt<double>("fps");
   if (!video.is_none()) {

@@ -51,4 +51,5 @@ PYBIND11_MODULE(_flyloc, m) {
   flyloc::python::bind_localize(m);
   flyloc::python::bind_sim(m);
   flyloc::python::bind_eval(m);
+  flyloc::python::bind_session(m);
 }
