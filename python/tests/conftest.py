@@ -48,6 +48,18 @@ def two_targets_run(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.fixture(scope="session")
+def rendered(tmp_path_factory) -> Path:
+    """`flyloc render` of the paper flight, 16 frames (1280x720 JPEGs and an .avi, telemetry, true boxes)."""
+    root = tmp_path_factory.mktemp("rendered")
+    scenario = root / "short.json"
+    scenario.write_text('{"schema": "flyloc.scenario/1", "preset": "paper", "flight": {"num_frames": 16}}\n')
+    out = root / "flight"
+    run_cli("render", "--scenario", str(scenario), "--out", str(out), "--format", "jpg", "--video",
+            str(out / "flight.avi"), "--quiet")
+    return out
+
+
 def assert_same(a, b, path: str = "", rel: float = 1e-12) -> None:
     """Recursive equality of parsed JSON: the same keys, lists and strings; numbers equal to `rel`
     relative (exactly equal when one is zero)."""

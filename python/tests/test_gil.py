@@ -118,3 +118,17 @@ def test_two_threads_localize_at_once_and_agree_with_one():
         t.join()
     assert results[0] == results[2] == alone["auto"]
     assert results[1] == results[3] == alone["mle"]
+
+
+def test_a_python_thread_runs_during_a_session_push(rendered):
+    # A frame pushed to a Session is detected (HOG, the whole frame) with the GIL released.
+    s = flyloc.Session(camera=rendered / "camera.yaml", telemetry=rendered / "telemetry.csv")
+    images = sorted((rendered / "frames").glob("*.jpg"))[:5]
+    seen = []
+    with CountingThread() as counter:
+        for k, path in enumerate(images, start=1):
+            image = flyloc.read_image(path)
+            seen.append(counter.advanced_during(s._s.push_frame, image, k, (k - 1) / 5.0)[1])
+            if any(seen):
+                break
+    assert any(seen)

@@ -10,18 +10,6 @@ import flyloc
 from conftest import assert_same, load, run_cli
 
 
-@pytest.fixture(scope="session")
-def rendered(tmp_path_factory) -> Path:
-    """`flyloc render` of the paper flight, 16 frames (1280x720 JPEGs and an .avi, telemetry, true boxes)."""
-    root = tmp_path_factory.mktemp("rendered")
-    scenario = root / "short.json"
-    scenario.write_text('{"schema": "flyloc.scenario/1", "preset": "paper", "flight": {"num_frames": 16}}\n')
-    out = root / "flight"
-    run_cli("render", "--scenario", str(scenario), "--out", str(out), "--format", "jpg", "--video",
-            str(out / "flight.avi"), "--quiet")
-    return out
-
-
 def cli(tmp_path: Path, *args: str) -> Path:
     out = tmp_path / "cli.json"
     run_cli("localize", *args, "--out", str(out), "--quiet")

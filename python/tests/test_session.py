@@ -10,7 +10,6 @@ import pytest
 
 import flyloc
 from conftest import assert_same, run_cli
-from test_pixels import rendered  # noqa: F401 (the fixture)
 
 
 def stream_lines(*args: str) -> list:
@@ -63,7 +62,7 @@ def test_frames_wait_for_their_pose(paper_run):
     assert {line["frame"] for line in answered} <= set(range(1, 6))
 
 
-def test_pushed_images_give_the_stream_lines(rendered):  # noqa: F811
+def test_pushed_images_give_the_stream_lines(rendered):
     camera, tel = rendered / "camera.yaml", rendered / "telemetry.csv"
     images = sorted((rendered / "frames").glob("*.jpg"))
     expected = stream_lines("--camera", str(camera), "--telemetry", str(tel), "--images",
@@ -83,7 +82,7 @@ def test_pushed_images_give_the_stream_lines(rendered):  # noqa: F811
     np.testing.assert_array_equal(result.tracks, batch.tracks)
 
 
-def test_bad_pushes_are_input_errors(rendered, paper_run):  # noqa: F811
+def test_bad_pushes_are_input_errors(rendered, paper_run):
     camera = rendered / "camera.yaml"
     s = flyloc.Session(camera=camera)
     with pytest.raises(flyloc.InputError) as caught:
