@@ -8,7 +8,7 @@ file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 # NO_EXTRAS: no link-time optimization (the libraries are not LTO objects, and lto-wrapper warns
 # without make's jobserver) and no strip (packaging strips).
 pybind11_add_module(_flyloc NO_EXTRAS ${_sources})
-target_link_libraries(_flyloc PRIVATE flyloc::io flyloc::pipeline flyloc::detection flyloc::eval flyloc::sim flyloc::estimation flyloc::flightlog
+target_link_libraries(_flyloc PRIVATE flyloc::io flyloc::pipeline flyloc::detection flyloc::report flyloc::eval flyloc::sim flyloc::estimation flyloc::flightlog
                       flyloc::geodesy flyloc::core fmt::fmt)
 flyloc_set_warnings(_flyloc)
 target_compile_definitions(_flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")

@@ -221,6 +221,20 @@ class Result:
         """One row per target (``--csv``; docs/formats.md)."""
         return _flyloc.result_output("csv", self.text, None)
 
+    def to_html(self, *, camera: Optional[CameraArg] = None, video: Optional[PathLike] = None,
+                images: Optional[str] = None, fps: Optional[float] = None, truth: Optional[PathLike] = None,
+                title: Optional[str] = None, subtitle: Optional[str] = None) -> str:
+        """The localization report (docs/report.md), the HTML ``flyloc localize --report`` writes:
+        the map with each target's estimate, ellipse and track, the residuals, and with ``camera``
+        and ``video`` or ``images`` (fps for images, default 5) the frames with the tracks' and
+        the detector's boxes; ``truth`` (a truth file) adds the errors. Self-contained; write it
+        to a file and open it in a browser."""
+        return _flyloc.report_html(
+            text=self.text, telemetry=self.telemetry, camera=_path_or(camera), tracks=self.tracks,
+            raw_detections=self.raw_detections, video=None if video is None else os.fspath(video),
+            images=None if images is None else os.fspath(images), fps=fps,
+            truth=None if truth is None else os.fspath(truth), title=title, subtitle=subtitle)
+
     def target(self, id: int) -> Target:
         """The target with this id; KeyError if there is none."""
         for t in self.targets:

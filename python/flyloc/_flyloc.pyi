@@ -50,6 +50,9 @@ def localize(**keywords: Any) -> Tuple[str, Dict[str, Any], np.ndarray, Optional
     """The result JSON text, the poses used (read_telemetry's dict), the tracks localized and, with
     pixels, every detector box; see flyloc.localize."""
 
+def report_html(**keywords: Any) -> str:
+    """The localization report's HTML text; see flyloc.Result.to_html."""
+
 def read_image(path: str) -> np.ndarray:
     """An image file as an (H, W, 3) uint8 BGR array."""
 

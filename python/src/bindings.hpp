@@ -10,5 +10,6 @@ void bind_localize(py::module_& m);  // bind_localize.cpp: localize
 void bind_sim(py::module_& m);       // bind_sim.cpp: simulate, crlb
 void bind_eval(py::module_& m);      // bind_eval.cpp: the evaluations
 void bind_session(py::module_& m);   // bind_session.cpp: Session, a run frame by frame
+void bind_report(py::module_& m);    // bind_report.cpp: the localization report
 
 }  // namespace flyloc::python

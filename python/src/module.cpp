@@ -52,4 +52,5 @@ PYBIND11_MODULE(_flyloc, m) {
   flyloc::python::bind_sim(m);
   flyloc::python::bind_eval(m);
   flyloc::python::bind_session(m);
+  flyloc::python::bind_report(m);
 }

@@ -124,3 +124,27 @@ def test_geojson_without_an_origin_is_an_input_error(rendered):
         result.to_geojson()
     assert "geodetic origin" in str(caught.value)
     assert result.to_csv().startswith("id,status,method,")
+
+
+def test_the_report_has_the_frames_the_tracks_and_the_truth(rendered, tmp_path):
+    images = str(rendered / "frames" / "*.jpg")
+    result = flyloc.localize(camera=rendered / "camera.yaml", telemetry=rendered / "telemetry.csv", images=images)
+    html = result.to_html(camera=rendered / "camera.yaml", images=images, truth=rendered / "truth.csv",
+                          subtitle="from Python")
+    assert html.startswith("<!DOCTYPE html>") and "from Python" in html
+    assert "class='topdown'" in html
+    assert html.count("data:image/jpeg;base64,") == 16  # a thumbnail per frame
+    assert "depth error" in html  # the truth's errors
+    # The CLI's report of the same run has the same frames and the same map.
+    run_cli("localize", "--camera", str(rendered / "camera.yaml"), "--telemetry", str(rendered / "telemetry.csv"),
+            "--images", images, "--truth", str(rendered / "truth.csv"), "--report", str(tmp_path / "cli.html"),
+            "--out", str(tmp_path / "r.json"), "--quiet")
+    cli_html = (tmp_path / "cli.html").read_text()
+    topdown = lambda h: h[h.index("class='topdown'"):h.index("</svg>", h.index("class='topdown'"))]
+    assert topdown(html) == topdown(cli_html)
+    assert html.count("data:image/jpeg;base64,") == cli_html.count("data:image/jpeg;base64,")
+    # Without the frames: the map and the residuals only; frames need the camera.
+    assert "data:image/jpeg" not in result.to_html()
+    with pytest.raises(flyloc.InputError) as caught:
+        result.to_html(images=images)
+    assert (caught.value.source, caught.value.field) == ("to_html", "camera")
