@@ -619,7 +619,8 @@ constexpr double kProfileDecrement = 1e-6;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
 // at_start: the terms at start with the row sigmas already taken there (c.row_inv_sd) and unit
-// weights, which spares the first evaluation.
+// weights, which spares the first evaluation (their H and g may be pending, the row stack holding
+// their rows).
 Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Fit f;
   const EstimateOptions& opt = *c.p->options;
@@ -632,6 +633,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Terms t;
   if (at_start) {
     t = *at_start;
+    complete_terms(c, th, &t);
   } else {
     std::vector<std::array<double, 3>> frozen;
     if (!evaluate(c, th, &t, false, &frozen)) return f;
@@ -741,12 +743,13 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
 
 // The terms at a fit's optimum with the row variances taken there: a solve holds them at its
 // start, and a cost compared across starts (or with a profile point) must not depend on where
-// that was (without the per-cue information: only the best start's is needed, fit_model).
+// that was (without the per-cue information: only the best start's is needed, fit_model). H and g
+// are left to complete_terms: only a solve started from here needs them.
 // Returns the largest relative change of a row's sigma from the solve's (infinite: no evaluation).
 double settle(Context& c, Fit* f) {
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, f->th, &t, false, &frozen)) return std::numeric_limits<double>::infinity();
+  if (!evaluate(c, f->th, &t, false, &frozen, nullptr, false)) return std::numeric_limits<double>::infinity();
   double change = 0;
   if (c.row_inv_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
@@ -843,6 +846,25 @@ VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optiona
   return th;
 }
 
+// The linear solution's state, a start for the moving fits: solved when a fit first gets to it
+// (most stop at an earlier start).
+class LinearStart {
+ public:
+  explicit LinearStart(const Problem& p) : p_(&p) {}
+  const std::vector<VecP>& get() {
+    if (!solved_) {
+      solved_ = true;
+      if (const Solution lin = solve_linear(*p_); lin.status == Status::kOk) starts_.push_back(lin.s);
+    }
+    return starts_;
+  }
+
+ private:
+  const Problem* p_;
+  bool solved_ = false;
+  std::vector<VecP> starts_;
+};
+
 // ---- one model ------------------------------------------------------------------------------
 
 struct ModelFit {
@@ -900,36 +922,68 @@ double chi2_upper_tail(double x, double dof) {
   return boost::math::gamma_q(0.5 * dof, 0.5 * x);
 }
 
-// every_start: try them all (the lowest cost wins), instead of stopping at the first converged
-// fit that the residuals accept or at two that agree.
-ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
-                   std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}, bool every_start = false) {
+// extra: position-velocity starts (the linear solution's), or none. every_start: try them all (the
+// lowest cost wins), instead of stopping at the first converged fit that the residuals accept or
+// at two that agree.
+ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas, LinearStart* extra,
+                   const std::vector<VecP>& full_starts = {}, bool every_start = false) {
   ModelFit out;
   out.layout = L;
   Context c = make_context(p, L, meas);
-  std::vector<VecP> starts = std::move(full_starts);
-  const auto add = [&](const Vec3& pos, const Vec3& vel, std::optional<double> H) {
-    starts.push_back(make_theta(c, pos, vel, H));
-  };
-  if (L.cues.ground) {
-    if (const auto g = ground_start(c)) add(g->first, Vec3::Zero(), g->second);
-  }
-  if (L.cues.prior) {
-    if (const auto x = prior_start(c)) add(*x, Vec3::Zero(), c.prior_mean);
-  }
-  if (const auto x = nearest_to_rays(p)) add(*x, Vec3::Zero(), std::nullopt);
-  for (const VecP& s6 : extra_starts_pv) {
-    Vec3 v = s6.tail<3>();
-    if (L.motion == Motion::kGroundVelocity) v.z() = 0;
-    add(s6.head<3>(), v, std::nullopt);
-  }
-  // A range sweep along the last centre ray: the start of last resort.
+  // The starts in the order tried, each made when the loop gets to it (most fits stop at the
+  // first or second): the full states given, the ground's, the prior's, the point nearest the
+  // rays, the extra ones, and a range sweep along the last centre ray, the start of last resort.
   const Observation& last = p.obs.back();
-  for (double r : {3.0, 10.0, 30.0, 100.0}) add(last.camera_position() + r * last.b_world(), Vec3::Zero(), std::nullopt);
+  constexpr std::array<double, 4> kSweep{3.0, 10.0, 30.0, 100.0};
+  const std::vector<VecP>* extra_starts = nullptr;
+  int stage = 0;
+  std::size_t k = 0;
+  const auto next_start = [&]() -> std::optional<VecP> {
+    for (;; ++stage, k = 0) {
+      switch (stage) {
+        case 0:
+          if (k < full_starts.size()) return full_starts[k++];
+          break;
+        case 1:
+          if (k++ == 0 && L.cues.ground) {
+            if (const auto g = ground_start(c)) return make_theta(c, g->first, Vec3::Zero(), g->second);
+          }
+          break;
+        case 2:
+          if (k++ == 0 && L.cues.prior) {
+            if (const auto x = prior_start(c)) return make_theta(c, *x, Vec3::Zero(), c.prior_mean);
+          }
+          break;
+        case 3:
+          if (k++ == 0) {
+            if (const auto x = nearest_to_rays(p)) return make_theta(c, *x, Vec3::Zero(), std::nullopt);
+          }
+          break;
+        case 4:
+          if (!extra_starts) {
+            static const std::vector<VecP> kNone;
+            extra_starts = extra ? &extra->get() : &kNone;
+          }
+          if (k < extra_starts->size()) {
+            const VecP& s6 = (*extra_starts)[k++];
+            Vec3 v = s6.tail<3>();
+            if (L.motion == Motion::kGroundVelocity) v.z() = 0;
+            return make_theta(c, s6.head<3>(), v, std::nullopt);
+          }
+          break;
+        case 5:
+          if (k < kSweep.size()) {
+            return make_theta(c, last.camera_position() + kSweep[k++] * last.b_world(), Vec3::Zero(), std::nullopt);
+          }
+          break;
+        default: return std::nullopt;
+      }
+    }
+  };
 
   std::optional<Fit> best;
-  for (const VecP& s : starts) {
-    Fit f = run_lm(c, s);
+  while (const std::optional<VecP> s = next_start()) {
+    Fit f = run_lm(c, *s);
     if (!f.valid) continue;
     // The row variances depend on the state: refit once with them taken at the optimum, unless
     // they hardly moved there.
@@ -978,8 +1032,8 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     if (evaluate(c, out.th, &t, true, &frozen)) out.terms = std::move(t);
   }
   double rc = 0;
-  if (const auto inv = scaled_inverse(out.terms.H, &rc)) out.cov = *inv;
-  if (out.cov.size() == 0 || rc < p.options->min_rcond) {
+  if (const auto inv = scaled_inverse_above(out.terms.H, p.options->min_rcond, &rc)) out.cov = *inv;
+  if (out.cov.size() == 0) {
     out.status = Status::kUnobservable;
     out.message = fmt::format("the {} model's information matrix is singular (reciprocal condition {:.1e})",
                               motion_name(L.motion), rc);
@@ -1056,8 +1110,8 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   MatP info = t.H;
   for (int k = 0; k < moving.nv(); ++k) info(3 + k, 3 + k) += 1 / (sv * sv);
   double rc = 0;
-  const auto inv = scaled_inverse(info, &rc);
-  if (!inv || rc < p.options->min_rcond) return false;
+  const auto inv = scaled_inverse_above(info, p.options->min_rcond, &rc);
+  if (!inv) return false;
   st->motion_cov = *inv;
   st->motion_layout = moving;
   return true;
@@ -1408,9 +1462,9 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
 
 namespace {
 Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                    const std::vector<VecP>& extra);
+                    LinearStart& extra);
 Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                         const std::vector<VecP>& extra);
+                         LinearStart& extra);
 bool rejected(const Estimate& e, const EstimateOptions& opt);
 // The shortest recent window the manoeuvre test tries, frames.
 constexpr std::size_t kMinWindowFrames = 8;
@@ -1446,20 +1500,19 @@ Estimate solve_upright(Method method, const Problem& p) {
     return fail(Status::kInsufficient, "ground needs the camera's height above the ground: an agl_m telemetry "
                                        "column or --agl-m");
   }
-  Solution lin = solve_linear(p);
-  std::vector<VecP> extra;
-  if (lin.status == Status::kOk) extra.push_back(lin.s);
+  LinearStart extra(p);
 
   const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
   Cues bearing_angle = avail;
   bearing_angle.ground = false;
   switch (method) {
-    case Method::kStatic: return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, {}), meas, name, avail, boxes);
+    case Method::kStatic:
+      return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, nullptr), meas, name, avail, boxes);
     case Method::kBearingAngle:
-      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, extra), meas, name,
+      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, &extra), meas, name,
                          bearing_angle, boxes);
     case Method::kGround:
-      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), meas, name, avail, boxes);
+      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, &extra), meas, name, avail, boxes);
     default: break;
   }
   Estimate e = auto_with_retry(p, meas, avail, boxes, extra);
@@ -1477,8 +1530,7 @@ Estimate solve_upright(Method method, const Problem& p) {
     const std::vector<Measured> wmeas(meas.end() - static_cast<std::ptrdiff_t>(m), meas.end());
     bool wboxes = false, wagl = false;
     const Cues wavail = available_cues(w, wmeas, &wboxes, &wagl);
-    std::vector<VecP> wextra;
-    if (const Solution wl = solve_linear(w); wl.status == Status::kOk) wextra.push_back(wl.s);
+    LinearStart wextra(w);
     Estimate ew = auto_with_retry(w, wmeas, wavail, wboxes, wextra);
     if (ew.ok() && ew.fit && !rejected(ew, opt)) {
       ew.message += fmt::format("; {}: a manoeuvre, and the last {} pass (p = {:.2g})", all, m, ew.fit->p_value);
@@ -1499,7 +1551,7 @@ bool rejected(const Estimate& e, const EstimateOptions& opt) {
 
 // auto, then the robust refit of a fit its residuals reject.
 Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                         const std::vector<VecP>& extra) {
+                         LinearStart& extra) {
   const EstimateOptions& opt = *p.options;
   Estimate e = solve_auto(p, meas, avail, boxes, extra);
   // A plain fit its residuals reject may be one with outliers (a false box, a mis-association):
@@ -1539,16 +1591,16 @@ namespace {
 
 // auto: the static model unless the data reject it in favour of the moving one.
 Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                    const std::vector<VecP>& extra) {
+                    LinearStart& extra) {
   const EstimateOptions& opt = *p.options;
   const std::string_view name = to_string(Method::kAuto);
   const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
-  const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, {});
+  const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, nullptr);
   // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
   std::vector<VecP> from_static;
   if (st.status == Status::kOk) from_static.push_back(embed(st, layout(moving, avail)));
-  ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
+  ModelFit mv = fit_model(p, layout(moving, avail), meas, &extra, from_static);
   ModelFit st_shown = st;
   if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
   bool keep_static = st.status == Status::kOk;
@@ -1583,7 +1635,7 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
       std::vector<std::array<double, 3>> frozen;
       double rc = 0;
       if (evaluate(c, at_cv, &t, false, &frozen)) {
-        if (const auto inv = scaled_inverse(t.H, &rc); inv && rc >= opt.min_rcond) score = t.g.dot(*inv * t.g) / scale2;
+        if (const auto inv = scaled_inverse_above(t.H, opt.min_rcond, &rc)) score = t.g.dot(*inv * t.g) / scale2;
       }
     }
     // A constant-velocity answer that cannot range the target (the turn taken for a walk far
@@ -1602,15 +1654,15 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
       // And the static solution walking at the linear solution's velocity, turning either way:
       // where the constant-velocity solution is far off (unranged above all), the turning one
       // is not near it. Every start is tried (the likelihood in w has more than one minimum).
-      if (st.status == Status::kOk && !extra.empty()) {
+      if (st.status == Status::kOk && !extra.get().empty()) {
         for (const double w : {kTurnStart, -kTurnStart}) {
           VecP t = embed(st, turn);
-          t.segment<2>(3) = extra.front().segment<2>(3);
+          t.segment<2>(3) = extra.get().front().segment<2>(3);
           t(turn.iW()) = w;
           starts.push_back(t);
         }
       }
-      ModelFit ct = fit_model(p, turn, meas, extra, starts, true);
+      ModelFit ct = fit_model(p, turn, meas, &extra, starts, true);
       if (ct.status == Status::kOk) {
         const double lr = std::max(0.0, mv.terms.chi2 - ct.terms.chi2) / scale2;
         const double p_lr = chi2_upper_tail(lr, 1);
