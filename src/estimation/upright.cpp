@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <numbers>
 #include <optional>
+#include <span>
 
 #include "flyloc/core/check.hpp"
 #include "flyloc/estimation/metrics.hpp"
@@ -227,7 +228,7 @@ struct RawRows {
 struct Context {
   const Problem* p = nullptr;
   Layout layout;
-  std::vector<Measured> meas;
+  std::span<const Measured> meas;  // the caller's, which outlive the context
   std::vector<FrameGeometry> frames;
   double ground_z = 0;      // the ground's height, m
   double ground_sigma = 1;  // of the ground's height under the cameras, m (the agl's own)
@@ -260,6 +261,16 @@ inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23R* J) {
   *xy = {x, y};
   J->row(0) = iz * (Rt.row(0) - x * Rt.row(2));
   J->row(1) = iz * (Rt.row(1) - y * Rt.row(2));
+  return true;
+}
+// One coordinate of project (R: 0 for x, 1 for y) and its row of d(x, y)/d q, where the other is
+// not needed (a box's centre gives x, its top and bottom y): the same test and arithmetic.
+template <int R>
+inline bool project_one(const Mat3& Rt, const Vec3& qc, double* v, Eigen::RowVector3d* J) {
+  if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
+  const double iz = 1 / qc.z();
+  *v = qc(R) * iz;
+  *J = iz * (Rt.row(R) - *v * Rt.row(2));
   return true;
 }
 
@@ -471,26 +482,30 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       const Vec3 q = (turning ? Vec3(pos + raw.turned[i].d) : Vec3(pos + fg.tau * vel)) - eps * fg.arm;
       const Mat3& Rt = fg.Rt;
       const Vec3 qc = Rt * (q - p.obs[i].camera_position());
-      Vec2 xy;
-      Mat23R Jc;
-      if (!project(Rt, qc, &xy, &Jc)) return false;
       // Whitened below, once their camera-noise share is known.
       std::array<RawRow, 3>& rr = raw.rows[i];
       int k = 0;
-      rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
       if (size && m.edges) {
-        Vec2 xt, xb;
-        Mat23R Jt, Jb;
+        double x = 0, yt = 0, yb = 0;
+        Eigen::RowVector3d Jx, Jt, Jb;
         const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
-        if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
-        const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
+        if (!project_one<0>(Rt, qc, &x, &Jx) || !project_one<1>(Rt, qc + up_c, &yt, &Jt) ||
+            !project_one<1>(Rt, qc - up_c, &yb, &Jb)) {
+          return false;
+        }
+        rr[k++] = {x - m.center.x(), Jx, 0.0, kBearings};
+        const double rt = yt - m.top, rb = yb - m.bottom;
         // The top is 1/2 H above the centre, the bottom 1/2 H below.
-        const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
+        const double ht = 0.5 * Jt(2), hb = -0.5 * Jb(2);
         // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
         const double h = std::sqrt(0.5);
-        rr[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
-        rr[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
+        rr[k++] = {h * (rt + rb), h * (Jt + Jb), h * (ht + hb), kBearings};
+        rr[k++] = {h * (rb - rt), h * (Jb - Jt), h * (hb - ht), kSize};
       } else {
+        Vec2 xy;
+        Mat23R Jc;
+        if (!project(Rt, qc, &xy, &Jc)) return false;
+        rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
         rr[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
       }
       raw.count[i] = k;
@@ -590,6 +605,24 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   t->pending = st.id;
   if (normal) complete_terms(c, th, t);
   return true;
+}
+
+// The per-cue information of the latest evaluation, made at th without it (its rows still on the
+// row stack), summed as evaluate sums it: row by row, then the pseudo-rows.
+void stack_info(const Context& c, const VecP& th, Terms* t) {
+  FLYLOC_CHECK(t->pending == row_stack().id && c.raw.valid && same_state(c.raw.th, th),
+               "the row stack holds another evaluation's rows");
+  const Eigen::MatrixXd& Jw = row_stack().J;
+  const int n = c.layout.n();
+  t->info.assign(kCueCount, MatP::Zero(n, n));
+  Eigen::Index stacked = 0;
+  for (std::size_t i = 0; i < c.raw.count.size(); ++i) {
+    for (int r = 0; r < c.raw.count[i]; ++r, ++stacked) {
+      const auto Jn = Jw.row(stacked).head(n);
+      t->info[c.raw.rows[i][r].cue].noalias() += Jn.transpose() * Jn;
+    }
+  }
+  pseudo_rows(c, th, [&](double, const RowP& J, Cue cu) { t->info[cu].noalias() += J.transpose() * J; });
 }
 
 struct Fit {
@@ -1023,7 +1056,12 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   out.th = best->th;
   out.terms = best->terms;
   out.iterations = best->iterations;
-  {
+  if (out.terms.pending != 0 && out.terms.pending == row_stack().id) {
+    // The best fit was settled last: its rows, still on the stack, are those the evaluation below
+    // would make.
+    stack_info(c, out.th, &out.terms);
+    complete_terms(c, out.th, &out.terms);
+  } else {
     // The same terms with the per-cue information: the row sigmas taken at the optimum and the
     // weights it was settled with, as settle did.
     c.weights = out.weights;
@@ -1193,11 +1231,9 @@ Vec3 camera_velocity(const Problem& p) {
 // state with the range pinned at r, in units of the noise scale. The start is the optimum moved
 // along the scale family of §11.12, which every cue but the ground and the size prior leaves
 // invariant. nullopt: no start in front of every camera.
-std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas,
-                                   double r, double inflate) {
+// c: the context of m's layout with its speed prior, shared by the profile's points.
+std::optional<double> profile_rise(const Problem& p, const ModelFit& m, Context& c, double r, double inflate) {
   const Layout& L = m.layout;
-  Context c = make_context(p, L, meas);
-  c.speed_prior = m.speed_prior;
   const Vec3 c0 = p.ref.camera_position;
   const double s = r / (m.th.head<3>() - c0).norm();
   VecP th = m.th;
@@ -1230,6 +1266,8 @@ struct RangeProfile {
 RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas, double r0,
                            double sigma_q, double inflate) {
   RangeProfile out;
+  Context c = make_context(p, m.layout, meas);
+  c.speed_prior = m.speed_prior;
   out.sigma = sigma_q;
   out.lo = r0 - sigma_q;
   out.hi = r0 + sigma_q;
@@ -1240,7 +1278,7 @@ RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vecto
     for (int k = 0;; ++k) {
       const bool floor = side < 0 && delta >= (1 - kProfileFloor) * r0;
       if (floor) delta = (1 - kProfileFloor) * r0;
-      const auto rise = profile_rise(p, m, meas, r0 + side * delta, inflate);
+      const auto rise = profile_rise(p, m, c, r0 + side * delta, inflate);
       if (!rise) {
         // No fit in front of every camera there: the likelihood ends within delta.
         if (side > 0) out.determined = false;
