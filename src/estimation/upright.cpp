@@ -529,6 +529,10 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     st.inv_sd = st.inv_sd.sqrt().inverse();
   }
   if (freeze && freeze->size() != frames) freeze->resize(frames);
+  // The stack's columns, written through their pointers (an Eigen row of a column-major block
+  // costs several times the stores).
+  std::array<double*, kMaxParams> col{};
+  for (int a = 0; a < n; ++a) col[a] = Jw.col(a).data();
   Eigen::Index stacked = 0;
   for (std::size_t i = 0; i < frames; ++i) {
     const double tau = c.frames[i].tau;
@@ -564,27 +568,27 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       // d row / d theta (q: position + tau velocity + alpha H up - eps arm), times sqrt(weight),
       // written into the stack directly.
       const Eigen::RowVector3d j = sw * rows[r].dq;
-      auto J = Jw.row(stacked);
-      J.head(n).setZero();
-      J.head<3>() = j;
+      const Eigen::Index at = stacked;
+      for (int a = 3; a < n; ++a) col[a][at] = 0;
+      for (int a = 0; a < 3; ++a) col[a][at] = j(a);
       if (turning) [[unlikely]] {
         // dq/dv_xy = D and dq/dw = dD/dw v_xy, with their share of q_z on the tilted plane.
         const double jx = j(0) + slope.x() * j(2), jy = j(1) + slope.y() * j(2);
-        J(3) = jx * tm.S + jy * tm.C;
-        J(4) = -jx * tm.C + jy * tm.S;
-        J(iW) = jx * d_dw.x() + jy * d_dw.y();
-        for (int v = 0; tilted && v < 2; ++v) J(iS + v) = d(v) * j(2);
+        col[3][at] = jx * tm.S + jy * tm.C;
+        col[4][at] = -jx * tm.C + jy * tm.S;
+        col[iW][at] = jx * d_dw.x() + jy * d_dw.y();
+        for (int v = 0; tilted && v < 2; ++v) col[iS + v][at] = d(v) * j(2);
       } else {
-        for (int v = 0; v < nv; ++v) J(3 + v) = tau * j(v);
+        for (int v = 0; v < nv; ++v) col[3 + v][at] = tau * j(v);
         if (tilted) {
           for (int v = 0; v < 2; ++v) {
-            J(3 + v) += tau * slope(v) * j(2);
-            J(iS + v) = tau * vel(v) * j(2);
+            col[3 + v][at] += tau * slope(v) * j(2);
+            col[iS + v][at] = tau * vel(v) * j(2);
           }
         }
       }
-      if (size) J(iH) = sw * rows[r].dH;
-      if (scale) J(iE) = -j.dot(arm);
+      if (size) col[iH][at] = sw * rows[r].dH;
+      if (scale) col[iE][at] = -j.dot(arm);
       if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * rows[r].dq;
       rw(stacked) = sw * rows[r].r;
       if (with_info) {
