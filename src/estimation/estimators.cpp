@@ -326,8 +326,9 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     p.ref = reference_at(p.obs.back());
   }
 
-  p.prep = detail::prepare(p.obs);
+  // (The upright methods prepare the frames only where they need the linear solution.)
   if (upright(method)) return detail::solve_upright(method, p);
+  p.prep = detail::prepare(p.obs);
   // Paper sec. 3.4: a camera at constant velocity sees a moving target's whole family of scaled
   // trajectories C(t) + k (P(t) - C(t)) identically, whatever the data (docs/math.md §8.1).
   if (method != Method::kStereo && constant_camera_velocity(p.obs, 1e-9)) {

@@ -11,7 +11,7 @@ namespace flyloc::detail {
 
 struct Problem {
   std::vector<Observation> obs;  ///< the frames the method uses, sorted by time
-  std::vector<Prepared> prep;    ///< prepare(obs)
+  std::vector<Prepared> prep;    ///< prepare(obs); empty for the upright methods until they need it
   ReferenceFrame ref;            ///< where the state is reported
   const EstimateOptions* options = nullptr;
 };

@@ -884,14 +884,23 @@ VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optiona
 }
 
 // The linear solution's state, a start for the moving fits: solved when a fit first gets to it
-// (most stop at an earlier start).
+// (most stop at an earlier start), with the frames prepared then where p has not.
 class LinearStart {
  public:
   explicit LinearStart(const Problem& p) : p_(&p) {}
   const std::vector<VecP>& get() {
     if (!solved_) {
       solved_ = true;
-      if (const Solution lin = solve_linear(*p_); lin.status == Status::kOk) starts_.push_back(lin.s);
+      const auto solve = [&](const Problem& q) {
+        if (const Solution lin = solve_linear(q); lin.status == Status::kOk) starts_.push_back(lin.s);
+      };
+      if (p_->prep.size() == p_->obs.size()) {
+        solve(*p_);
+      } else {
+        Problem q = *p_;
+        q.prep = prepare(q.obs);
+        solve(q);
+      }
     }
     return starts_;
   }
@@ -1568,7 +1577,7 @@ Estimate solve_upright(Method method, const Problem& p) {
   for (std::size_t m = p.obs.size() / 2; m >= kMinWindowFrames; m /= 2) {
     Problem w = p;
     w.obs.assign(p.obs.end() - static_cast<std::ptrdiff_t>(m), p.obs.end());
-    w.prep = prepare(w.obs);
+    w.prep.clear();
     const std::vector<Measured> wmeas(meas.end() - static_cast<std::ptrdiff_t>(m), meas.end());
     bool wboxes = false, wagl = false;
     const Cues wavail = available_cues(w, wmeas, &wboxes, &wagl);
