@@ -13,6 +13,7 @@
 #include <fmt/format.h>
 #include <numbers>
 #include <optional>
+#include <span>
 
 #include "flyloc/core/check.hpp"
 #include "flyloc/estimation/metrics.hpp"
@@ -227,7 +228,7 @@ struct RawRows {
 struct Context {
   const Problem* p = nullptr;
   Layout layout;
-  std::vector<Measured> meas;
+  std::span<const Measured> meas;  // the caller's, which outlive the context
   std::vector<FrameGeometry> frames;
   double ground_z = 0;      // the ground's height, m
   double ground_sigma = 1;  // of the ground's height under the cameras, m (the agl's own)
@@ -260,6 +261,16 @@ inline bool project(const Mat3& Rt, const Vec3& qc, Vec2* xy, Mat23R* J) {
   *xy = {x, y};
   J->row(0) = iz * (Rt.row(0) - x * Rt.row(2));
   J->row(1) = iz * (Rt.row(1) - y * Rt.row(2));
+  return true;
+}
+// One coordinate of project (R: 0 for x, 1 for y) and its row of d(x, y)/d q, where the other is
+// not needed (a box's centre gives x, its top and bottom y): the same test and arithmetic.
+template <int R>
+inline bool project_one(const Mat3& Rt, const Vec3& qc, double* v, Eigen::RowVector3d* J) {
+  if (!(qc.z() > 0) || !(qc.z() * qc.z() > 1e-18 * qc.squaredNorm())) return false;
+  const double iz = 1 / qc.z();
+  *v = qc(R) * iz;
+  *J = iz * (Rt.row(R) - *v * Rt.row(2));
   return true;
 }
 
@@ -471,26 +482,30 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       const Vec3 q = (turning ? Vec3(pos + raw.turned[i].d) : Vec3(pos + fg.tau * vel)) - eps * fg.arm;
       const Mat3& Rt = fg.Rt;
       const Vec3 qc = Rt * (q - p.obs[i].camera_position());
-      Vec2 xy;
-      Mat23R Jc;
-      if (!project(Rt, qc, &xy, &Jc)) return false;
       // Whitened below, once their camera-noise share is known.
       std::array<RawRow, 3>& rr = raw.rows[i];
       int k = 0;
-      rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
       if (size && m.edges) {
-        Vec2 xt, xb;
-        Mat23R Jt, Jb;
+        double x = 0, yt = 0, yb = 0;
+        Eigen::RowVector3d Jx, Jt, Jb;
         const Vec3 up_c = Hh * Rt.col(2);  // R^T (H/2 up)
-        if (!project(Rt, qc + up_c, &xt, &Jt) || !project(Rt, qc - up_c, &xb, &Jb)) return false;
-        const double rt = xt.y() - m.top, rb = xb.y() - m.bottom;
+        if (!project_one<0>(Rt, qc, &x, &Jx) || !project_one<1>(Rt, qc + up_c, &yt, &Jt) ||
+            !project_one<1>(Rt, qc - up_c, &yb, &Jb)) {
+          return false;
+        }
+        rr[k++] = {x - m.center.x(), Jx, 0.0, kBearings};
+        const double rt = yt - m.top, rb = yb - m.bottom;
         // The top is 1/2 H above the centre, the bottom 1/2 H below.
-        const double ht = 0.5 * Jt(1, 2), hb = -0.5 * Jb(1, 2);
+        const double ht = 0.5 * Jt(2), hb = -0.5 * Jb(2);
         // The orthonormal mix of top and bottom: their mean is a bearing, their difference the size.
         const double h = std::sqrt(0.5);
-        rr[k++] = {h * (rt + rb), h * (Jt.row(1) + Jb.row(1)), h * (ht + hb), kBearings};
-        rr[k++] = {h * (rb - rt), h * (Jb.row(1) - Jt.row(1)), h * (hb - ht), kSize};
+        rr[k++] = {h * (rt + rb), h * (Jt + Jb), h * (ht + hb), kBearings};
+        rr[k++] = {h * (rb - rt), h * (Jb - Jt), h * (hb - ht), kSize};
       } else {
+        Vec2 xy;
+        Mat23R Jc;
+        if (!project(Rt, qc, &xy, &Jc)) return false;
+        rr[k++] = {xy.x() - m.center.x(), Jc.row(0), 0.0, kBearings};
         rr[k++] = {xy.y() - m.center.y(), Jc.row(1), 0.0, kBearings};
       }
       raw.count[i] = k;
@@ -514,6 +529,10 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
     st.inv_sd = st.inv_sd.sqrt().inverse();
   }
   if (freeze && freeze->size() != frames) freeze->resize(frames);
+  // The stack's columns, written through their pointers (an Eigen row of a column-major block
+  // costs several times the stores).
+  std::array<double*, kMaxParams> col{};
+  for (int a = 0; a < n; ++a) col[a] = Jw.col(a).data();
   Eigen::Index stacked = 0;
   for (std::size_t i = 0; i < frames; ++i) {
     const double tau = c.frames[i].tau;
@@ -549,27 +568,27 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
       // d row / d theta (q: position + tau velocity + alpha H up - eps arm), times sqrt(weight),
       // written into the stack directly.
       const Eigen::RowVector3d j = sw * rows[r].dq;
-      auto J = Jw.row(stacked);
-      J.head(n).setZero();
-      J.head<3>() = j;
+      const Eigen::Index at = stacked;
+      for (int a = 3; a < n; ++a) col[a][at] = 0;
+      for (int a = 0; a < 3; ++a) col[a][at] = j(a);
       if (turning) [[unlikely]] {
         // dq/dv_xy = D and dq/dw = dD/dw v_xy, with their share of q_z on the tilted plane.
         const double jx = j(0) + slope.x() * j(2), jy = j(1) + slope.y() * j(2);
-        J(3) = jx * tm.S + jy * tm.C;
-        J(4) = -jx * tm.C + jy * tm.S;
-        J(iW) = jx * d_dw.x() + jy * d_dw.y();
-        for (int v = 0; tilted && v < 2; ++v) J(iS + v) = d(v) * j(2);
+        col[3][at] = jx * tm.S + jy * tm.C;
+        col[4][at] = -jx * tm.C + jy * tm.S;
+        col[iW][at] = jx * d_dw.x() + jy * d_dw.y();
+        for (int v = 0; tilted && v < 2; ++v) col[iS + v][at] = d(v) * j(2);
       } else {
-        for (int v = 0; v < nv; ++v) J(3 + v) = tau * j(v);
+        for (int v = 0; v < nv; ++v) col[3 + v][at] = tau * j(v);
         if (tilted) {
           for (int v = 0; v < 2; ++v) {
-            J(3 + v) += tau * slope(v) * j(2);
-            J(iS + v) = tau * vel(v) * j(2);
+            col[3 + v][at] += tau * slope(v) * j(2);
+            col[iS + v][at] = tau * vel(v) * j(2);
           }
         }
       }
-      if (size) J(iH) = sw * rows[r].dH;
-      if (scale) J(iE) = -j.dot(arm);
+      if (size) col[iH][at] = sw * rows[r].dH;
+      if (scale) col[iE][at] = -j.dot(arm);
       if (accel) Aw.row(stacked) = (sw * 0.5 * tau * tau) * rows[r].dq;
       rw(stacked) = sw * rows[r].r;
       if (with_info) {
@@ -590,6 +609,24 @@ bool evaluate(const Context& c, const VecP& th, Terms* t, bool with_info,
   t->pending = st.id;
   if (normal) complete_terms(c, th, t);
   return true;
+}
+
+// The per-cue information of the latest evaluation, made at th without it (its rows still on the
+// row stack), summed as evaluate sums it: row by row, then the pseudo-rows.
+void stack_info(const Context& c, const VecP& th, Terms* t) {
+  FLYLOC_CHECK(t->pending == row_stack().id && c.raw.valid && same_state(c.raw.th, th),
+               "the row stack holds another evaluation's rows");
+  const Eigen::MatrixXd& Jw = row_stack().J;
+  const int n = c.layout.n();
+  t->info.assign(kCueCount, MatP::Zero(n, n));
+  Eigen::Index stacked = 0;
+  for (std::size_t i = 0; i < c.raw.count.size(); ++i) {
+    for (int r = 0; r < c.raw.count[i]; ++r, ++stacked) {
+      const auto Jn = Jw.row(stacked).head(n);
+      t->info[c.raw.rows[i][r].cue].noalias() += Jn.transpose() * Jn;
+    }
+  }
+  pseudo_rows(c, th, [&](double, const RowP& J, Cue cu) { t->info[cu].noalias() += J.transpose() * J; });
 }
 
 struct Fit {
@@ -619,7 +656,8 @@ constexpr double kProfileDecrement = 1e-6;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
 // at_start: the terms at start with the row sigmas already taken there (c.row_inv_sd) and unit
-// weights, which spares the first evaluation.
+// weights, which spares the first evaluation (their H and g may be pending, the row stack holding
+// their rows).
 Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Fit f;
   const EstimateOptions& opt = *c.p->options;
@@ -632,6 +670,7 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
   Terms t;
   if (at_start) {
     t = *at_start;
+    complete_terms(c, th, &t);
   } else {
     std::vector<std::array<double, 3>> frozen;
     if (!evaluate(c, th, &t, false, &frozen)) return f;
@@ -741,12 +780,13 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
 
 // The terms at a fit's optimum with the row variances taken there: a solve holds them at its
 // start, and a cost compared across starts (or with a profile point) must not depend on where
-// that was (without the per-cue information: only the best start's is needed, fit_model).
+// that was (without the per-cue information: only the best start's is needed, fit_model). H and g
+// are left to complete_terms: only a solve started from here needs them.
 // Returns the largest relative change of a row's sigma from the solve's (infinite: no evaluation).
 double settle(Context& c, Fit* f) {
   Terms t;
   std::vector<std::array<double, 3>> frozen;
-  if (!evaluate(c, f->th, &t, false, &frozen)) return std::numeric_limits<double>::infinity();
+  if (!evaluate(c, f->th, &t, false, &frozen, nullptr, false)) return std::numeric_limits<double>::infinity();
   double change = 0;
   if (c.row_inv_sd.size() != frozen.size()) change = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < frozen.size() && std::isfinite(change); ++i) {
@@ -843,6 +883,34 @@ VecP make_theta(const Context& c, const Vec3& pos, const Vec3& vel, std::optiona
   return th;
 }
 
+// The linear solution's state, a start for the moving fits: solved when a fit first gets to it
+// (most stop at an earlier start), with the frames prepared then where p has not.
+class LinearStart {
+ public:
+  explicit LinearStart(const Problem& p) : p_(&p) {}
+  const std::vector<VecP>& get() {
+    if (!solved_) {
+      solved_ = true;
+      const auto solve = [&](const Problem& q) {
+        if (const Solution lin = solve_linear(q); lin.status == Status::kOk) starts_.push_back(lin.s);
+      };
+      if (p_->prep.size() == p_->obs.size()) {
+        solve(*p_);
+      } else {
+        Problem q = *p_;
+        q.prep = prepare(q.obs);
+        solve(q);
+      }
+    }
+    return starts_;
+  }
+
+ private:
+  const Problem* p_;
+  bool solved_ = false;
+  std::vector<VecP> starts_;
+};
+
 // ---- one model ------------------------------------------------------------------------------
 
 struct ModelFit {
@@ -900,36 +968,68 @@ double chi2_upper_tail(double x, double dof) {
   return boost::math::gamma_q(0.5 * dof, 0.5 * x);
 }
 
-// every_start: try them all (the lowest cost wins), instead of stopping at the first converged
-// fit that the residuals accept or at two that agree.
-ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas,
-                   std::vector<VecP> extra_starts_pv, std::vector<VecP> full_starts = {}, bool every_start = false) {
+// extra: position-velocity starts (the linear solution's), or none. every_start: try them all (the
+// lowest cost wins), instead of stopping at the first converged fit that the residuals accept or
+// at two that agree.
+ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured>& meas, LinearStart* extra,
+                   const std::vector<VecP>& full_starts = {}, bool every_start = false) {
   ModelFit out;
   out.layout = L;
   Context c = make_context(p, L, meas);
-  std::vector<VecP> starts = std::move(full_starts);
-  const auto add = [&](const Vec3& pos, const Vec3& vel, std::optional<double> H) {
-    starts.push_back(make_theta(c, pos, vel, H));
-  };
-  if (L.cues.ground) {
-    if (const auto g = ground_start(c)) add(g->first, Vec3::Zero(), g->second);
-  }
-  if (L.cues.prior) {
-    if (const auto x = prior_start(c)) add(*x, Vec3::Zero(), c.prior_mean);
-  }
-  if (const auto x = nearest_to_rays(p)) add(*x, Vec3::Zero(), std::nullopt);
-  for (const VecP& s6 : extra_starts_pv) {
-    Vec3 v = s6.tail<3>();
-    if (L.motion == Motion::kGroundVelocity) v.z() = 0;
-    add(s6.head<3>(), v, std::nullopt);
-  }
-  // A range sweep along the last centre ray: the start of last resort.
+  // The starts in the order tried, each made when the loop gets to it (most fits stop at the
+  // first or second): the full states given, the ground's, the prior's, the point nearest the
+  // rays, the extra ones, and a range sweep along the last centre ray, the start of last resort.
   const Observation& last = p.obs.back();
-  for (double r : {3.0, 10.0, 30.0, 100.0}) add(last.camera_position() + r * last.b_world(), Vec3::Zero(), std::nullopt);
+  constexpr std::array<double, 4> kSweep{3.0, 10.0, 30.0, 100.0};
+  const std::vector<VecP>* extra_starts = nullptr;
+  int stage = 0;
+  std::size_t k = 0;
+  const auto next_start = [&]() -> std::optional<VecP> {
+    for (;; ++stage, k = 0) {
+      switch (stage) {
+        case 0:
+          if (k < full_starts.size()) return full_starts[k++];
+          break;
+        case 1:
+          if (k++ == 0 && L.cues.ground) {
+            if (const auto g = ground_start(c)) return make_theta(c, g->first, Vec3::Zero(), g->second);
+          }
+          break;
+        case 2:
+          if (k++ == 0 && L.cues.prior) {
+            if (const auto x = prior_start(c)) return make_theta(c, *x, Vec3::Zero(), c.prior_mean);
+          }
+          break;
+        case 3:
+          if (k++ == 0) {
+            if (const auto x = nearest_to_rays(p)) return make_theta(c, *x, Vec3::Zero(), std::nullopt);
+          }
+          break;
+        case 4:
+          if (!extra_starts) {
+            static const std::vector<VecP> kNone;
+            extra_starts = extra ? &extra->get() : &kNone;
+          }
+          if (k < extra_starts->size()) {
+            const VecP& s6 = (*extra_starts)[k++];
+            Vec3 v = s6.tail<3>();
+            if (L.motion == Motion::kGroundVelocity) v.z() = 0;
+            return make_theta(c, s6.head<3>(), v, std::nullopt);
+          }
+          break;
+        case 5:
+          if (k < kSweep.size()) {
+            return make_theta(c, last.camera_position() + kSweep[k++] * last.b_world(), Vec3::Zero(), std::nullopt);
+          }
+          break;
+        default: return std::nullopt;
+      }
+    }
+  };
 
   std::optional<Fit> best;
-  for (const VecP& s : starts) {
-    Fit f = run_lm(c, s);
+  while (const std::optional<VecP> s = next_start()) {
+    Fit f = run_lm(c, *s);
     if (!f.valid) continue;
     // The row variances depend on the state: refit once with them taken at the optimum, unless
     // they hardly moved there.
@@ -969,7 +1069,12 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   out.th = best->th;
   out.terms = best->terms;
   out.iterations = best->iterations;
-  {
+  if (out.terms.pending != 0 && out.terms.pending == row_stack().id) {
+    // The best fit was settled last: its rows, still on the stack, are those the evaluation below
+    // would make.
+    stack_info(c, out.th, &out.terms);
+    complete_terms(c, out.th, &out.terms);
+  } else {
     // The same terms with the per-cue information: the row sigmas taken at the optimum and the
     // weights it was settled with, as settle did.
     c.weights = out.weights;
@@ -978,8 +1083,8 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     if (evaluate(c, out.th, &t, true, &frozen)) out.terms = std::move(t);
   }
   double rc = 0;
-  if (const auto inv = scaled_inverse(out.terms.H, &rc)) out.cov = *inv;
-  if (out.cov.size() == 0 || rc < p.options->min_rcond) {
+  if (const auto inv = scaled_inverse_above(out.terms.H, p.options->min_rcond, &rc)) out.cov = *inv;
+  if (out.cov.size() == 0) {
     out.status = Status::kUnobservable;
     out.message = fmt::format("the {} model's information matrix is singular (reciprocal condition {:.1e})",
                               motion_name(L.motion), rc);
@@ -1057,8 +1162,8 @@ bool undetected_motion(const Problem& p, const Layout& moving, const std::vector
   MatP info = t.H;
   for (int k = 0; k < moving.nv(); ++k) info(3 + k, 3 + k) += 1 / (sv * sv);
   double rc = 0;
-  const auto inv = scaled_inverse(info, &rc);
-  if (!inv || rc < p.options->min_rcond) return false;
+  const auto inv = scaled_inverse_above(info, p.options->min_rcond, &rc);
+  if (!inv) return false;
   st->motion_cov = *inv;
   st->motion_layout = moving;
   return true;
@@ -1140,11 +1245,9 @@ Vec3 camera_velocity(const Problem& p) {
 // state with the range pinned at r, in units of the noise scale. The start is the optimum moved
 // along the scale family of §11.12, which every cue but the ground and the size prior leaves
 // invariant. nullopt: no start in front of every camera.
-std::optional<double> profile_rise(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas,
-                                   double r, double inflate) {
+// c: the context of m's layout with its speed prior, shared by the profile's points.
+std::optional<double> profile_rise(const Problem& p, const ModelFit& m, Context& c, double r, double inflate) {
   const Layout& L = m.layout;
-  Context c = make_context(p, L, meas);
-  c.speed_prior = m.speed_prior;
   const Vec3 c0 = p.ref.camera_position;
   const double s = r / (m.th.head<3>() - c0).norm();
   VecP th = m.th;
@@ -1177,6 +1280,8 @@ struct RangeProfile {
 RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vector<Measured>& meas, double r0,
                            double sigma_q, double inflate) {
   RangeProfile out;
+  Context c = make_context(p, m.layout, meas);
+  c.speed_prior = m.speed_prior;
   out.sigma = sigma_q;
   out.lo = r0 - sigma_q;
   out.hi = r0 + sigma_q;
@@ -1187,7 +1292,7 @@ RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vecto
     for (int k = 0;; ++k) {
       const bool floor = side < 0 && delta >= (1 - kProfileFloor) * r0;
       if (floor) delta = (1 - kProfileFloor) * r0;
-      const auto rise = profile_rise(p, m, meas, r0 + side * delta, inflate);
+      const auto rise = profile_rise(p, m, c, r0 + side * delta, inflate);
       if (!rise) {
         // No fit in front of every camera there: the likelihood ends within delta.
         if (side > 0) out.determined = false;
@@ -1409,9 +1514,9 @@ std::optional<Mat6> upright_crlb(Method method, const Problem& p, const Vec3& po
 
 namespace {
 Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                    const std::vector<VecP>& extra);
+                    LinearStart& extra);
 Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                         const std::vector<VecP>& extra);
+                         LinearStart& extra);
 bool rejected(const Estimate& e, const EstimateOptions& opt);
 // The shortest recent window the manoeuvre test tries, frames.
 constexpr std::size_t kMinWindowFrames = 8;
@@ -1447,20 +1552,19 @@ Estimate solve_upright(Method method, const Problem& p) {
     return fail(Status::kInsufficient, "ground needs the camera's height above the ground: the telemetry's "
                                        "agl_m column, or one agl_m for every frame");
   }
-  Solution lin = solve_linear(p);
-  std::vector<VecP> extra;
-  if (lin.status == Status::kOk) extra.push_back(lin.s);
+  LinearStart extra(p);
 
   const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
   Cues bearing_angle = avail;
   bearing_angle.ground = false;
   switch (method) {
-    case Method::kStatic: return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, {}), meas, name, avail, boxes);
+    case Method::kStatic:
+      return to_estimate(p, fit_model(p, layout(Motion::kStatic, avail), meas, nullptr), meas, name, avail, boxes);
     case Method::kBearingAngle:
-      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, extra), meas, name,
+      return to_estimate(p, fit_model(p, layout(Motion::kConstantVelocity, bearing_angle), meas, &extra), meas, name,
                          bearing_angle, boxes);
     case Method::kGround:
-      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, extra), meas, name, avail, boxes);
+      return to_estimate(p, fit_model(p, layout(Motion::kGroundVelocity, avail), meas, &extra), meas, name, avail, boxes);
     default: break;
   }
   Estimate e = auto_with_retry(p, meas, avail, boxes, extra);
@@ -1474,12 +1578,11 @@ Estimate solve_upright(Method method, const Problem& p) {
   for (std::size_t m = p.obs.size() / 2; m >= kMinWindowFrames; m /= 2) {
     Problem w = p;
     w.obs.assign(p.obs.end() - static_cast<std::ptrdiff_t>(m), p.obs.end());
-    w.prep = prepare(w.obs);
+    w.prep.clear();
     const std::vector<Measured> wmeas(meas.end() - static_cast<std::ptrdiff_t>(m), meas.end());
     bool wboxes = false, wagl = false;
     const Cues wavail = available_cues(w, wmeas, &wboxes, &wagl);
-    std::vector<VecP> wextra;
-    if (const Solution wl = solve_linear(w); wl.status == Status::kOk) wextra.push_back(wl.s);
+    LinearStart wextra(w);
     Estimate ew = auto_with_retry(w, wmeas, wavail, wboxes, wextra);
     if (ew.ok() && ew.fit && !rejected(ew, opt)) {
       ew.message += fmt::format("; {}: a manoeuvre, and the last {} pass (p = {:.2g})", all, m, ew.fit->p_value);
@@ -1500,7 +1603,7 @@ bool rejected(const Estimate& e, const EstimateOptions& opt) {
 
 // auto, then the robust refit of a fit its residuals reject.
 Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                         const std::vector<VecP>& extra) {
+                         LinearStart& extra) {
   const EstimateOptions& opt = *p.options;
   Estimate e = solve_auto(p, meas, avail, boxes, extra);
   // A plain fit its residuals reject may be one with outliers (a false box, a mis-association):
@@ -1540,16 +1643,16 @@ namespace {
 
 // auto: the static model unless the data reject it in favour of the moving one.
 Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const Cues& avail, bool boxes,
-                    const std::vector<VecP>& extra) {
+                    LinearStart& extra) {
   const EstimateOptions& opt = *p.options;
   const std::string_view name = to_string(Method::kAuto);
   const auto layout = [&](Motion mo, Cues cues) { return make_layout(opt, mo, cues); };
-  const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, {});
+  const ModelFit st = fit_model(p, layout(Motion::kStatic, avail), meas, nullptr);
   // People and vehicles move on the ground: with boxes, the moving model keeps v_z = 0.
   const Motion moving = boxes ? Motion::kGroundVelocity : Motion::kConstantVelocity;
   std::vector<VecP> from_static;
   if (st.status == Status::kOk) from_static.push_back(embed(st, layout(moving, avail)));
-  ModelFit mv = fit_model(p, layout(moving, avail), meas, extra, from_static);
+  ModelFit mv = fit_model(p, layout(moving, avail), meas, &extra, from_static);
   ModelFit st_shown = st;
   if (st.status == Status::kOk) undetected_motion(p, layout(moving, avail), meas, &st_shown);
   bool keep_static = st.status == Status::kOk;
@@ -1584,7 +1687,7 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
       std::vector<std::array<double, 3>> frozen;
       double rc = 0;
       if (evaluate(c, at_cv, &t, false, &frozen)) {
-        if (const auto inv = scaled_inverse(t.H, &rc); inv && rc >= opt.min_rcond) score = t.g.dot(*inv * t.g) / scale2;
+        if (const auto inv = scaled_inverse_above(t.H, opt.min_rcond, &rc)) score = t.g.dot(*inv * t.g) / scale2;
       }
     }
     // A constant-velocity answer that cannot range the target (the turn taken for a walk far
@@ -1603,15 +1706,15 @@ Estimate solve_auto(const Problem& p, const std::vector<Measured>& meas, const C
       // And the static solution walking at the linear solution's velocity, turning either way:
       // where the constant-velocity solution is far off (unranged above all), the turning one
       // is not near it. Every start is tried (the likelihood in w has more than one minimum).
-      if (st.status == Status::kOk && !extra.empty()) {
+      if (st.status == Status::kOk && !extra.get().empty()) {
         for (const double w : {kTurnStart, -kTurnStart}) {
           VecP t = embed(st, turn);
-          t.segment<2>(3) = extra.front().segment<2>(3);
+          t.segment<2>(3) = extra.get().front().segment<2>(3);
           t(turn.iW()) = w;
           starts.push_back(t);
         }
       }
-      ModelFit ct = fit_model(p, turn, meas, extra, starts, true);
+      ModelFit ct = fit_model(p, turn, meas, &extra, starts, true);
       if (ct.status == Status::kOk) {
         const double lr = std::max(0.0, mv.terms.chi2 - ct.terms.chi2) / scale2;
         const double p_lr = chi2_upper_tail(lr, 1);
