@@ -39,6 +39,7 @@ struct MissionArgs {
   std::uint64_t seed = 1;
   bool measurement_level = false;
   int cycles = 3;
+  int burst_frames = 40;
   bool no_advisor = false;
   std::string pattern = "accelerate";
   std::string failsafe = "hold";
@@ -107,6 +108,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
   mission::MissionOptions o;
   o.seed = a.seed;
   o.cycles = a.cycles;
+  o.burst_frames = a.burst_frames;
   o.advisor = !a.no_advisor;
   o.measurement_level = a.measurement_level;
   o.pixel_sigma = a.pixel_sigma;
@@ -124,7 +126,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
   }
   if (a.failsafe != "hold" && a.failsafe != "land") throw InputError("--failsafe", 0, "", "must be hold or land");
   o.failsafe = a.failsafe == "land" ? vehicle::Failsafe::kLand : vehicle::Failsafe::kHold;
-  check_valid(o.validate(), {{"cycles", "--cycles"}, {"pixel_sigma", "--pixel-sigma"}, {"seed", "--seed"}});
+  check_valid(o.validate(), {{"cycles", "--cycles"}, {"burst_frames", "--burst-frames"}, {"pixel_sigma", "--pixel-sigma"}, {"seed", "--seed"}});
   check_output_folder("--out", a.out);
   std::vector<Geodetic> fence;  // read before any connection: a bad file is exit 2 at once
   if (!a.geofence.empty()) fence = io::read_geofence(a.geofence);
@@ -240,6 +242,8 @@ void add_mission(CLI::App& app) {
   c->add_flag("--measurement-level", a->measurement_level,
               "skip the pixels: simulated detections with --pixel-sigma noise at the vehicle's poses");
   c->add_option("--cycles", a->cycles, "localize cycles")->capture_default_str();
+  c->add_option("--burst-frames", a->burst_frames, "frames per burst, 200 ms apart (the paper's 40)")
+      ->capture_default_str();
   c->add_flag("--no-advisor", a->no_advisor, "fly --pattern every cycle instead of the advisor's choice");
   c->add_option("--pattern", a->pattern, "with --no-advisor: accelerate, sine or constant")->capture_default_str();
   c->add_option("--failsafe", a->failsafe, "on link loss (--mavlink: heartbeat loss) or Ctrl-C: hold or land")->capture_default_str();

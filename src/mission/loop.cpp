@@ -10,6 +10,7 @@
 #include "flyloc/core/random.hpp"
 #include "flyloc/detection/make_detector.hpp"
 #include "flyloc/mission/mission.hpp"
+#include "flyloc/mission/worker.hpp"
 #include "flyloc/pipeline/localize.hpp"
 #include "flyloc/pipeline/session.hpp"
 #include "flyloc/render/annotate.hpp"
@@ -65,6 +66,9 @@ class Mission {
       d.kind = "hog";
       d.hog.min_height_px = 60;
       detector_ = detection::make_detector(d);
+      // A burst's frames and its finish() at most: push() never waits, the loop drains it at the
+      // burst's end.
+      if (o.camera_worker || v.real_time()) worker_.emplace(static_cast<std::size_t>(o.burst_frames) + 1);
     }
   }
 
@@ -155,6 +159,7 @@ class Mission {
   bool abort(const std::string& why) {
     event("abort", why);
     (void)v_.hold();
+    if (worker_) worker_->cancel();
     rec_.outcome = Outcome::kAborted;
     rec_.message = why;
     return false;
@@ -163,6 +168,7 @@ class Mission {
   // Stops commanding, applies the failsafe, then only watches the vehicle for a while.
   bool failsafe(const std::string& why) {
     (void)v_.stop(o_.failsafe);
+    if (worker_) worker_->cancel();  // its running frame ends while the vehicle is watched
     event("failsafe", fmt::format("{}: {}", why, o_.failsafe == vehicle::Failsafe::kLand ? "land" : "hold"));
     rec_.outcome = Outcome::kFailsafe;
     rec_.message = why;
@@ -239,7 +245,7 @@ class Mission {
       const int frame = is_frame ? next_frame_++ : 0;
       if (!advance(i < runup_steps ? Phase::kRunup : Phase::kBurst, frame)) return false;
       if (is_frame) {
-        capture(frame, c, i > runup_steps ? &prev_pose : nullptr, prev_pose);
+        capture(frame, i > runup_steps ? &prev_pose : nullptr, prev_pose);
         if (progress_) progress_(fmt::format("cycle {}: burst", k), (i - runup_steps) / steps_per_frame_ + 1,
                                  o_.burst_frames);
       }
@@ -251,6 +257,12 @@ class Mission {
     c.end_time_s = v_.now();
     event("burst_end", fmt::format("cycle {}: frames {}-{}", k, c.first_frame, c.last_frame));
     if (!command(Vec3::Zero(), yaw_toward(state_.p_world, guess_.position_at(state_.time_s)))) return false;
+    if (!o_.measurement_level) {
+      on_camera([this] { burst_record_ = burst_->finish(); });
+      if (!await_camera(k)) return false;
+      c.sample_frames = std::move(burst_samples_);
+      burst_samples_.clear();
+    }
 
     localize(c);
     if (on_cycle_) on_cycle_(c);
@@ -277,8 +289,36 @@ class Mission {
     burst_first_frame_ = c.first_frame;
   }
 
+  // Runs a piece of the camera's work: on the worker when there is one, else here and now.
+  void on_camera(std::function<void()> work) {
+    if (worker_) {
+      worker_->push(std::move(work));
+    } else {
+      work();
+    }
+  }
+
+  // The burst's end: waits until the worker has every frame done. A real-time vehicle hovers
+  // meanwhile (zero setpoints, still yawing at the guess, every control step checked); a
+  // simulated one is simply waited for (its clock stands still), so the record is the one the
+  // synchronous path gives. Rethrows what the worker threw. False when the mission ends.
+  bool await_camera(int k) {
+    if (!worker_) return true;
+    if (v_.real_time() && !worker_->idle()) {
+      const double since = v_.now();
+      while (!worker_->idle()) {
+        if (!advance(Phase::kStabilise)) return false;
+        if (!command(Vec3::Zero(), yaw_toward(state_.p_world, guess_.position_at(state_.time_s)))) return false;
+      }
+      event("frames_done", fmt::format("cycle {}: the burst's frames done {:.1f} s after its end (hovering)", k,
+                                       v_.now() - since));
+    }
+    worker_->wait_idle();
+    return true;
+  }
+
   // Takes frame `frame` at the vehicle's current state: its pose, its truth, its detection or pixels.
-  void capture(int frame, CycleRecord& cycle_record, const Pose3* prev, Pose3& prev_out) {
+  void capture(int frame, const Pose3* prev, Pose3& prev_out) {
     const Pose3 T_world_cam = vehicle::camera_pose(state_, o_.mount);
     const CameraSample sample{frame, state_.time_s, T_world_cam, std::nullopt};
     rec_.telemetry.samples.push_back(sample);
@@ -319,20 +359,28 @@ class Mission {
     }
     view.truth = clutter_path_;
     view.truth.insert(view.truth.end(), rec_.truth.begin(), rec_.truth.end());
-    auto rf = renderer_->render(world_, view, frame);
     const int index = frame - burst_first_frame_;
-    Frame f{index, frame, state_.time_s, std::move(rf.image)};
+    on_camera([this, view = std::move(view), sample, index] { render_into_burst(view, sample, index); });
+  }
+
+  // The camera's side of a frame (on the worker, if any): rendered at the pose the vehicle
+  // reported, then into the burst's session. Touches only the renderer, the detector (through the
+  // session), the session and burst_samples_, which the loop leaves alone until the burst's end.
+  void render_into_burst(const sim::SimulationOutput& view, const CameraSample& sample, int index) {
+    auto rf = renderer_->render(world_, view, sample.frame);
+    Frame f{index, sample.frame, sample.time_s, std::move(rf.image)};
     (void)burst_->push_pose(sample);
     (void)burst_->push_frame(f);
     // The burst's first, middle and last frame for the record.
     for (const int at : {0, o_.burst_frames / 2, o_.burst_frames - 1}) {
-      if (index == at) cycle_record.sample_frames.push_back(f);
+      if (index == at) burst_samples_.push_back(f);
     }
   }
 
   void localize(CycleRecord& c) {
     if (!o_.measurement_level) {
-      c.burst = burst_->finish();
+      c.burst = std::move(burst_record_);
+      burst_record_.reset();
       burst_.reset();
       // The longest confirmed track is the target; one detection per frame.
       if (!c.burst->result.targets.empty()) {
@@ -419,7 +467,10 @@ class Mission {
     return true;
   }
 
-  MissionRecord finish() { return std::move(rec_); }
+  MissionRecord finish() {
+    worker_.reset();  // joined before the record (whose camera the burst's session points at) moves
+    return std::move(rec_);
+  }
 
   vehicle::Vehicle& v_;
   const MissionOptions& o_;
@@ -445,6 +496,10 @@ class Mission {
   int next_frame_ = 1;
   int cycle_ = 0;
   bool limited_ = false;
+  std::optional<RunRecord> burst_record_;  // pixels: the burst's session finished
+  std::vector<Frame> burst_samples_;       // pixels: the burst's sample frames
+  // Last: destroyed (joined) first, before anything its tasks touch.
+  std::optional<SerialWorker> worker_;
 };
 
 }  // namespace

@@ -60,7 +60,7 @@ TEST(MissionCli, FlagsAreCheckedBeforeFlying) {
   Sandbox sb;
   const Outcome help = sb.run({"mission", "--help"});
   ASSERT_EQ(help.code, 0) << help;
-  for (const char* flag : {"--sim", "--mavlink", "--autopilot", "--seed", "--out", "--measurement-level", "--cycles", "--no-advisor", "--pattern",
+  for (const char* flag : {"--sim", "--mavlink", "--autopilot", "--seed", "--out", "--measurement-level", "--cycles", "--burst-frames", "--no-advisor", "--pattern",
                            "--failsafe"}) {
     EXPECT_TRUE(contains(help.out, flag)) << flag;
   }

@@ -382,3 +382,57 @@ TEST(mission_loop, MeasurementLevelMissionFliesThreeCyclesAndLands) {
 
 }  // namespace
 }  // namespace flyloc::mission
+
+namespace flyloc::mission {
+namespace {
+
+// The camera worker (docs/mission.md, "The simulated camera") changes where the frames are
+// rendered and detected, not what comes of them: on the deterministic SimVehicle the record
+// with the worker is the synchronous one, field by field (a short burst keeps it quick).
+TEST(mission_loop, CameraWorkerGivesTheSynchronousRecord) {
+  const auto fly = [](bool worker) {
+    vehicle::SimVehicle sim(north());
+    MissionOptions o;
+    o.seed = 2;
+    o.cycles = 1;
+    o.burst_frames = 16;
+    o.camera_worker = worker;
+    return run_mission(sim, o, paper_world(2));
+  };
+  const MissionRecord a = fly(false), b = fly(true);
+  ASSERT_EQ(a.outcome, Outcome::kCompleted) << a.message;
+  EXPECT_EQ(b.outcome, a.outcome);
+  EXPECT_EQ(b.message, a.message);
+  ASSERT_GT(a.detections.size(), 8U);  // the target was seen: the comparison is not of nothing
+  ASSERT_EQ(b.detections.size(), a.detections.size());
+  for (std::size_t i = 0; i < a.detections.size(); ++i) {
+    EXPECT_EQ(b.detections[i].frame, a.detections[i].frame);
+    EXPECT_EQ(b.detections[i].box.left, a.detections[i].box.left);
+    EXPECT_EQ(b.detections[i].box.top, a.detections[i].box.top);
+    EXPECT_EQ(b.detections[i].box.width, a.detections[i].box.width);
+    EXPECT_EQ(b.detections[i].confidence, a.detections[i].confidence);
+  }
+  ASSERT_EQ(b.log.size(), a.log.size());
+  for (std::size_t i = 0; i < a.log.size(); ++i) EXPECT_EQ(b.log[i].p_world, a.log[i].p_world) << i;
+  ASSERT_EQ(b.events.size(), a.events.size());
+  for (std::size_t i = 0; i < a.events.size(); ++i) EXPECT_EQ(b.events[i].message, a.events[i].message);
+  ASSERT_EQ(b.cycles.size(), 1U);
+  const CycleRecord &ca = a.cycles[0], &cb = b.cycles[0];
+  ASSERT_TRUE(ca.burst && cb.burst);
+  EXPECT_EQ(cb.burst->tracks.size(), ca.burst->tracks.size());
+  ASSERT_EQ(cb.sample_frames.size(), 3U);
+  ASSERT_EQ(ca.sample_frames.size(), 3U);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(cb.sample_frames[i].frame, ca.sample_frames[i].frame);
+    EXPECT_TRUE(cb.sample_frames[i].image.data == ca.sample_frames[i].image.data);
+  }
+  ASSERT_EQ(cb.record.result.targets.size(), ca.record.result.targets.size());
+  ASSERT_FALSE(ca.record.result.targets.empty());
+  const Estimate &ea = ca.record.result.targets[0].estimate, &eb = cb.record.result.targets[0].estimate;
+  EXPECT_EQ(eb.status, ea.status);
+  EXPECT_EQ(eb.state.position, ea.state.position);
+  EXPECT_EQ(eb.state.covariance, ea.state.covariance);
+}
+
+}  // namespace
+}  // namespace flyloc::mission

@@ -90,45 +90,10 @@ class ListeningAutopilot {
   pid_t pid_ = -1;
 };
 
-TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
-  FLYLOC_REQUIRE_NODE_MAVLINK();
-  Sandbox sb;
-  ListeningAutopilot ap(sb.root(), {"--lifetime", "40"});
-  const int port = ap.port();
-  ASSERT_GT(port, 0) << read_text(sb.root() / "ap.stderr");
-  const std::string out = sb.path("m");
-  const auto t0 = std::chrono::steady_clock::now();
-  const Outcome r = sb.run({"mission", "--mavlink", "udpout://127.0.0.1:" + std::to_string(port),
-                            "--measurement-level", "--cycles", "1", "--out", out});
-  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  ASSERT_EQ(r.code, 0) << r;
-  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
-  EXPECT_TRUE(contains(r.out, "sent 1 CAMERA_TRACKING_GEO_STATUS")) << r;
-  EXPECT_LT(wall_s, 35.0);
-  // flyloc's landing ends once the vehicle is below its in-air height; the autopilot touches
-  // down (and logs "landed") a moment later: give it up to 3 s.
-  for (int i = 0; i < 300 && !contains(read_text(sb.root() / "log.jsonl"), "\"landed\""); ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  const std::vector<Json> log = ap.finish();
-
-  // Arm, take off, velocity control, land, in that order.
-  const auto t_of = [&](int id) { const auto c = commands(log, id); return c.empty() ? -1.0 : c.front()["t"].get<double>(); };
-  const double arm = t_of(400), takeoff = t_of(22), mode = t_of(176), land = t_of(21);
-  ASSERT_GT(arm, 0);
-  EXPECT_GT(takeoff, arm);
-  EXPECT_GT(mode, takeoff);
-  EXPECT_GT(land, mode);
-  EXPECT_EQ(commands(log, 400).front()["fields"]["param1"], 1);
-  const auto setpoints = messages(log, "SET_POSITION_TARGET_LOCAL_NED");
-  EXPECT_GT(setpoints.size(), 100U);  // 20 Hz over the burst's 8 s alone: 160
-  bool landed = false;
-  for (const Json& j : log) landed |= j.value("event", "") == "landed";
-  EXPECT_TRUE(landed);
-
-  // The tracking status against the truth at the estimate's reference frame, in the log's own
-  // terms: its lat/lon brought back to metres east and north of home (a tangent plane: over
-  // tens of metres its error is far below a millimetre), within 2 h_acc of the truth.
+// The one CAMERA_TRACKING_GEO_STATUS against the truth at the estimate's reference frame, in the
+// log's own terms: its lat/lon brought back to metres east and north of home (a tangent plane:
+// over tens of metres its error is far below a millimetre), within 2 h_acc of the truth.
+void expect_tracking_status_near_truth(const std::vector<Json>& log, const std::string& out) {
   const auto tracking = messages(log, "CAMERA_TRACKING_GEO_STATUS");
   ASSERT_EQ(tracking.size(), 1U);
   const Json& f = tracking[0]["fields"];
@@ -150,6 +115,91 @@ TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
   const Vec p = vec(t.at("position_m"));
   EXPECT_NEAR(east, p[0], 0.05);
   EXPECT_NEAR(north, p[1], 0.05);
+}
+
+// Waits (up to 3 s) for the autopilot's "landed": flyloc's landing ends once the vehicle is below
+// its in-air height, the autopilot touches down a moment later.
+void wait_for_landed(const fs::path& dir) {
+  for (int i = 0; i < 300 && !contains(read_text(dir / "log.jsonl"), "\"landed\""); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
+  FLYLOC_REQUIRE_NODE_MAVLINK();
+  Sandbox sb;
+  ListeningAutopilot ap(sb.root(), {"--lifetime", "40"});
+  const int port = ap.port();
+  ASSERT_GT(port, 0) << read_text(sb.root() / "ap.stderr");
+  const std::string out = sb.path("m");
+  const auto t0 = std::chrono::steady_clock::now();
+  const Outcome r = sb.run({"mission", "--mavlink", "udpout://127.0.0.1:" + std::to_string(port),
+                            "--measurement-level", "--cycles", "1", "--out", out});
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
+  EXPECT_TRUE(contains(r.out, "sent 1 CAMERA_TRACKING_GEO_STATUS")) << r;
+  EXPECT_LT(wall_s, 35.0);
+  wait_for_landed(sb.root());
+  const std::vector<Json> log = ap.finish();
+
+  // Arm, take off, velocity control, land, in that order.
+  const auto t_of = [&](int id) { const auto c = commands(log, id); return c.empty() ? -1.0 : c.front()["t"].get<double>(); };
+  const double arm = t_of(400), takeoff = t_of(22), mode = t_of(176), land = t_of(21);
+  ASSERT_GT(arm, 0);
+  EXPECT_GT(takeoff, arm);
+  EXPECT_GT(mode, takeoff);
+  EXPECT_GT(land, mode);
+  EXPECT_EQ(commands(log, 400).front()["fields"]["param1"], 1);
+  const auto setpoints = messages(log, "SET_POSITION_TARGET_LOCAL_NED");
+  EXPECT_GT(setpoints.size(), 100U);  // 20 Hz over the burst's 8 s alone: 160
+  bool landed = false;
+  for (const Json& j : log) landed |= j.value("event", "") == "landed";
+  EXPECT_TRUE(landed);
+
+  expect_tracking_status_near_truth(log, out);
+}
+
+// Rendered frames (docs/mission.md, "The simulated camera"): each frame is rendered, detected and
+// tracked on the camera worker while the loop keeps commanding, so the setpoints stream at their
+// 20 Hz (one every 0.05 s) throughout; at the burst's end the loop hovers until the worker is done.
+// The bound is 4 periods, 0.2 s: twice the 10 Hz floor's period and well inside PX4's
+// offboard-loss timeout (COM_OF_LOSS_T, 1 s by default), with room for a loaded 2-core machine
+// to deschedule the loop thread for a period or two behind the worker; the synchronous camera gave
+// gaps of 2 to 3 s here (one frame's render + HOG each). A 20-frame burst keeps the test short.
+TEST(MissionMavlinkNodePeer, RenderedFramesKeepTheSetpointsStreaming) {
+  FLYLOC_REQUIRE_NODE_MAVLINK();
+  Sandbox sb;
+  ListeningAutopilot ap(sb.root(), {"--lifetime", "110"});
+  const int port = ap.port();
+  ASSERT_GT(port, 0) << read_text(sb.root() / "ap.stderr");
+  const std::string out = sb.path("m");
+  const Outcome r = sb.run({"mission", "--mavlink", "udpout://127.0.0.1:" + std::to_string(port), "--cycles", "1",
+                            "--burst-frames", "20", "--out", out});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
+  EXPECT_TRUE(contains(r.out, "sent 1 CAMERA_TRACKING_GEO_STATUS")) << r;
+  wait_for_landed(sb.root());
+  const std::vector<Json> log = ap.finish();
+  bool landed = false;
+  for (const Json& j : log) landed |= j.value("event", "") == "landed";
+  EXPECT_TRUE(landed);
+
+  // The setpoints stream from the first set_velocity to the land command without a gap.
+  const auto setpoints = messages(log, "SET_POSITION_TARGET_LOCAL_NED");
+  ASSERT_GT(setpoints.size(), 80U);  // 20 Hz over the 4 s burst alone
+  double worst = 0, at = 0;
+  for (std::size_t i = 1; i < setpoints.size(); ++i) {
+    const double gap = setpoints[i]["t"].get<double>() - setpoints[i - 1]["t"].get<double>();
+    if (gap > worst) worst = gap, at = setpoints[i - 1]["t"].get<double>();
+  }
+  EXPECT_LE(worst, 0.2) << "a " << worst << " s gap after t = " << at;
+  const auto land = commands(log, 21);
+  ASSERT_FALSE(land.empty());
+  EXPECT_LT(land.front()["t"].get<double>() - setpoints.back()["t"].get<double>(), 0.2);
+  // The frames were worked on by the time the loop localized: detections of the burst's frames.
+  EXPECT_FALSE(read_lines(out + "/detections.txt").empty());
+  expect_tracking_status_near_truth(log, out);
 }
 
 TEST(MissionMavlinkNodePeer, HeartbeatStopEndsInTheFailsafe) {

@@ -93,6 +93,11 @@ struct MissionOptions {
   bool advisor = true;
   /// true: no pixels; detections simulated from the vehicle's poses with pixel_sigma noise.
   bool measurement_level = false;
+  /// Rendered frames: render, detect and track each frame on a worker thread (mission/worker.hpp)
+  /// while the loop keeps commanding; at a burst's end the loop waits for it (hovering where the
+  /// vehicle runs in real time) before it localizes. A real-time vehicle (Vehicle::real_time())
+  /// always gets the worker; this turns it on for a simulated one too. Same record either way.
+  bool camera_worker = false;
   double pixel_sigma = 3.0;  ///< measurement level: the box-centre noise; both: what localize assumes
   std::uint64_t seed = 1;
   double max_mission_time_s = 600;  ///< the target's truth is simulated over this horizon

@@ -148,6 +148,7 @@ class MavlinkVehicle final : public Vehicle {
   CommandResult land() override;
   CommandResult stop(Failsafe failsafe) override;
   [[nodiscard]] bool link_ok() const override { return link_ok_; }
+  [[nodiscard]] bool real_time() const override { return true; }
 
   /// Sends CAMERA_TRACKING_GEO_STATUS for one target (no answer expected). False when not
   /// connected, the link is lost, or the socket did not take it.

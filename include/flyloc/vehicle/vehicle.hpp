@@ -78,6 +78,10 @@ class Vehicle {
 
   /// True while the vehicle's heartbeat arrives (a simulated vehicle: always, unless a test cut it).
   [[nodiscard]] virtual bool link_ok() const = 0;
+
+  /// True when the vehicle's clock runs on its own (a MAVLink autopilot): time spent between
+  /// wait_until calls is flight time without setpoints. False: the clock moves only in wait_until.
+  [[nodiscard]] virtual bool real_time() const { return false; }
 };
 
 }  // namespace flyloc::vehicle
