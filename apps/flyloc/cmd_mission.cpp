@@ -48,13 +48,30 @@ struct MissionArgs {
   std::string home;      // --sim: lat,lon,alt of the take-off point (places --geofence)
 };
 
-// The --geofence polygon in the mission's ENU about home, checked as a fence around take-off.
-std::vector<Vec2> fence_about(const std::vector<Geodetic>& fence, const Geodetic& home, const std::string& file) {
+// The --geofence polygons in the mission's ENU about home, each checked (its rings named as in the
+// file), and the take-off point in the allowed region.
+std::vector<mission::FencePolygon> fence_about(const std::vector<io::GeofencePolygon>& fence, const Geodetic& home,
+                                               const std::string& file) {
   const LocalFrame frame(home);
-  std::vector<Vec2> out;
-  for (const Geodetic& g : fence) out.push_back(frame.to_enu({g.lat_deg, g.lon_deg, home.alt_m}).head<2>());
-  if (const std::string bad = mission::polygon_problem(out); !bad.empty()) {
-    throw InputError(file, 0, "coordinates", bad + fmt::format(" (home {:.7f}, {:.7f})", home.lat_deg, home.lon_deg));
+  const auto ring = [&](const std::vector<Geodetic>& r) {
+    std::vector<Vec2> out;
+    for (const Geodetic& g : r) out.push_back(frame.to_enu({g.lat_deg, g.lon_deg, home.alt_m}).head<2>());
+    return out;
+  };
+  const std::string at_home = fmt::format(" (home {:.7f}, {:.7f})", home.lat_deg, home.lon_deg);
+  std::vector<mission::FencePolygon> out;
+  for (const io::GeofencePolygon& g : fence) {
+    mission::FencePolygon p{ring(g.outer), {}};
+    for (const auto& h : g.holes) p.holes.push_back(ring(h));
+    int r = -1;
+    if (const std::string bad = mission::fence_polygon_problem(p, &r); !bad.empty()) {
+      throw InputError(file, 0, fmt::format("{}[{}]", g.field, r), bad + at_home);
+    }
+    out.push_back(std::move(p));
+  }
+  if (!mission::inside_fence(out, Vec2::Zero())) {
+    throw InputError(file, 0, fence.size() == 1 ? fence.front().field : "",
+                     "must put the take-off point inside the geofence (outside every hole)" + at_home);
   }
   return out;
 }
@@ -128,7 +145,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
   o.failsafe = a.failsafe == "land" ? vehicle::Failsafe::kLand : vehicle::Failsafe::kHold;
   check_valid(o.validate(), {{"cycles", "--cycles"}, {"burst_frames", "--burst-frames"}, {"pixel_sigma", "--pixel-sigma"}, {"seed", "--seed"}});
   check_output_folder("--out", a.out);
-  std::vector<Geodetic> fence;  // read before any connection: a bad file is exit 2 at once
+  std::vector<io::GeofencePolygon> fence;  // read before any connection: a bad file is exit 2 at once
   if (!a.geofence.empty()) fence = io::read_geofence(a.geofence);
   if (mav) reject_if_given(c, "--home", "places the --sim take-off; with --mavlink home is the autopilot's HOME_POSITION");
   if (a.geofence.empty()) reject_if_given(c, "--home", "places --geofence (the simulated world is metres about take-off)");
@@ -139,7 +156,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
       throw InputError("--geofence", 0, "", "with --sim needs --home LAT,LON,ALT: where the simulated take-off is");
     }
     world.origin = parse_origin(a.home, "--home");
-    o.limits.geofence_polygon = fence_about(fence, *world.origin, a.geofence);
+    o.limits.geofence_polygons = fence_about(fence, *world.origin, a.geofence);
   }
   std::unique_ptr<vehicle::Vehicle> owned;
   vehicle::MavlinkVehicle* mavlink_vehicle = nullptr;
@@ -165,7 +182,7 @@ void run(const MissionArgs& a, const CLI::App& c) {
       if (!home) {
         throw InputError("--geofence", 0, "", "the autopilot sent no HOME_POSITION: the fence cannot be placed");
       }
-      o.limits.geofence_polygon = fence_about(fence, *home, a.geofence);
+      o.limits.geofence_polygons = fence_about(fence, *home, a.geofence);
     }
     mavlink_vehicle = opened.vehicle.get();
     owned = std::move(opened.vehicle);
@@ -248,7 +265,8 @@ void add_mission(CLI::App& app) {
   c->add_option("--pattern", a->pattern, "with --no-advisor: accelerate, sine or constant")->capture_default_str();
   c->add_option("--failsafe", a->failsafe, "on link loss (--mavlink: heartbeat loss) or Ctrl-C: hold or land")->capture_default_str();
   c->add_option("--geofence", a->geofence,
-                "a polygon geofence: GeoJSON Polygon (or one in a Feature/FeatureCollection), lon/lat WGS84");
+                "a polygon geofence: GeoJSON Polygon or MultiPolygon (holes allowed; or in a Feature or "
+                "FeatureCollection: the union), lon/lat WGS84");
   c->add_option("--home", a->home, "with --sim --geofence: the take-off point lat,lon,alt");
   c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise, px (simulated and assumed)")->capture_default_str();
   c->callback([a, c] { run(*a, *c); });

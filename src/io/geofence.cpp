@@ -30,17 +30,8 @@ struct Reader {
   }
 };
 
-std::vector<Geodetic> polygon(const Reader& r, const Json& geometry, const std::string& where) {
-  const std::string field = where.empty() ? "type" : where + ".type";
-  if (const std::string t = r.type(geometry, where); t != "Polygon") {
-    r.fail(field, fmt::format("is '{}': the geofence must be a Polygon", t));
-  }
-  const std::string cw = where.empty() ? "coordinates" : where + ".coordinates";
-  const Json& rings = r.at(geometry, "coordinates", where);
-  if (!rings.is_array() || rings.empty()) r.fail(cw, "must be an array of rings (the outer ring first)");
-  if (rings.size() > 1) r.fail(cw, fmt::format("has {} rings: a fence with holes is not supported", rings.size()));
-  const Json& ring = rings[0];
-  const std::string rw = cw + "[0]";
+// One linear ring: [lon, lat] positions, closed, at least four; the closing one dropped.
+std::vector<Geodetic> ring_of(const Reader& r, const Json& ring, const std::string& rw) {
   if (!ring.is_array()) r.fail(rw, "must be an array of [lon, lat] positions");
   std::vector<Geodetic> out;
   for (std::size_t i = 0; i < ring.size(); ++i) {
@@ -62,9 +53,42 @@ std::vector<Geodetic> polygon(const Reader& r, const Json& geometry, const std::
   return out;
 }
 
+// A Polygon's coordinates (the outer ring, then the holes) at `cw`.
+GeofencePolygon polygon_of(const Reader& r, const Json& rings, const std::string& cw) {
+  if (!rings.is_array() || rings.empty()) r.fail(cw, "must be an array of rings (the outer ring first, then the holes)");
+  GeofencePolygon p;
+  p.field = cw;
+  p.outer = ring_of(r, rings[0], cw + "[0]");
+  for (std::size_t k = 1; k < rings.size(); ++k) p.holes.push_back(ring_of(r, rings[k], fmt::format("{}[{}]", cw, k)));
+  return p;
+}
+
+// A Polygon or MultiPolygon geometry at `where` ("" for the document), appended to `out`.
+void geometry(const Reader& r, const Json& g, const std::string& where, std::vector<GeofencePolygon>& out) {
+  const std::string t = r.type(g, where);
+  const std::string cw = where.empty() ? "coordinates" : where + ".coordinates";
+  if (t == "Polygon") {
+    out.push_back(polygon_of(r, r.at(g, "coordinates", where), cw));
+    return;
+  }
+  if (t == "MultiPolygon") {
+    const Json& polygons = r.at(g, "coordinates", where);
+    if (!polygons.is_array() || polygons.empty()) r.fail(cw, "must be an array of polygons");
+    for (std::size_t i = 0; i < polygons.size(); ++i) out.push_back(polygon_of(r, polygons[i], fmt::format("{}[{}]", cw, i)));
+    return;
+  }
+  r.fail(where.empty() ? "type" : where + ".type", fmt::format("is '{}': the geofence must be a Polygon or a MultiPolygon", t));
+}
+
+bool is_area(const Json& g) {
+  if (!g.is_object()) return false;
+  const std::string t = g.value("type", "");
+  return t == "Polygon" || t == "MultiPolygon";
+}
+
 }  // namespace
 
-std::vector<Geodetic> parse_geofence(const std::string& text, const std::string& source) {
+std::vector<GeofencePolygon> parse_geofence(const std::string& text, const std::string& source) {
   const Reader r{source};
   Json doc;
   try {
@@ -74,25 +98,27 @@ std::vector<Geodetic> parse_geofence(const std::string& text, const std::string&
     if (const auto p = what.find("] "); p != std::string::npos) what = what.substr(p + 2);
     throw InputError(source, 0, "", "not JSON: " + what);
   }
+  std::vector<GeofencePolygon> out;
   const std::string t = r.type(doc, "");
-  if (t == "Polygon") return polygon(r, doc, "");
-  if (t == "Feature") return polygon(r, r.at(doc, "geometry", ""), "geometry");
-  if (t == "FeatureCollection") {
+  if (t == "Polygon" || t == "MultiPolygon") {
+    geometry(r, doc, "", out);
+  } else if (t == "Feature") {
+    geometry(r, r.at(doc, "geometry", ""), "geometry", out);
+  } else if (t == "FeatureCollection") {
     const Json& features = r.at(doc, "features", "");
     if (!features.is_array()) r.fail("features", "must be an array");
-    std::vector<std::size_t> polygons;
     for (std::size_t i = 0; i < features.size(); ++i) {
-      const Json& g = r.at(features[i], "geometry", fmt::format("features[{}]", i));
-      if (g.is_object() && g.value("type", "") == "Polygon") polygons.push_back(i);
+      const std::string fw = fmt::format("features[{}]", i);
+      const Json& g = r.at(features[i], "geometry", fw);
+      if (is_area(g)) geometry(r, g, fw + ".geometry", out);
     }
-    if (polygons.size() != 1) {
-      r.fail("features", fmt::format("holds {} Polygon features: give exactly one", polygons.size()));
-    }
-    return polygon(r, features[polygons[0]]["geometry"], fmt::format("features[{}].geometry", polygons[0]));
+    if (out.empty()) r.fail("features", "holds no Polygon or MultiPolygon feature");
+  } else {
+    r.fail("type", fmt::format("is '{}': give a Polygon, a MultiPolygon, a Feature or a FeatureCollection", t));
   }
-  r.fail("type", fmt::format("is '{}': give a Polygon, a Feature or a FeatureCollection", t));
+  return out;
 }
 
-std::vector<Geodetic> read_geofence(const std::string& path) { return parse_geofence(read_text_file(path), path); }
+std::vector<GeofencePolygon> read_geofence(const std::string& path) { return parse_geofence(read_text_file(path), path); }
 
 }  // namespace flyloc::io

@@ -89,9 +89,9 @@ std::string MissionOptions::validate() const {
   if (!positive(limits.geofence_radius_m)) return "limits.geofence_radius_m must be a positive number";
   if (limits.geofence_center.norm() >= limits.geofence_radius_m)
     return "limits.geofence_radius_m must put the take-off point inside the geofence";
-  if (!limits.geofence_polygon.empty()) {
-    if (const std::string bad = polygon_problem(limits.geofence_polygon); !bad.empty()) {
-      return "limits.geofence_polygon " + bad;
+  if (!limits.geofence_polygons.empty()) {
+    if (const std::string bad = fence_problem(limits.geofence_polygons); !bad.empty()) {
+      return "limits.geofence_polygons: " + bad;
     }
   }
   if (!non_negative(limits.lookahead_s)) return "limits.lookahead_s must be >= 0";
@@ -197,16 +197,27 @@ std::vector<CandidateScore> score_candidates(const MissionOptions& o, const Came
 
 namespace {
 
-// The point of the polygon's boundary nearest q.
-Vec2 nearest_on_boundary(const std::vector<Vec2>& poly, const Vec2& q) {
-  Vec2 best = poly.front();
-  double best_d = INFINITY;
+// The point of the ring nearest q, improving on `best` (at distance best_d).
+void nearest_on_ring(const std::vector<Vec2>& poly, const Vec2& q, Vec2& best, double& best_d) {
   for (std::size_t i = 0; i < poly.size(); ++i) {
     const Vec2& a = poly[i];
     const Vec2 e = poly[(i + 1) % poly.size()] - a;
     const double t = std::clamp((q - a).dot(e) / e.squaredNorm(), 0.0, 1.0);
     const Vec2 c = a + t * e;
     if ((q - c).norm() < best_d) best = c, best_d = (q - c).norm();
+  }
+}
+
+// The boundary point of the allowed region nearest q, for q outside it: the nearest point of
+// every ring, outer or hole. (For q outside each polygon-minus-holes, the nearest point of that
+// set lies on one of its rings, so the minimum over all rings is the region's nearest point even
+// where polygons overlap.)
+Vec2 nearest_on_fence(const std::vector<FencePolygon>& fence, const Vec2& q) {
+  Vec2 best = fence.front().outer.front();
+  double best_d = INFINITY;
+  for (const FencePolygon& p : fence) {
+    nearest_on_ring(p.outer, q, best, best_d);
+    for (const auto& h : p.holes) nearest_on_ring(h, q, best, best_d);
   }
   return best;
 }
@@ -238,7 +249,7 @@ bool inside_polygon(const std::vector<Vec2>& poly, const Vec2& q) {
   return in;
 }
 
-std::string polygon_problem(const std::vector<Vec2>& poly, const Vec2& home) {
+std::string ring_problem(const std::vector<Vec2>& poly) {
   if (poly.size() < 3) return fmt::format("needs at least 3 vertices, not {}", poly.size());
   for (std::size_t i = 0; i < poly.size(); ++i) {
     if (!poly[i].allFinite()) return fmt::format("vertex {} is not finite", i);
@@ -255,7 +266,78 @@ std::string polygon_problem(const std::vector<Vec2>& poly, const Vec2& home) {
   double area2 = 0;
   for (std::size_t i = 0; i < n; ++i) area2 += cross(poly[i], poly[(i + 1) % n]);
   if (!(std::abs(area2) > 1e-6)) return "has no area";
+  return "";
+}
+
+std::string polygon_problem(const std::vector<Vec2>& poly, const Vec2& home) {
+  if (std::string bad = ring_problem(poly); !bad.empty()) return bad;
   if (!inside_polygon(poly, home)) return "must put the take-off point inside the geofence";
+  return "";
+}
+
+namespace {
+
+// Whether an edge of ring a meets (crosses or touches) an edge of ring b.
+bool rings_meet(const std::vector<Vec2>& a, const std::vector<Vec2>& b, std::size_t* ea, std::size_t* eb) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    for (std::size_t j = 0; j < b.size(); ++j) {
+      if (segments_meet(a[i], a[(i + 1) % a.size()], b[j], b[(j + 1) % b.size()])) {
+        *ea = i, *eb = j;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string fence_polygon_problem(const FencePolygon& p, int* ring) {
+  const auto at = [&](int r, std::string s) {
+    if (ring) *ring = r;
+    return s;
+  };
+  if (ring) *ring = -1;
+  if (std::string bad = ring_problem(p.outer); !bad.empty()) return at(0, bad);
+  for (std::size_t h = 0; h < p.holes.size(); ++h) {
+    const int r = static_cast<int>(h) + 1;
+    const auto& hole = p.holes[h];
+    if (std::string bad = ring_problem(hole); !bad.empty()) return at(r, bad);
+    std::size_t e = 0, f = 0;
+    if (rings_meet(hole, p.outer, &e, &f)) {
+      return at(r, fmt::format("is a hole whose edge {} meets the outer ring's edge {}: a hole must lie inside it", e, f));
+    }
+    if (!inside_polygon(p.outer, hole.front())) return at(r, "is a hole outside its outer ring: a hole must lie inside it");
+    for (std::size_t k = 0; k < h; ++k) {
+      if (rings_meet(hole, p.holes[k], &e, &f)) {
+        return at(r, fmt::format("is a hole whose edge {} meets an edge of hole {} (ring {})", e, k + 1, k + 1));
+      }
+      if (inside_polygon(p.holes[k], hole.front()) || inside_polygon(hole, p.holes[k].front())) {
+        return at(r, fmt::format("is a hole nested with hole {} (ring {})", k + 1, k + 1));
+      }
+    }
+  }
+  return at(-1, "");
+}
+
+bool inside_fence(const std::vector<FencePolygon>& fence, const Vec2& q) {
+  for (const FencePolygon& p : fence) {
+    if (!inside_polygon(p.outer, q)) continue;
+    bool in_hole = false;
+    for (const auto& h : p.holes) in_hole = in_hole || inside_polygon(h, q);
+    if (!in_hole) return true;
+  }
+  return false;
+}
+
+std::string fence_problem(const std::vector<FencePolygon>& fence, const Vec2& home) {
+  for (std::size_t i = 0; i < fence.size(); ++i) {
+    int ring = -1;
+    if (std::string bad = fence_polygon_problem(fence[i], &ring); !bad.empty()) {
+      return fmt::format("polygon {} ring {}: {}", i, ring, bad);
+    }
+  }
+  if (!inside_fence(fence, home)) return "must put the take-off point inside the geofence (outside every hole)";
   return "";
 }
 
@@ -290,20 +372,21 @@ LimitedSetpoint apply_limits(const vehicle::VehicleState& s, const vehicle::Velo
   };
   circle(Vec2::Zero(), L.max_distance_m, "max_distance_m");
   circle(L.geofence_center, L.geofence_radius_m, "geofence_radius_m");
-  // The polygon, as the circles: outward = from the nearest boundary point toward the point past it.
-  if (!L.geofence_polygon.empty()) {
+  // The polygons, as the circles: outward = from the nearest boundary point (of an outer ring or
+  // a hole) toward the point past it.
+  if (!L.geofence_polygons.empty()) {
     const Vec2 p = s.p_world.head<2>(), ps = stop.head<2>();
-    const char* field = "geofence_polygon";
-    if (!inside_polygon(L.geofence_polygon, p)) {
-      const Vec2 c = nearest_on_boundary(L.geofence_polygon, p);
+    const char* field = "geofence_polygons";
+    if (!inside_fence(L.geofence_polygons, p)) {
+      const Vec2 c = nearest_on_fence(L.geofence_polygons, p);
       if ((p - c).norm() > L.breach_margin_m && out.breach.empty()) out.breach = field;
       const Vec2 n = (p - c).normalized();
       if (n.allFinite()) {
         v.head<2>() += (-v.head<2>().dot(n) - 1.0) * n;  // outward part removed, 1 m/s inward
         out.limit = field;
       }
-    } else if (!inside_polygon(L.geofence_polygon, ps)) {
-      const Vec2 n = (ps - nearest_on_boundary(L.geofence_polygon, ps)).normalized();
+    } else if (!inside_fence(L.geofence_polygons, ps)) {
+      const Vec2 n = (ps - nearest_on_fence(L.geofence_polygons, ps)).normalized();
       const double outward = v.head<2>().dot(n);
       if (n.allFinite() && outward > 0) {
         v.head<2>() -= outward * n;

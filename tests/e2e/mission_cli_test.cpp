@@ -132,6 +132,29 @@ TEST(MissionCli, PolygonGeofenceFromGeoJson) {
                                  "--out", sb.path("n")});
   EXPECT_EQ(nohome.code, 2) << nohome;
   EXPECT_TRUE(contains(nohome.err, "--home")) << nohome;
+  // A hole: across the outer ring (exit 2 naming the hole's ring), and around take-off.
+  std::string hole_ring = "[";  // a square 4 m on a side about home
+  for (const auto& [sy, sx] : {std::pair{-1, -1}, {-1, 1}, {1, 1}, {1, -1}, {-1, -1}}) {
+    if (hole_ring.size() > 1) hole_ring += ',';
+    hole_ring += corner(sy / 3.0, sx / 3.0);
+  }
+  hole_ring += "]";
+  std::string crossing = "[";  // from 4 m east of home to 8 m east: across the east edge at 6 m
+  for (const auto& [sy, sx] : {std::pair{-0.5, 0.7}, {-0.5, 1.3}, {0.5, 1.3}, {0.5, 0.7}, {-0.5, 0.7}}) {
+    if (crossing.size() > 1) crossing += ',';
+    crossing += corner(sy, sx);
+  }
+  crossing += "]";
+  write_text(sb.path("crossing.geojson"), R"({"type": "Polygon", "coordinates": [)" + ring + "," + crossing + "]}");
+  const Outcome cross = sb.run({"mission", "--sim", "--measurement-level", "--geofence", sb.path("crossing.geojson"),
+                                "--home", home, "--out", sb.path("n")});
+  EXPECT_EQ(cross.code, 2) << cross;
+  EXPECT_TRUE(contains(cross.err, "'coordinates[1]'") && contains(cross.err, "meets the outer ring")) << cross;
+  write_text(sb.path("holed.geojson"), R"({"type": "Polygon", "coordinates": [)" + ring + "," + hole_ring + "]}");
+  const Outcome in_hole = sb.run({"mission", "--sim", "--measurement-level", "--geofence", sb.path("holed.geojson"),
+                                  "--home", home, "--out", sb.path("n")});
+  EXPECT_EQ(in_hole.code, 2) << in_hole;
+  EXPECT_TRUE(contains(in_hole.err, "outside every hole")) << in_hole;
   EXPECT_FALSE(fs::exists(sb.path("n")));
 }
 

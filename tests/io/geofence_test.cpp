@@ -1,5 +1,5 @@
-// GeoJSON geofences (io/geofence.hpp): the three forms read to the same ring, and every error
-// names the file and the field.
+// GeoJSON geofences (io/geofence.hpp): the forms read to the same rings, holes and several
+// polygons, and every error names the file and the field.
 #include "flyloc/io/geofence.hpp"
 
 #include <gtest/gtest.h>
@@ -18,7 +18,10 @@ TEST(Geofence, PolygonFeatureAndCollectionGiveTheOpenRingAsLatLon) {
                                  R"({"type": "LineString", "coordinates": [[8, 47], [9, 48]]}}, )" +
                                  feature + "]}";
   for (const std::string& text : {polygon, feature, collection}) {
-    const std::vector<Geodetic> ring = parse_geofence(text, "fence.geojson");
+    const std::vector<GeofencePolygon> fence = parse_geofence(text, "fence.geojson");
+    ASSERT_EQ(fence.size(), 1u) << text;
+    EXPECT_TRUE(fence[0].holes.empty());
+    const std::vector<Geodetic>& ring = fence[0].outer;
     ASSERT_EQ(ring.size(), 4u) << text;  // the closing position dropped
     EXPECT_EQ(ring[1].lat_deg, 47.0);
     EXPECT_EQ(ring[1].lon_deg, 8.1);  // [lon, lat], RFC 7946
@@ -43,7 +46,14 @@ TEST(Geofence, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(field_of(R"({"type": "Polygon", "coordinates": [[[8, 47], [9, 47], [9, 48], [8, 48]]]})"),
             "coordinates[0]");  // not closed
   EXPECT_EQ(field_of(R"({"type": "Polygon", "coordinates": [[[8, 47], [9, 47], [9, 48], [8, 47]], [[8, 47]]]})"),
-            "coordinates");  // a hole
+            "coordinates[1]");  // a hole of one position
+  EXPECT_EQ(field_of(R"({"type": "MultiPolygon", "coordinates": [[[[8, 47], [9, 47], [9, 48], [8, 47]]], 3]})"),
+            "coordinates[1]");
+  EXPECT_EQ(field_of(R"({"type": "MultiPolygon", "coordinates": []})"), "coordinates");
+  EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": [{"geometry": {"type": "Point"}}, )"
+                     R"({"geometry": {"type": "Polygon", "coordinates": [[[8, 47], [9, 47], [9, 48], [8, 47]]]}}, )"
+                     R"({"geometry": {"type": "Polygon", "coordinates": [[[8, 47], [9, 47], [9, 48], [8, 48]]]}}]})"),
+            "features[2].geometry.coordinates[0]");  // the third feature's ring is not closed
   EXPECT_EQ(field_of(R"({"type": "Polygon", "coordinates": [[[8, 47], [9, 97], [9, 48], [8, 47]]]})"),
             "coordinates[0][1]");  // latitude 97
   EXPECT_EQ(field_of(R"({"type": "Polygon", "coordinates": [[[8, 47], "x", [9, 48], [8, 47]]]})"), "coordinates[0][1]");
@@ -51,6 +61,36 @@ TEST(Geofence, ErrorsNameTheFileAndTheField) {
             "geometry.coordinates[0]");
   EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": []})"), "features");
   EXPECT_THROW((void)read_geofence("/nonexistent/fence.geojson"), InputError);
+}
+
+// Holes are the rings after the first; a MultiPolygon and a collection of several polygon
+// features give one polygon each, in file order, each naming where it is.
+TEST(Geofence, HolesAndSeveralPolygons) {
+  const std::string outer = "[[8.0, 47.0], [8.1, 47.0], [8.1, 47.1], [8.0, 47.1], [8.0, 47.0]]";
+  const std::string hole = "[[8.04, 47.04], [8.06, 47.04], [8.06, 47.06], [8.04, 47.04]]";
+  const std::string other = "[[9.0, 47.0], [9.1, 47.0], [9.1, 47.1], [9.0, 47.0]]";
+  const std::string holed = "[" + outer + ", " + hole + "]";
+  auto f = parse_geofence(R"({"type": "Polygon", "coordinates": )" + holed + "}", "f");
+  ASSERT_EQ(f.size(), 1u);
+  ASSERT_EQ(f[0].holes.size(), 1u);
+  ASSERT_EQ(f[0].holes[0].size(), 3u);
+  EXPECT_EQ(f[0].holes[0][1].lon_deg, 8.06);
+  EXPECT_EQ(f[0].field, "coordinates");
+  f = parse_geofence(R"({"type": "MultiPolygon", "coordinates": [)" + holed + ", [" + other + "]]}", "f");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].holes.size(), 1u);
+  EXPECT_EQ(f[1].holes.size(), 0u);
+  EXPECT_EQ(f[1].outer[0].lon_deg, 9.0);
+  EXPECT_EQ(f[0].field, "coordinates[0]");
+  EXPECT_EQ(f[1].field, "coordinates[1]");
+  f = parse_geofence(R"({"type": "FeatureCollection", "features": [)"
+                     R"({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": )" + holed + "}}, " +
+                         R"({"type": "Feature", "geometry": {"type": "LineString", "coordinates": [[8, 47], [9, 48]]}}, )" +
+                         R"({"type": "Feature", "geometry": {"type": "MultiPolygon", "coordinates": [[)" + other + "]]}}]}",
+                     "f");
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0].field, "features[0].geometry.coordinates");
+  EXPECT_EQ(f[1].field, "features[2].geometry.coordinates[0]");
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 
@@ -197,38 +198,155 @@ TEST(mission_safety, PolygonFenceRemovesTheOutwardPartLikeTheCircle) {
   EXPECT_NE(polygon_problem({{5, 5}, {6, 5}, {6, 6}}).find("take-off"), std::string::npos);
   EXPECT_NE(polygon_problem({{-1, 0}, {0, 0}, {1, 0}}).find("area"), std::string::npos);
   MissionOptions o;
-  o.limits.geofence_polygon = {{5, 5}, {6, 5}, {6, 6}};
-  EXPECT_EQ(o.validate().rfind("limits.geofence_polygon ", 0), 0u) << o.validate();
+  o.limits.geofence_polygons = {FencePolygon{{{5, 5}, {6, 5}, {6, 6}}, {}}};
+  EXPECT_EQ(o.validate().rfind("limits.geofence_polygons: ", 0), 0u) << o.validate();
 
   SafetyLimits L;
-  L.geofence_polygon = square(10);
+  L.geofence_polygons = {FencePolygon{square(10), {}}};
   L.lookahead_s = 2;
   vehicle::VehicleState s;
   s.p_world = Vec3(8, 0, 5);
   s.v_world = Vec3(2, 0, 0);  // stops at x = 12: past the east edge, whose outward normal is +x
   auto r = apply_limits(s, {Vec3(3, 1, 0), {}}, L);
-  EXPECT_EQ(r.limit, "geofence_polygon");
+  EXPECT_EQ(r.limit, "geofence_polygons");
   EXPECT_NEAR(r.setpoint.v_world.x(), 0, 1e-12);
   EXPECT_NEAR(r.setpoint.v_world.y(), 1, 1e-12);  // along the edge stays
   r = apply_limits(s, {Vec3(-3, 0, 0), {}}, L);  // flying back in: left alone
   EXPECT_EQ(r.limit, "");
   EXPECT_EQ(r.setpoint.v_world, Vec3(-3, 0, 0));
   // Into the L's notch from inside: its inner edge y = 0 (outward +y for the east arm) stops it.
-  L.geofence_polygon = ell;
+  L.geofence_polygons = {FencePolygon{ell, {}}};
   s.p_world = Vec3(5, -2, 5);
   s.v_world = Vec3(0, 2, 0);  // stops at (5, 2), in the notch
   r = apply_limits(s, {Vec3(0, 2, 0), {}}, L);
-  EXPECT_EQ(r.limit, "geofence_polygon");
+  EXPECT_EQ(r.limit, "geofence_polygons");
   EXPECT_NEAR(r.setpoint.v_world.y(), 0, 1e-12);
   // Past the fence: pushed back at 1 m/s toward the nearest edge; far past it, a breach.
-  L.geofence_polygon = square(10);
+  L.geofence_polygons = {FencePolygon{square(10), {}}};
   s.p_world = Vec3(12, 0, 5);
   s.v_world = Vec3::Zero();
   r = apply_limits(s, {Vec3::Zero(), {}}, L);
   EXPECT_NEAR(r.setpoint.v_world.x(), -1.0, 1e-12);
   EXPECT_EQ(r.breach, "");
   s.p_world = Vec3(16, 0, 5);  // 6 m past, more than breach_margin_m (5)
-  EXPECT_EQ(apply_limits(s, {Vec3::Zero(), {}}, L).breach, "geofence_polygon");
+  EXPECT_EQ(apply_limits(s, {Vec3::Zero(), {}}, L).breach, "geofence_polygons");
+}
+
+// A square 40 m on a side with a 4 m square hole 6 m east of home, and a second square 10 m on a
+// side 30 m east: the worked cases of a fence with a hole and two polygons.
+std::vector<FencePolygon> holed_and_second() {
+  const std::vector<Vec2> hole{{4, -2}, {8, -2}, {8, 2}, {4, 2}};
+  const std::vector<Vec2> second{{25, -5}, {35, -5}, {35, 5}, {25, 5}};
+  return {FencePolygon{square(20), {hole}}, FencePolygon{second, {}}};
+}
+
+TEST(mission_safety, FenceWithAHoleAndTwoPolygons) {
+  const auto fence = holed_and_second();
+  EXPECT_EQ(fence_problem(fence), "");
+  EXPECT_TRUE(inside_fence(fence, Vec2(0, 0)));
+  EXPECT_FALSE(inside_fence(fence, Vec2(6, 0)));    // in the hole
+  EXPECT_TRUE(inside_fence(fence, Vec2(30, 0)));    // in the second polygon
+  EXPECT_FALSE(inside_fence(fence, Vec2(22.5, 0)));  // between the polygons
+  EXPECT_FALSE(inside_fence(fence, Vec2(0, 25)));   // outside both
+
+  // A stopping point in the hole: its outward part (+x, into the hole through its west edge x = 4)
+  // is removed, as at an outer edge; the part along the edge stays.
+  SafetyLimits L;
+  L.geofence_polygons = fence;
+  L.lookahead_s = 2;
+  vehicle::VehicleState s;
+  s.p_world = Vec3(2, 0, 5);
+  s.v_world = Vec3(1.5, 0, 0);  // stops at x = 5, in the hole, 1 m past its west edge x = 4
+  auto r = apply_limits(s, {Vec3(3, 1, 0), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_polygons");
+  EXPECT_NEAR(r.setpoint.v_world.x(), 0, 1e-12);
+  EXPECT_NEAR(r.setpoint.v_world.y(), 1, 1e-12);
+  r = apply_limits(s, {Vec3(-3, 0, 0), {}}, L);  // away from the hole: left alone
+  EXPECT_EQ(r.limit, "");
+  // In the hole: pushed out at 1 m/s through the nearest edge (x = 4, 0.5 m away), no breach.
+  s.p_world = Vec3(4.5, 0, 5);
+  s.v_world = Vec3::Zero();
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_polygons");
+  EXPECT_NEAR(r.setpoint.v_world.x(), -1, 1e-12);
+  EXPECT_EQ(r.breach, "");
+  // Between the polygons, 2 m from the first's east edge (x = 20) and 3 m from the second's west
+  // edge (x = 25): pushed back toward the nearer, west ...
+  s.p_world = Vec3(22, 0, 5);
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_NEAR(r.setpoint.v_world.x(), -1, 1e-12);
+  // ... and 1 m from the second's west edge, 4 m from the first: pushed east.
+  s.p_world = Vec3(24, 0, 5);
+  r = apply_limits(s, {Vec3::Zero(), {}}, L);
+  EXPECT_NEAR(r.setpoint.v_world.x(), 1, 1e-12);
+  // Flying from the first polygon toward the second across the gap is limited at the first's edge.
+  s.p_world = Vec3(18, 0, 5);
+  s.v_world = Vec3(2, 0, 0);  // stops at 22: in the gap
+  r = apply_limits(s, {Vec3(2, 0, 0), {}}, L);
+  EXPECT_EQ(r.limit, "geofence_polygons");
+  EXPECT_NEAR(r.setpoint.v_world.x(), 0, 1e-12);
+  // Inside the second polygon everything is allowed as in the first.
+  s.p_world = Vec3(30, 0, 5);
+  s.v_world = Vec3(1, 0, 0);
+  EXPECT_EQ(apply_limits(s, {Vec3(1, 0, 0), {}}, L).limit, "");
+
+  // Validation: take-off in the hole, a hole crossing its outer ring, a hole outside, nested holes.
+  auto bad = fence;
+  bad[0].holes[0] = {{-2, -2}, {2, -2}, {2, 2}, {-2, 2}};
+  EXPECT_NE(fence_problem(bad).find("take-off"), std::string::npos) << fence_problem(bad);
+  bad = fence;
+  bad[0].holes[0] = {{15, -2}, {25, -2}, {25, 2}, {15, 2}};
+  int ring = -1;
+  EXPECT_NE(fence_polygon_problem(bad[0], &ring).find("meets the outer ring"), std::string::npos);
+  EXPECT_EQ(ring, 1);
+  EXPECT_EQ(fence_problem(bad).rfind("polygon 0 ring 1: ", 0), 0U) << fence_problem(bad);
+  bad[0].holes[0] = {{25, -2}, {28, -2}, {28, 2}, {25, 2}};
+  EXPECT_NE(fence_polygon_problem(bad[0]).find("outside its outer ring"), std::string::npos);
+  bad = fence;
+  bad[0].holes.push_back({{5, -1}, {7, -1}, {7, 1}, {5, 1}});
+  EXPECT_NE(fence_polygon_problem(bad[0], &ring).find("nested"), std::string::npos);
+  EXPECT_EQ(ring, 2);
+  bad = fence;
+  bad[1].outer = {{25, -5}, {35, 5}, {35, -5}, {25, 5}};  // a bow tie
+  EXPECT_EQ(fence_problem(bad).rfind("polygon 1 ring 0: ", 0), 0U) << fence_problem(bad);
+  MissionOptions o;
+  o.limits.geofence_polygons = fence;
+  EXPECT_EQ(o.validate(), "");
+}
+
+// A hole the first burst would fly into: the burst is limited at the hole's edge and the vehicle
+// stays out of it (the same `limit` outcome the circle gives).
+TEST(mission_loop, ABurstThatWouldCrossIntoAHoleIsLimited) {
+  const auto fly = [](const std::vector<FencePolygon>& fence) {
+    vehicle::SimVehicle sim(north());
+    MissionOptions o = measurement(1);
+    o.cycles = 1;
+    o.limits.geofence_polygons = fence;
+    return run_mission(sim, o, paper_world(1));
+  };
+  const MissionRecord none = fly({});
+  // Where the unfenced burst goes: a hole across its path, 3 m past its start.
+  std::vector<Vec2> burst;
+  for (const auto& row : none.log) {
+    if (row.phase == Phase::kBurst) burst.push_back(row.p_world.head<2>());
+  }
+  ASSERT_FALSE(burst.empty());
+  const Vec2 start = burst.front(), end = burst.back();
+  const Vec2 dir = (end - start).normalized(), side(-dir.y(), dir.x());
+  ASSERT_GT((end - start).norm(), 8.0);
+  const Vec2 c = start + 6.0 * dir;  // the hole's centre, its near edge 3 m along the path
+  std::vector<Vec2> hole;
+  for (const Vec2& k : {Vec2(-3, -3), Vec2(3, -3), Vec2(3, 3), Vec2(-3, 3)}) hole.push_back(c + k.x() * dir + k.y() * side);
+  const MissionRecord holed = fly({FencePolygon{square(100), {hole}}});
+  bool limited = false;
+  for (const auto& e : holed.events) limited |= e.kind == "limit" && e.message.find("limits.geofence_polygons") != std::string::npos;
+  EXPECT_TRUE(limited);
+  // Never more than a few centimetres in: the limit acts at the step the stopping point enters,
+  // so the vehicle may stop a step's travel past the edge; never 0.5 m in.
+  std::vector<Vec2> deep;
+  for (const Vec2& k : {Vec2(-2.5, -2.5), Vec2(2.5, -2.5), Vec2(2.5, 2.5), Vec2(-2.5, 2.5)}) deep.push_back(c + k.x() * dir + k.y() * side);
+  for (const auto& row : holed.log) EXPECT_FALSE(inside_polygon(deep, row.p_world.head<2>())) << row.time_s;
+  EXPECT_EQ(holed.outcome, Outcome::kCompleted) << holed.message;
 }
 
 // A fence the first burst would cross: the polygon ends the mission as the circle of the same
@@ -242,7 +360,7 @@ TEST(mission_loop, PolygonFenceTheBurstWouldCrossLimitsItAsTheCircleDoes) {
     return run_mission(sim, o, paper_world(1));
   };
   const MissionRecord circle = fly([](SafetyLimits& L) { L.geofence_radius_m = 6; });
-  const MissionRecord polygon = fly([](SafetyLimits& L) { L.geofence_polygon = square(6); });
+  const MissionRecord polygon = fly([](SafetyLimits& L) { L.geofence_polygons = {FencePolygon{square(6), {}}}; });
   const MissionRecord none = fly([](SafetyLimits&) {});
   const auto limited_by = [](const MissionRecord& r, const std::string& field) {
     for (const auto& e : r.events) {
@@ -255,7 +373,7 @@ TEST(mission_loop, PolygonFenceTheBurstWouldCrossLimitsItAsTheCircleDoes) {
   ASSERT_GT(reach, 6 * std::sqrt(2.0));  // so both fences are crossed
   EXPECT_FALSE(limited_by(none, "geofence"));
   EXPECT_TRUE(limited_by(circle, "limits.geofence_radius_m"));
-  EXPECT_TRUE(limited_by(polygon, "limits.geofence_polygon"));
+  EXPECT_TRUE(limited_by(polygon, "limits.geofence_polygons"));
   EXPECT_EQ(polygon.outcome, circle.outcome) << polygon.message << " / " << circle.message;
   for (const auto& row : polygon.log) {
     EXPECT_LT(row.p_world.head<2>().cwiseAbs().maxCoeff(), 6 + SafetyLimits{}.breach_margin_m) << row.time_s;

@@ -45,16 +45,24 @@ struct Manoeuvre {
   [[nodiscard]] std::string name() const;  ///< "accelerate-left", "sine-right", ...
 };
 
+/// One polygon of a geofence, ENU m (x east, y north): its outer ring and its holes, each a ring of
+/// vertices in order without repeating the first. Allowed: inside the outer ring and outside
+/// every hole.
+struct FencePolygon {
+  std::vector<Vec2> outer;
+  std::vector<std::vector<Vec2>> holes;
+};
+
 /// Limits checked before every setpoint (docs/mission.md, "Safety"). The geofence is a circle,
-/// and also a polygon when one is given.
+/// and also polygons when they are given.
 struct SafetyLimits {
   double max_altitude_m = 30;        ///< above the take-off point
   double max_distance_m = 250;       ///< horizontal distance from home (the take-off point)
   Vec2 geofence_center = Vec2::Zero();  ///< ENU m
   double geofence_radius_m = 300;
-  /// A polygon geofence, ENU m (x east, y north), vertices in order without repeating the first;
-  /// empty: none. A simple polygon (no edge crosses another) around the take-off point.
-  std::vector<Vec2> geofence_polygon;
+  /// A polygon geofence; empty: none. The allowed region is the union of the polygons (each minus
+  /// its holes), and holds the take-off point (fence_problem).
+  std::vector<FencePolygon> geofence_polygons;
   /// The setpoint is limited where the position the vehicle would reach by stopping from its
   /// current velocity (p + v tau) crosses a limit: its outward part is removed.
   double lookahead_s = 2.0;
@@ -202,16 +210,27 @@ struct LimitedSetpoint {
   std::string limit;    ///< the field of the limit that changed it ("max_altitude_m"), empty: none
   std::string breach;   ///< the limit the vehicle is past by more than breach_margin_m, empty: none
 };
-/// The setpoint with its outward part removed at each limit the stopping point p + v lookahead
-/// crosses, and an inward push (1 m/s) where the vehicle is already past one. For the polygon the
-/// outward direction is from the boundary point nearest the stopping point (the vehicle when it
-/// is outside) toward it.
 /// Whether q lies inside the polygon (even-odd rule; a point on an edge may count either way).
 [[nodiscard]] bool inside_polygon(const std::vector<Vec2>& polygon, const Vec2& q);
-/// Empty when the polygon can be a geofence around `home`, else a sentence (at least 3 finite
-/// vertices, a non-zero area, no edge crossing another, home inside).
+/// Empty when the ring can bound a geofence, else a sentence (at least 3 finite vertices, a
+/// non-zero area, no edge meeting another but its neighbours).
+[[nodiscard]] std::string ring_problem(const std::vector<Vec2>& ring);
+/// ring_problem, and `home` inside the polygon.
 [[nodiscard]] std::string polygon_problem(const std::vector<Vec2>& polygon, const Vec2& home = Vec2::Zero());
+/// Empty when `p` can be one polygon of a geofence, else a sentence: each ring's ring_problem,
+/// every hole inside the outer ring (no edges meeting), no two holes meeting or nested. `ring`, if
+/// given, receives the ring the sentence is about (0: the outer, k: hole k), -1 when empty.
+[[nodiscard]] std::string fence_polygon_problem(const FencePolygon& p, int* ring = nullptr);
+/// Whether q lies in the allowed region: inside some polygon's outer ring and outside its holes.
+[[nodiscard]] bool inside_fence(const std::vector<FencePolygon>& fence, const Vec2& q);
+/// Empty when the fence is valid around `home`: every polygon's fence_polygon_problem ("polygon 1
+/// ring 2: ..."), and home inside the allowed region.
+[[nodiscard]] std::string fence_problem(const std::vector<FencePolygon>& fence, const Vec2& home = Vec2::Zero());
 
+/// The setpoint with its outward part removed at each limit the stopping point p + v lookahead
+/// crosses, and an inward push (1 m/s) where the vehicle is already past one. For the polygons the
+/// outward direction is from the boundary point nearest the stopping point (the vehicle when it
+/// is outside) toward it; a hole's ring is boundary like an outer one.
 [[nodiscard]] LimitedSetpoint apply_limits(const vehicle::VehicleState& state,
                                            const vehicle::VelocitySetpoint& setpoint, const SafetyLimits& limits);
 
