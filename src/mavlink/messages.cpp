@@ -55,6 +55,8 @@ void wire_fields(M& m, F&& f) {
         f(m.angular_velocity_z), f(m.failure_flags), f(m.flags), f(m.target_system),
         f(m.target_component);
     f(m.delta_yaw), f(m.delta_yaw_velocity), f(m.gimbal_device_id);  // extensions
+  } else if constexpr (std::is_same_v<T, ExtendedSysState>) {
+    f(m.vtol_state), f(m.landed_state);
   } else if constexpr (std::is_same_v<T, MountStatus>) {
     f(m.pointing_a), f(m.pointing_b), f(m.pointing_c), f(m.target_system), f(m.target_component);
     f(m.mount_mode);  // extension
@@ -161,6 +163,7 @@ std::optional<Message> decode_message(const Frame& frame) {
     case CameraTrackingGeoStatus::kId: return decode_as<CameraTrackingGeoStatus>(frame);
     case GimbalDeviceAttitudeStatus::kId: return decode_as<GimbalDeviceAttitudeStatus>(frame);
     case MountStatus::kId: return decode_as<MountStatus>(frame);
+    case ExtendedSysState::kId: return decode_as<ExtendedSysState>(frame);
     default: return std::nullopt;
   }
 }
@@ -181,6 +184,7 @@ FLYLOC_MAVLINK_INSTANTIATE(HomePosition)
 FLYLOC_MAVLINK_INSTANTIATE(CameraTrackingGeoStatus)
 FLYLOC_MAVLINK_INSTANTIATE(GimbalDeviceAttitudeStatus)
 FLYLOC_MAVLINK_INSTANTIATE(MountStatus)
+FLYLOC_MAVLINK_INSTANTIATE(ExtendedSysState)
 #undef FLYLOC_MAVLINK_INSTANTIATE
 
 }  // namespace flyloc::mavlink

@@ -458,12 +458,25 @@ class Mission {
   bool land() {
     if (!check(v_.land(), "land")) return false;
     event("land", "landing");
-    const double limit = v_.now() + 120;
-    while (state_.in_air) {
+    // Done when the vehicle says it is down (its land detector, or its disarming), not when it
+    // looks low: a MAVLink vehicle's height above home is no proof of touch-down.
+    const double limit = v_.now() + o_.land_timeout_s;
+    while (state_.landed == vehicle::Landed::kNo) {
       if (!advance(Phase::kLand)) return false;
-      if (state_.time_s > limit) return abort("landing did not touch down within 120 s");
+      if (v_.now() > limit) {
+        // Not abort(): a hold would stop the landing. The vehicle is left landing.
+        const std::string why = fmt::format(
+            "landing: no touch-down reported within land_timeout_s ({:.0f} s): neither a landed state "
+            "ON_GROUND nor a disarm; the vehicle was left landing",
+            o_.land_timeout_s);
+        event("abort", why);
+        rec_.outcome = Outcome::kAborted;
+        rec_.message = why;
+        return false;
+      }
     }
-    event("landed", "on the ground");
+    event("landed", state_.landed == vehicle::Landed::kOnGround ? "on the ground (the vehicle reports it landed)"
+                                                                : "on the ground (the vehicle disarmed)");
     return true;
   }
 

@@ -97,6 +97,7 @@ std::string MissionOptions::validate() const {
   if (!non_negative(limits.lookahead_s)) return "limits.lookahead_s must be >= 0";
   if (!non_negative(limits.breach_margin_m)) return "limits.breach_margin_m must be >= 0";
   if (!non_negative(failsafe_observe_s)) return "failsafe_observe_s must be >= 0";
+  if (!positive(land_timeout_s)) return "land_timeout_s must be a positive number";
   if (!positive(pixel_sigma)) return "pixel_sigma must be a positive number";
   if (!positive(max_mission_time_s)) return "max_mission_time_s must be a positive number";
   return "";

@@ -38,6 +38,7 @@ constexpr std::uint16_t kCmdSetMessageInterval = 511;
 constexpr std::uint16_t kTypeMaskVelocity = 1 | 2 | 4 | 64 | 128 | 256;
 constexpr std::uint16_t kTypeMaskYawIgnore = 1024, kTypeMaskYawRateIgnore = 2048;
 
+constexpr std::uint8_t kMavLandedStateOnGround = 1;
 constexpr double kInAirHeightM = 0.5;  // armed and higher than this above home: in the air
 constexpr double kModeGraceS = 1.0;    // heartbeats this soon after a mode change may predate it
 constexpr int kConnectHeartbeats = 3;  // heartbeats watched by connect() for their gaps
@@ -171,6 +172,7 @@ std::string MavlinkVehicleOptions::validate() const {
            range_problem("setpoint_rate_hz", setpoint_rate_hz, 10, 100),
            range_problem("telemetry_rate_hz", telemetry_rate_hz, 1, 200),
            range_problem("autopilot_heartbeat_rate_hz", autopilot_heartbeat_rate_hz, 0, 50),
+           range_problem("landed_state_rate_hz", landed_state_rate_hz, 0, 50),
            positive_problem("link_timeout_s", link_timeout_s),
            positive_problem("connect_timeout_s", connect_timeout_s),
            positive_problem("command_timeout_s", command_timeout_s),
@@ -236,6 +238,12 @@ VehicleState MavlinkVehicle::state() const {
   if (q_ned_frd_) s.q_world_body = q_enu_flu_from_ned_frd(*q_ned_frd_);
   s.armed = status_.seen && (status_.base_mode & kModeFlagSafetyArmed) != 0;
   s.in_air = s.armed && s.p_world.z() > kInAirHeightM;
+  // On the ground by the autopilot's land detector if it reports one, else by its disarming.
+  if (landed_state_ && *landed_state_ == kMavLandedStateOnGround) {
+    s.landed = Landed::kOnGround;
+  } else if (status_.seen && !s.armed) {
+    s.landed = Landed::kDisarmed;
+  }
   if (home_) s.home = Geodetic{home_->latitude * 1e-7, home_->longitude * 1e-7, home_->altitude * 1e-3};
   s.valid = local_.has_value() && q_ned_frd_.has_value();
   return s;
@@ -398,6 +406,9 @@ void MavlinkVehicle::handle(const mavlink::Frame& frame, double t) {
     case mavlink::HomePosition::kId:
       home_ = *mavlink::decode<mavlink::HomePosition>(frame);
       break;
+    case mavlink::ExtendedSysState::kId:
+      landed_state_ = mavlink::decode<mavlink::ExtendedSysState>(frame)->landed_state;
+      break;
     default:
       break;
   }
@@ -549,6 +560,9 @@ CommandResult MavlinkVehicle::connect() {
     intervals.push_back({i.id, i.name, options_.telemetry_rate_hz});
   }
   intervals.push_back({mavlink::HomePosition::kId, "HOME_POSITION", 1.0});
+  if (options_.landed_state_rate_hz > 0) {
+    intervals.push_back({mavlink::ExtendedSysState::kId, "EXTENDED_SYS_STATE", options_.landed_state_rate_hz});
+  }
   for (const Interval& i : intervals) {
     const CommandResult r =
         command(std::string("SET_MESSAGE_INTERVAL ") + i.name,

@@ -83,6 +83,7 @@ VehicleState SimVehicle::state() const {
   s.q_world_body = Quat(R).normalized();
   s.armed = armed_;
   s.in_air = in_air;
+  s.landed = in_air ? Landed::kNo : Landed::kOnGround;
   s.home = options_.home;
   s.valid = true;
   return s;

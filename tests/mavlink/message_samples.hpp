@@ -67,6 +67,8 @@ inline MountStatus full_mount_status() {
           .pointing_b = 4864, .pointing_c = -17999, .mount_mode = 3};
 }
 
+inline ExtendedSysState full_extended_sys_state() { return {.vtol_state = 3, .landed_state = 1}; }
+
 /// The message with its extension fields zero (what a v1 frame or an older sender carries).
 template <class M>
 M without_extensions(M m) {
@@ -90,7 +92,8 @@ inline auto all_samples() {
                          full_command_long(), full_command_ack(),
                          full_set_position_target_local_ned(), full_home_position(),
                          full_camera_tracking_geo_status(),
-                         full_gimbal_device_attitude_status(), full_mount_status());
+                         full_gimbal_device_attitude_status(), full_mount_status(),
+                         full_extended_sys_state());
 }
 
 }  // namespace flyloc::mavlink::testing

@@ -169,5 +169,19 @@ TEST(MavlinkMessages, InfoTableMatchesTheStructs) {
   EXPECT_EQ(mount->length, 15);
 }
 
+// EXTENDED_SYS_STATE: two uint8 fields in declaration order; CRC_EXTRA 130 from common.xml (the
+// same as node-mavlink's MAGIC_NUMBER, which the cross tests check on the wire).
+TEST(MavlinkMessages, ExtendedSysStateByHand) {
+  const auto p = pack(ExtendedSysState{.vtol_state = 3, .landed_state = 1});
+  EXPECT_EQ((std::vector<std::uint8_t>{p.begin(), p.end()}), (std::vector<std::uint8_t>{3, 1}));
+  const MessageInfo* info = find_message_info(ExtendedSysState::kId);
+  ASSERT_NE(info, nullptr);
+  EXPECT_STREQ(info->name, "EXTENDED_SYS_STATE");
+  EXPECT_EQ(info->crc_extra, 130);
+  EXPECT_EQ(info->length, 2);
+  // Truncated on the wire to the last non-zero byte: ON_GROUND alone leaves {0, 1}.
+  EXPECT_EQ(unpack<ExtendedSysState>(std::vector<std::uint8_t>{0, 1}), (ExtendedSysState{.landed_state = 1}));
+}
+
 }  // namespace
 }  // namespace flyloc::mavlink

@@ -554,3 +554,63 @@ TEST(mission_loop, CameraWorkerGivesTheSynchronousRecord) {
 
 }  // namespace
 }  // namespace flyloc::mission
+
+namespace flyloc::mission {
+namespace {
+
+// A vehicle that never says it touched down (no landed state, no disarm): the landing is bounded
+// by land_timeout_s and the mission ends aborted with a message that says so, sending nothing
+// more (no hold that would stop the landing).
+class NeverReportsLanded final : public vehicle::Vehicle {
+ public:
+  explicit NeverReportsLanded(vehicle::SimVehicle& v) : v_(v) {}
+  [[nodiscard]] vehicle::VehicleState state() const override {
+    vehicle::VehicleState s = v_.state();
+    s.landed = vehicle::Landed::kNo;
+    return s;
+  }
+  [[nodiscard]] double now() const override { return v_.now(); }
+  bool wait_until(double t) override { return v_.wait_until(t); }
+  vehicle::CommandResult arm() override { return v_.arm(); }
+  vehicle::CommandResult takeoff(double a) override { return v_.takeoff(a); }
+  vehicle::CommandResult set_velocity(const vehicle::VelocitySetpoint& s) override { return v_.set_velocity(s); }
+  vehicle::CommandResult hold() override {
+    ++holds_;
+    return v_.hold();
+  }
+  vehicle::CommandResult land() override {
+    land_at_ = v_.now();
+    return v_.land();
+  }
+  vehicle::CommandResult stop(vehicle::Failsafe f) override { return v_.stop(f); }
+  [[nodiscard]] bool link_ok() const override { return v_.link_ok(); }
+  int holds_ = 0;
+  double land_at_ = -1;
+
+ private:
+  vehicle::SimVehicle& v_;
+};
+
+TEST(mission_loop, NoTouchDownReportedEndsTheMissionAtTheLandTimeout) {
+  vehicle::SimVehicle sim(north());
+  NeverReportsLanded v(sim);
+  MissionOptions o = measurement(1);
+  o.cycles = 1;
+  o.land_timeout_s = 5;
+  const MissionRecord r = run_mission(v, o, paper_world(1));
+  EXPECT_EQ(r.outcome, Outcome::kAborted);
+  EXPECT_NE(r.message.find("land_timeout_s"), std::string::npos) << r.message;
+  EXPECT_EQ(v.holds_, 0);
+  ASSERT_GT(v.land_at_, 0);
+  EXPECT_NEAR(r.log.back().time_s - v.land_at_, 5.0, 0.06);  // a control step past the timeout
+  for (const auto& e : r.events) EXPECT_NE(e.kind, "landed");
+  // The same mission on the plain vehicle reports the touch-down and completes.
+  vehicle::SimVehicle plain(north());
+  const MissionRecord ok = run_mission(plain, o, paper_world(1));
+  EXPECT_EQ(ok.outcome, Outcome::kCompleted) << ok.message;
+  EXPECT_EQ(ok.events.back().kind, "landed");
+  EXPECT_FALSE(ok.log.back().in_air);
+}
+
+}  // namespace
+}  // namespace flyloc::mission

@@ -98,6 +98,10 @@ json fields_of(const MountStatus& m) {
           {"pointing_c", m.pointing_c}, {"mount_mode", m.mount_mode}};
 }
 
+json fields_of(const ExtendedSysState& m) {
+  return {{"vtol_state", m.vtol_state}, {"landed_state", m.landed_state}};
+}
+
 std::string to_hex(const Bytes& bytes) {
   static const char* digits = "0123456789abcdef";
   std::string s;

@@ -156,8 +156,38 @@ TEST(MissionMavlinkNodePeer, FliesOneCycleAndSendsTheTrackingStatus) {
   bool landed = false;
   for (const Json& j : log) landed |= j.value("event", "") == "landed";
   EXPECT_TRUE(landed);
+  // The mission's touch-down came from the autopilot's EXTENDED_SYS_STATE ON_GROUND (it disarms
+  // only a second later): the report's events say how the vehicle reported it.
+  EXPECT_TRUE(contains(read_text(out + "/report.html"), "the vehicle reports it landed"));
 
   expect_tracking_status_near_truth(log, out);
+}
+
+// An autopilot that sends no EXTENDED_SYS_STATE (refuses its interval): its disarm after
+// touch-down is the report, and the mission completes.
+TEST(MissionMavlinkNodePeer, WithoutALandedStateTheDisarmEndsTheLanding) {
+  FLYLOC_REQUIRE_NODE_MAVLINK();
+  Sandbox sb;
+  ListeningAutopilot ap(sb.root(), {"--lifetime", "40", "--no-extended-sys-state"});
+  const int port = ap.port();
+  ASSERT_GT(port, 0) << read_text(sb.root() / "ap.stderr");
+  const std::string out = sb.path("m");
+  const Outcome r = sb.run({"mission", "--mavlink", "udpout://127.0.0.1:" + std::to_string(port),
+                            "--measurement-level", "--cycles", "1", "--out", out});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
+  const std::vector<Json> log = ap.finish();
+  double touchdown = -1, disarmed = -1, last_flyloc = -1;
+  for (const Json& j : log) {
+    if (j.value("event", "") == "landed") touchdown = j["t"].get<double>();
+    if (j.value("event", "") == "disarmed") disarmed = j["t"].get<double>();
+    if (j.value("name", "") == "HEARTBEAT") last_flyloc = j["t"].get<double>();
+  }
+  ASSERT_GT(touchdown, 0);
+  ASSERT_GT(disarmed, touchdown);
+  // flyloc kept going (its heartbeat) until the disarm, a second after the touch-down.
+  EXPECT_GT(last_flyloc, touchdown + 0.4);
+  EXPECT_TRUE(contains(read_text(out + "/report.html"), "the vehicle disarmed"));
 }
 
 // Rendered frames (docs/mission.md, "The simulated camera"): each frame is rendered, detected and

@@ -182,10 +182,16 @@ TEST(MavlinkVehicleNodePeer, FliesAgainstTheNodeAutopilot) {
   target.distance_m = 87.5;
   ASSERT_TRUE(v->send_tracking_status(target));
 
+  EXPECT_EQ(v->state().landed, Landed::kNo);  // in the air: EXTENDED_SYS_STATE IN_AIR, armed
   r = v->land();
   ASSERT_TRUE(r.ok()) << r.message;
+  // Touch-down: first the autopilot's landed state ON_GROUND, then (1 s later) its disarm.
+  ASSERT_TRUE(fly_until(*v, [](const VehicleState& s) { return s.landed != Landed::kNo; }, 5.0));
+  EXPECT_EQ(v->state().landed, Landed::kOnGround);
+  EXPECT_TRUE(v->state().armed);
   ASSERT_TRUE(fly_until(*v, [](const VehicleState& s) { return !s.armed; }, 5.0));
   EXPECT_FALSE(v->state().in_air);
+  EXPECT_EQ(v->state().landed, Landed::kOnGround);
 
   const std::vector<json> log = ap.finish();
   ASSERT_FALSE(log.empty()) << ap.stderr_text();
@@ -207,7 +213,9 @@ TEST(MavlinkVehicleNodePeer, FliesAgainstTheNodeAutopilot) {
     EXPECT_EQ(c["fields"]["confirmation"], 0);
     EXPECT_EQ(c["fields"]["target_system"], 1);
   }
-  EXPECT_EQ(ids, (std::vector<int>{511, 511, 511, 511, 511, 400, 22, 176, 21}));
+  EXPECT_EQ(ids, (std::vector<int>{511, 511, 511, 511, 511, 511, 400, 22, 176, 21}));
+  EXPECT_EQ(commands(log, 511)[5]["fields"]["param1"], 245);  // EXTENDED_SYS_STATE asked for ...
+  EXPECT_EQ(commands(log, 511)[5]["fields"]["param2"], 200000);  // ... at 5 Hz (us)
   EXPECT_NEAR(commands(log, 22)[0]["fields"]["param7"].get<double>(), 490.0, 1e-3);  // AMSL
   EXPECT_EQ(commands(log, 176)[0]["fields"]["param2"], 6);  // OFFBOARD
   EXPECT_TRUE(commands(log, 21)[0]["fields"]["param5"].is_null());  // NaN: land here

@@ -283,7 +283,9 @@ TEST(MavlinkVehicle, ConnectsArmsTakesOffFliesVelocityAndLands) {
 
   // It asked for its streams, the autopilot's heartbeat at 4 Hz among them.
   const auto intervals = commands(fake, 511);
-  ASSERT_EQ(intervals.size(), 5u);
+  ASSERT_EQ(intervals.size(), 6u);
+  EXPECT_EQ(intervals[5].second.param1, 245.0f);  // EXTENDED_SYS_STATE, for the landed state
+  EXPECT_EQ(intervals[5].second.param2, 200000.0f);
   EXPECT_EQ(intervals[0].second.param1, 0.0f);
   EXPECT_EQ(intervals[0].second.param2, 250000.0f);
   EXPECT_EQ(intervals[1].second.param1, 32.0f);
@@ -373,8 +375,11 @@ TEST(MavlinkVehicle, ConnectsArmsTakesOffFliesVelocityAndLands) {
   const auto lands = commands(fake, 21);
   ASSERT_EQ(lands.size(), 1u);
   EXPECT_TRUE(std::isnan(lands[0].second.param5));  // PX4: here
+  EXPECT_EQ(v->state().landed, Landed::kNo);  // armed, no landed state: not yet
   ASSERT_TRUE(fly_until(*v, [](const VehicleState& st) { return !st.armed; }, 4.0));
   EXPECT_FALSE(v->state().in_air);
+  // This autopilot sends no EXTENDED_SYS_STATE: the disarm is the touch-down report.
+  EXPECT_EQ(v->state().landed, Landed::kDisarmed);
 
   // Every command was answered at the first try.
   for (const auto& [t, c] : fake.received_of<mavlink::CommandLong>()) EXPECT_EQ(c.confirmation, 0);

@@ -154,6 +154,18 @@ struct HomePosition {
   bool operator==(const HomePosition&) const = default;
 };
 
+/// EXTENDED_SYS_STATE (245): read; its landed_state says when the vehicle is on the ground.
+struct ExtendedSysState {
+  static constexpr std::uint32_t kId = 245;
+  static constexpr const char* kName = "EXTENDED_SYS_STATE";
+  static constexpr std::uint8_t kCrcExtra = 130;
+  static constexpr std::size_t kBaseLength = 2, kLength = 2;
+
+  std::uint8_t vtol_state = 0;    ///< MAV_VTOL_STATE (0: undefined, not a VTOL)
+  std::uint8_t landed_state = 0;  ///< MAV_LANDED_STATE: 0 undefined, 1 on ground, 2 in air, 3 takeoff, 4 landing
+  bool operator==(const ExtendedSysState&) const = default;
+};
+
 /// CAMERA_TRACKING_GEO_STATUS (276): sent with each localized target.
 struct CameraTrackingGeoStatus {
   static constexpr std::uint32_t kId = 276;
@@ -215,7 +227,7 @@ struct MountStatus {
 using Message = std::variant<Heartbeat, Attitude, AttitudeQuaternion, LocalPositionNed,
                              GlobalPositionInt, CommandLong, CommandAck, SetPositionTargetLocalNed,
                              HomePosition, CameraTrackingGeoStatus, GimbalDeviceAttitudeStatus,
-                             MountStatus>;
+                             MountStatus, ExtendedSysState>;
 
 /// The message's full payload (M::kLength bytes) in wire order, little-endian.
 template <class M>

@@ -98,6 +98,9 @@ struct MissionOptions {
   SafetyLimits limits{};
   vehicle::Failsafe failsafe = vehicle::Failsafe::kHold;
   double failsafe_observe_s = 10;  ///< after a failsafe the vehicle is only logged, this long
+  /// After the land command, the vehicle must say it is on the ground (VehicleState::landed)
+  /// within this long, or the mission ends aborted (the vehicle left landing).
+  double land_timeout_s = 60;
   bool advisor = true;
   /// true: no pixels; detections simulated from the vehicle's poses with pixel_sigma noise.
   bool measurement_level = false;
@@ -161,7 +164,8 @@ struct MissionEvent {
 enum class Outcome {
   kCompleted,  ///< every cycle flown, landed
   kFailsafe,   ///< link lost, operator stop or a limit breached: commanding stopped, failsafe applied
-  kAborted,    ///< a command was refused or timed out (message says which); the vehicle was told to hold
+  kAborted,    ///< a command was refused or timed out (message says which); the vehicle was told to hold,
+               ///< except when no touch-down was reported after landing (land_timeout_s): left landing
 };
 [[nodiscard]] std::string to_string(Outcome o);
 

@@ -61,6 +61,8 @@ struct MavlinkVehicleOptions {
   double heartbeat_rate_hz = 2;   ///< ours; the issue's floor is 2 Hz
   double setpoint_rate_hz = 20;   ///< in velocity control; the issue's floor is 10 Hz
   double telemetry_rate_hz = 20;  ///< asked for: LOCAL_POSITION_NED, GLOBAL_POSITION_INT, ATTITUDE_QUATERNION
+  /// Asked for: EXTENDED_SYS_STATE (landed_state, VehicleState::landed); 0 = not asked.
+  double landed_state_rate_hz = 5;
   /// Asked of the autopilot for its HEARTBEAT (SET_MESSAGE_INTERVAL); 0 = leave its rate alone.
   /// PX4 and ArduPilot send 1 Hz by default, too slow for link_timeout_s = 0.5.
   double autopilot_heartbeat_rate_hz = 4;
@@ -207,6 +209,7 @@ class MavlinkVehicle final : public Vehicle {
   std::optional<Quat> q_ned_frd_;
   bool have_attitude_quaternion_ = false;
   std::optional<mavlink::HomePosition> home_;
+  std::optional<std::uint8_t> landed_state_;  // EXTENDED_SYS_STATE's MAV_LANDED_STATE
 
   // Our schedule.
   double next_heartbeat_s_ = 0;

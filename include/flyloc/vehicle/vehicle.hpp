@@ -16,6 +16,13 @@
 
 namespace flyloc::vehicle {
 
+/// Whether, and how, the vehicle says it is on the ground (the mission's `landed`).
+enum class Landed {
+  kNo,
+  kOnGround,  ///< it says so: MAVLink EXTENDED_SYS_STATE.landed_state ON_GROUND; simulated: on the ground
+  kDisarmed,  ///< MAVLink: disarmed (what PX4 and ArduPilot do after touch-down), no ON_GROUND seen
+};
+
 /// What the vehicle reports about itself; all of it on the vehicle's clock.
 struct VehicleState {
   double time_s = 0;               ///< vehicle clock, s (simulated, or steady clock since connect)
@@ -24,6 +31,7 @@ struct VehicleState {
   Quat q_world_body = Quat::Identity();  ///< unit quaternion of R_world_body (body FLU)
   bool armed = false;
   bool in_air = false;
+  Landed landed = Landed::kNo;
   std::optional<Geodetic> home{};  ///< geodetic position of the world origin, when known
   bool valid = false;              ///< false until a first position and attitude have arrived
 };

@@ -5,6 +5,7 @@
 //
 //   node autopilot.js (--connect PORT | --listen PORT) --log FILE [--flavour px4|ardupilot]
 //        [--heartbeat-hz 2] [--telemetry-hz 20] [--stop-heartbeat-after S] [--lifetime 20]
+//        [--disarm-after-landing 1] [--no-extended-sys-state]
 //
 // --connect sends to 127.0.0.1:PORT (flyloc listening, as with PX4 SITL); --listen binds
 // 127.0.0.1:PORT (0: any free port) and answers whoever sent last. It prints one JSON line,
@@ -13,7 +14,10 @@
 // (arm, takeoff, land, set mode, set message interval; OFFBOARD only if a setpoint arrived in the
 // last 0.5 s, as PX4 does), integrates velocity setpoints to positions through a 0.2 s first-order
 // lag, and streams LOCAL_POSITION_NED, GLOBAL_POSITION_INT, ATTITUDE_QUATERNION (--telemetry-hz,
-// or what SET_MESSAGE_INTERVAL asks) and HOME_POSITION (1 Hz). Every message it receives is one
+// or what SET_MESSAGE_INTERVAL asks), HOME_POSITION (1 Hz) and EXTENDED_SYS_STATE (1 Hz; its
+// landed_state as PX4's land detector says it; none with --no-extended-sys-state). Landing, it
+// touches down (event "landed", landed_state ON_GROUND) and disarms --disarm-after-landing s
+// later (event "disarmed"), as PX4 does after COM_DISARM_LAND. Every message it receives is one
 // JSON line in the log: {"t": s since start, "name", "sysid", "compid", "seq", "fields": {...}}
 // (MAVLink field names; NaN becomes null), and its own events are lines with "event".
 'use strict';
@@ -25,7 +29,7 @@ const { minimal, common, MavLinkProtocolV2, MavLinkPacketSplitter, MavLinkPacket
 // --- arguments ------------------------------------------------------------------------------------
 function parseArgs(argv) {
   const o = { flavour: 'px4', heartbeatHz: 2, telemetryHz: 20, stopHeartbeatAfter: Infinity,
-              lifetime: 20, sysid: 1, compid: 1 };
+              lifetime: 20, sysid: 1, compid: 1, disarmAfterLanding: 1, extendedSysState: true };
   for (let i = 0; i < argv.length; i++) {
     const a = argv[i], v = argv[i + 1];
     const num = () => { i++; const n = Number(v); if (!Number.isFinite(n)) usage(`${a} needs a number`); return n; };
@@ -37,6 +41,8 @@ function parseArgs(argv) {
     else if (a === '--telemetry-hz') o.telemetryHz = num();
     else if (a === '--stop-heartbeat-after') o.stopHeartbeatAfter = num();
     else if (a === '--lifetime') o.lifetime = num();
+    else if (a === '--disarm-after-landing') o.disarmAfterLanding = num();
+    else if (a === '--no-extended-sys-state') o.extendedSysState = false;
     else usage(`unknown argument ${a}`);
   }
   if ((o.connect === undefined) === (o.listen === undefined)) usage('one of --connect, --listen');
@@ -100,10 +106,11 @@ const HOME = { lat: 47.3977419, lon: 8.5455938, alt: 488.0, north: 1.0, east: 2.
 const v = {
   armed: false, mode: MODE.initial, takingOff: false, takeoffHeight: 0,
   n: HOME.north, e: HOME.east, d: 0, vn: 0, ve: 0, vd: 0, yaw: 0,
-  setpoint: null, setpointT: -Infinity,
+  setpoint: null, setpointT: -Infinity, touchdownT: null,
 };
 const intervals = { 0: 1 / opt.heartbeatHz, 31: 1 / opt.telemetryHz, 32: 1 / opt.telemetryHz,
                     33: 1 / opt.telemetryHz, 242: 1.0 };
+if (opt.extendedSysState) intervals[245] = 1.0;
 const due = {};
 for (const id of Object.keys(intervals)) due[id] = 0;
 let heartbeatStopped = false, lastHeartbeatT = null;
@@ -117,6 +124,7 @@ function execute(cmd, t) {
   switch (cmd.command) {
     case 400:  // MAV_CMD_COMPONENT_ARM_DISARM
       v.armed = cmd.param1 > 0.5;
+      if (v.armed) v.touchdownT = null;
       return RESULT.ACCEPTED;
     case 22:  // MAV_CMD_NAV_TAKEOFF: PX4 param7 AMSL, ArduPilot above home and GUIDED only
       if (!v.armed) return RESULT.DENIED;
@@ -184,7 +192,11 @@ function step(dt, t) {
   v.n += v.vn * dt; v.e += v.ve * dt; v.d += v.vd * dt;
   if (v.d > 0) {
     v.d = 0; v.vd = 0;
-    if (isMode(MODE.land) && v.armed) { v.armed = false; log({ event: 'landed' }); }
+    if (isMode(MODE.land) && v.armed && v.touchdownT === null) { v.touchdownT = t; log({ event: 'landed' }); }
+  }
+  if (v.touchdownT !== null && v.armed && t - v.touchdownT >= opt.disarmAfterLanding) {
+    v.armed = false;
+    log({ event: 'disarmed' });
   }
 }
 
@@ -211,6 +223,10 @@ function sendStream(id, t) {
     send(common.AttitudeQuaternion, { time_boot_ms: ms, q1: Math.cos(v.yaw / 2), q2: 0, q3: 0,
                                       q4: Math.sin(v.yaw / 2), rollspeed: 0, pitchspeed: 0,
                                       yawspeed: 0, repr_offset_q: [0, 0, 0, 0] });
+  } else if (id === 245) {
+    // MAV_LANDED_STATE: 1 ON_GROUND, 2 IN_AIR, 3 TAKEOFF, 4 LANDING.
+    const landed = v.d >= 0 && !v.takingOff ? 1 : v.takingOff ? 3 : v.mode === MODE.land ? 4 : 2;
+    send(common.ExtendedSysState, { vtol_state: 0, landed_state: landed });
   } else if (id === 242) {
     send(common.HomePosition, { latitude: Math.round(HOME.lat * 1e7),
                                 longitude: Math.round(HOME.lon * 1e7),
