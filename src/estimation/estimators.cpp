@@ -2,6 +2,7 @@
 // before it is reported as a number (observability, range uncertainty, in front of the camera).
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/metrics.hpp"
+#include "flyloc/core/check.hpp"
 
 #include <algorithm>
 #include <array>
@@ -104,16 +105,16 @@ bool upright(Method m) {
 // Exactly this many frames for the closed forms; at least this many for the others.
 bool exact_count(Method m) { return m == Method::kPaper || m == Method::kStereo || m == Method::kParallel; }
 
+// The frames a closed form (exact_count) takes by default, of n sorted by time.
 std::vector<std::size_t> default_selection(Method m, std::size_t n) {
   switch (m) {
     case Method::kPaper: return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
     case Method::kStereo: return {0, n - 1};           // the longest baseline
     case Method::kParallel: return {0, (n - 1) / 2, n - 1};
-    default: break;  // the all-frames methods
+    default: break;
   }
-  std::vector<std::size_t> all(n);
-  for (std::size_t i = 0; i < n; ++i) all[i] = i;
-  return all;
+  FLYLOC_CHECK(false, "the all-frames methods take every frame");
+  return {};
 }
 
 // True if the camera centres of the frames lie on one constant-velocity line, to `tol` times the
@@ -237,10 +238,12 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
                             e.range_m);
     return e;
   }
-  for (const auto& o : p.obs) {
+  for (std::size_t i = 0; i < p.obs.size(); ++i) {
+    const Observation& o = p.obs[i];
     if (!sol.require_in_front_everywhere && o.frame != p.obs.back().frame) continue;
     const Vec3 d = e.state.position_at(o.time_s) - o.camera_position();
-    if (!(o.b_world().dot(d) > 0)) {
+    // (The methods that come here have their frames prepared: prep[i].b is o.b_world().)
+    if (!(p.prep[i].b.dot(d) > 0)) {
       const std::string why = fmt::format("the solution lies behind the camera at frame {}", o.frame);
       if (unfixable(why)) return e;
       e.status = Status::kFailed;
@@ -310,8 +313,14 @@ Estimate estimate(Method method, std::span<const Observation> observations,
       return e;
     }
   } else if (all.size() >= need) {
-    p.obs.reserve(all.size());
-    for (std::size_t i : default_selection(method, all.size())) p.obs.push_back(*all[i]);
+    if (exact_count(method)) {
+      const auto selection = default_selection(method, all.size());
+      p.obs.reserve(selection.size());
+      for (std::size_t i : selection) p.obs.push_back(*all[i]);
+    } else {  // all frames (no index list: one allocation fewer)
+      p.obs.reserve(all.size());
+      for (const Observation* o : all) p.obs.push_back(*o);
+    }
   }
   if (p.obs.size() < need) {
     e.status = Status::kInsufficient;

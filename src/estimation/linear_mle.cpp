@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <span>
+#include <vector>
 #include <fmt/format.h>
 
 #include "solvers.hpp"
@@ -11,9 +12,10 @@ namespace flyloc::detail {
 namespace {
 
 bool in_front(const Problem& p, const Vec6& s, int* bad_frame) {
-  for (const auto& o : p.obs) {
+  for (std::size_t i = 0; i < p.obs.size(); ++i) {
+    const Observation& o = p.obs[i];
     const Vec3 d = s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position();
-    if (!(o.b_world().dot(d) > 0)) {
+    if (!(p.prep[i].b.dot(d) > 0)) {
       if (bad_frame) *bad_frame = o.frame;
       return false;
     }
@@ -102,8 +104,11 @@ Solution linear_fit(const Problem& p, bool covariance) {
   Mat2 Mv = Mat2::Zero();
   Vec2 bv = Vec2::Zero();
   Eigen::Matrix<double, 2, 4> Pv = Eigen::Matrix<double, 2, 4>::Zero();
+  // The covariance pass needs the rows again: kept, not recomputed (one noise inverse per frame).
+  std::vector<LinearRows> kept(covariance ? p.obs.size() : 0);
   for (std::size_t i = 0; i < p.obs.size(); ++i) {
     const LinearRows r = linear_rows(p.obs[i], p.prep[i], p.ref.time_s);
+    if (covariance) kept[i] = r;
     Mh += r.a_h * r.a_h.transpose();
     bh += r.y_h * r.a_h;
     Mv += r.a_v * r.a_v.transpose();
@@ -141,7 +146,7 @@ Solution linear_fit(const Problem& p, bool covariance) {
     const Observation& o = p.obs[i];
     const double var = (s.head<3>() + (o.time_s - p.ref.time_s) * s.tail<3>() - o.camera_position())
                            .squaredNorm();
-    const LinearRows r = linear_rows(o, p.prep[i], p.ref.time_s);
+    const LinearRows& r = kept[i];
     Sh += var * r.a_h * r.a_h.transpose();
     Sv += var * r.a_v * r.a_v.transpose();
   }

@@ -91,7 +91,7 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
   BearingTerm f;
   f.c = obs.camera_position();
   f.tau = obs.time_s - t_ref;
-  f.b = obs.b_world();
+  f.b = prep.b;
   f.Q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
   return f;
 }
@@ -99,7 +99,8 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
   std::vector<Prepared> out(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    out[i].E = tangent_basis(obs[i].b_world());
+    out[i].b = obs[i].b_world();
+    out[i].E = tangent_basis(out[i].b);
     out[i].W = whitening(obs[i], out[i].E);
   }
   return out;

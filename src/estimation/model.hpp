@@ -48,10 +48,12 @@ bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6&
               Vec2* r, Mat26* J_r_s);
 
 /// Per-observation quantities computed once per solve: the measured bearing's tangent basis and
-/// the whitening of its noise there.
+/// the whitening of its noise there, and the world bearing itself (b_world(), needed by several
+/// passes over the frames: one rotation per frame instead of one per pass).
 struct Prepared {
   Mat32 E;
   Mat2 W;
+  Vec3 b;
 };
 [[nodiscard]] std::vector<Prepared> prepare(std::span<const Observation> obs);
 
