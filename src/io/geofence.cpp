@@ -80,9 +80,11 @@ void geometry(const Reader& r, const Json& g, const std::string& where, std::vec
   r.fail(where.empty() ? "type" : where + ".type", fmt::format("is '{}': the geofence must be a Polygon or a MultiPolygon", t));
 }
 
-bool is_area(const Json& g) {
-  if (!g.is_object()) return false;
-  const std::string t = g.value("type", "");
+// A feature's geometry may be null (RFC 7946 3.2) or another type (a LineString, a Point), which
+// the fence skips; a geometry that is there must still be a typed object.
+bool is_area(const Reader& r, const Json& g, const std::string& where) {
+  if (g.is_null()) return false;
+  const std::string t = r.type(g, where);
   return t == "Polygon" || t == "MultiPolygon";
 }
 
@@ -110,7 +112,7 @@ std::vector<GeofencePolygon> parse_geofence(const std::string& text, const std::
     for (std::size_t i = 0; i < features.size(); ++i) {
       const std::string fw = fmt::format("features[{}]", i);
       const Json& g = r.at(features[i], "geometry", fw);
-      if (is_area(g)) geometry(r, g, fw + ".geometry", out);
+      if (is_area(r, g, fw + ".geometry")) geometry(r, g, fw + ".geometry", out);
     }
     if (out.empty()) r.fail("features", "holds no Polygon or MultiPolygon feature");
   } else {

@@ -60,6 +60,12 @@ TEST(Geofence, ErrorsNameTheFileAndTheField) {
   EXPECT_EQ(field_of(R"({"type": "Feature", "geometry": {"type": "Polygon", "coordinates": [[[8, 47]]]}})"),
             "geometry.coordinates[0]");
   EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": []})"), "features");
+  // A feature's geometry that is not null must be a typed object (a fuzz finding: a numeric type).
+  EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": [{"geometry": {"type": 1}}]})"),
+            "features[0].geometry.type");
+  EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": [{"geometry": 3}]})"), "features[0].geometry");
+  EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": [{"geometry": {}}]})"), "features[0].geometry.type");
+  EXPECT_EQ(field_of(R"({"type": "FeatureCollection", "features": [{"geometry": null}]})"), "features");
   EXPECT_THROW((void)read_geofence("/nonexistent/fence.geojson"), InputError);
 }
 
