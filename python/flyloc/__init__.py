@@ -447,6 +447,10 @@ class Session:
       telemetry: poses known up front (a file, dict or array as for localize); more may be pushed.
       sync: "frame" (default: a frame takes the pose of its frame number) or "time" (poses
         interpolated at the frame's time minus time_offset_s).
+      streams: True: the poses come as two streams at their own rates, positions (push_position)
+        and attitudes (push_attitude), as an autopilot sends them, interpolated at the frame times
+        (sync "time"); gps and attitude (as for localize) give their first samples up front and
+        imply it.
       origin: (lat_deg, lon_deg, alt_m) of the ENU origin.
       pixels: True (default): push_frame with images, through detector ("hog", "haar", "dnn" with
         model), min_height_px and full_frame as for localize; False: push_detections.
@@ -460,6 +464,8 @@ class Session:
 
     def __init__(self, *, camera: CameraArg, telemetry: Optional[TelemetryArg] = None,
                  sync: Optional[str] = None, time_offset_s: Optional[float] = None,
+                 streams: Optional[bool] = None, gps: Optional[Union[PathLike, np.ndarray]] = None,
+                 attitude: Optional[Union[PathLike, np.ndarray]] = None,
                  origin: Optional[Geodetic] = None, pixels: bool = True,
                  detector: Optional[str] = None, min_height_px: Optional[float] = None,
                  model: Optional[PathLike] = None, full_frame: Optional[bool] = None,
@@ -472,6 +478,7 @@ class Session:
                  manoeuvre_windows: Optional[bool] = None) -> None:
         self._s = _flyloc.Session(
             camera=_path_or(camera), telemetry=_telemetry_arg(telemetry), sync=sync, time_offset_s=time_offset_s,
+            streams=streams, gps=_array_or_path(gps), attitude=_array_or_path(attitude),
             origin=origin, pixels=pixels, detector=detector, min_height_px=min_height_px, model=_path_or(model),
             full_frame=full_frame, window_frames=window_frames, solve_every=solve_every, method=method,
             pixel_sigma=pixel_sigma, frames=None, at_frame=None, target=target, loss=loss, loss_scale=loss_scale,
@@ -489,6 +496,21 @@ class Session:
         return _lines(self._s.push_pose(frame, time_s, list(position), ypr_deg=_list_or(ypr_deg),
                                         R_world_cam=None if R_world_cam is None else np.asarray(R_world_cam, float),
                                         quaternion=_list_or(quaternion), agl_m=agl_m))
+
+    def push_position(self, time_s: float, position: Sequence[float], *, agl_m: Optional[float] = None
+                      ) -> List[Dict[str, Any]]:
+        """A sample of the position stream (streams=True): the camera's world ENU position, m, at
+        time_s on the telemetry clock, and optionally its height above the ground."""
+        return _lines(self._s.push_position(time_s, list(position), agl_m=agl_m))
+
+    def push_attitude(self, time_s: float, *, ypr_deg: Optional[Sequence[float]] = None,
+                      R_world_cam: Optional[np.ndarray] = None, quaternion: Optional[Sequence[float]] = None
+                      ) -> List[Dict[str, Any]]:
+        """A sample of the attitude stream (streams=True): one of ypr_deg, R_world_cam or
+        quaternion (qw, qx, qy, qz), as push_pose takes them."""
+        return _lines(self._s.push_attitude(time_s, ypr_deg=_list_or(ypr_deg),
+                                            R_world_cam=None if R_world_cam is None else np.asarray(R_world_cam, float),
+                                            quaternion=_list_or(quaternion)))
 
     def push_frame(self, image: np.ndarray, frame: int, time_s: float) -> List[Dict[str, Any]]:
         """An (H, W, 3) uint8 BGR image (OpenCV's order; the camera's size), its frame number and

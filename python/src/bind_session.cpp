@@ -38,18 +38,46 @@ class PySession {
     config_.camera = &camera_;
     config_.camera_source = source_name(camera, "camera");
     const std::optional<Geodetic> origin = geodetic_arg(k.get("origin"), kFn, "origin");
-    const std::string sync = k.opt<std::string>("sync").value_or("frame");
+    const std::optional<std::string> sync_given = k.opt<std::string>("sync");
+    const std::string sync = sync_given.value_or("frame");
     if (sync != "frame" && sync != "time") throw InputError(kFn, 0, "sync", fmt::format("unknown sync '{}' (frame, time)", sync));
     PoseConfig& p = config_.poses;
-    const py::object telemetry = k.get("telemetry");
-    p.per_frame = telemetry.is_none() ? Telemetry{} : telemetry_arg(telemetry, "telemetry", origin);
-    if (telemetry.is_none()) p.per_frame->origin = origin;
-    p.source = telemetry.is_none() ? "<pushed poses>" : source_name(telemetry, "telemetry");
-    p.sync = sync == "time" ? FrameSync::kTime : FrameSync::kFrame;
+    const py::object telemetry = k.get("telemetry"), gps = k.get("gps"), attitude = k.get("attitude");
+    if (gps.is_none() != attitude.is_none()) {
+      throw InputError(kFn, 0, gps.is_none() ? "attitude" : "gps", "gps (positions) and attitude (orientations) go together");
+    }
+    streams_ = k.opt<bool>("streams").value_or(!gps.is_none());
+    if (!streams_ && !gps.is_none()) {
+      throw InputError(kFn, 0, "streams", "gps and attitude are streams: drop streams=False");
+    }
     const auto offset = k.opt<double>("time_offset_s");
-    if (offset && p.sync == FrameSync::kFrame) throw InputError(kFn, 0, "time_offset_s", "the time offset needs sync='time'");
+    if (streams_) {
+      // Positions and attitudes at their own rates (an autopilot sends them apart), each
+      // interpolated at the frame times: given up front, pushed, or both.
+      if (!telemetry.is_none()) {
+        throw InputError(kFn, 0, "telemetry", "gives one pose per frame; with streams the poses come as gps and attitude");
+      }
+      if (sync_given && *sync_given == "frame") {
+        throw InputError(kFn, 0, "sync", "streams are interpolated at the frame times: drop sync='frame'");
+      }
+      TelemetryStreams st;
+      if (!gps.is_none()) st = streams_arg(gps, attitude, origin);
+      st.origin = origin;
+      if (gps.is_none()) st.position_source = "<pushed positions>";
+      if (attitude.is_none()) st.attitude_source = "<pushed attitudes>";
+      p.streams = std::move(st);
+      p.source = p.streams->position_source;
+      p.sync = FrameSync::kTime;
+      origin_ = origin;
+    } else {
+      p.per_frame = telemetry.is_none() ? Telemetry{} : telemetry_arg(telemetry, "telemetry", origin);
+      if (telemetry.is_none()) p.per_frame->origin = origin;
+      p.source = telemetry.is_none() ? "<pushed poses>" : source_name(telemetry, "telemetry");
+      p.sync = sync == "time" ? FrameSync::kTime : FrameSync::kFrame;
+      if (offset && p.sync == FrameSync::kFrame) throw InputError(kFn, 0, "time_offset_s", "the time offset needs sync='time'");
+      origin_ = p.per_frame->origin;
+    }
     p.time_offset_s = offset.value_or(0.0);
-    origin_ = p.per_frame->origin;
     pixels_ = k.opt<bool>("pixels").value_or(true);
     if (pixels_) {
       const detection::DetectorOptions d = detector_options(k, false);
@@ -96,6 +124,32 @@ class PySession {
     if (!agl_m.is_none()) row["agl_m"] = py::make_tuple(agl_m);
     const Telemetry t = telemetry_arg(row, "pose", origin_);
     return answers([&] { return session_->push_pose(t.samples.front()); });
+  }
+
+  // A sample of the position stream (streams=True); checked as push_pose checks its position.
+  py::list push_position(double time_s, const py::object& position, const py::object& agl_m) {
+    open("push_position");
+    if (!streams_) throw InputError(kFn, 0, "streams", "push_position needs a session on streams (streams=True)");
+    const CameraSample one = one_row("position", time_s, position, py::make_tuple(0.0, 0.0, 0.0), py::none(),
+                                     py::none(), agl_m);
+    PositionSample s;
+    s.time_s = one.time_s;
+    s.p_world = one.T_world_cam.t;
+    s.agl_m = one.agl_m;
+    return answers([&] { return session_->push_position(s); });
+  }
+
+  // A sample of the attitude stream: one of ypr_deg, R_world_cam, quaternion.
+  py::list push_attitude(double time_s, const py::object& ypr_deg, const py::object& R_world_cam,
+                         const py::object& quaternion) {
+    open("push_attitude");
+    if (!streams_) throw InputError(kFn, 0, "streams", "push_attitude needs a session on streams (streams=True)");
+    const CameraSample one = one_row("attitude", time_s, py::make_tuple(0.0, 0.0, 0.0), ypr_deg, R_world_cam,
+                                     quaternion, py::none());
+    AttitudeSample a;
+    a.time_s = one.time_s;
+    a.q_world_cam = Quat(one.T_world_cam.R).normalized();
+    return answers([&] { return session_->push_attitude(a); });
   }
 
   py::list push_frame(const py::array& image, int frame, double time_s) {
@@ -153,9 +207,24 @@ class PySession {
   [[nodiscard]] int frames_waiting() const { return session_->frames_waiting(); }
 
  private:
+  // One row of a telemetry dict, checked as telemetry_arg checks a whole one (its frame number unused).
+  CameraSample one_row(const char* source, double time_s, const py::object& position, const py::object& ypr_deg,
+                       const py::object& R_world_cam, const py::object& quaternion, const py::object& agl_m) const {
+    py::dict row;
+    row["frame"] = std::vector<int>{1};
+    row["time_s"] = std::vector<double>{time_s};
+    row["position"] = py::make_tuple(position);
+    if (!ypr_deg.is_none()) row["ypr_deg"] = py::make_tuple(ypr_deg);
+    if (!R_world_cam.is_none()) row["R_world_cam"] = py::make_tuple(R_world_cam);
+    if (!quaternion.is_none()) row["quaternion"] = py::make_tuple(quaternion);
+    if (!agl_m.is_none()) row["agl_m"] = py::make_tuple(agl_m);
+    return telemetry_arg(row, source, origin_).samples.front();
+  }
+
   void open(const char* what) const {
     if (finished_) throw InputError(kFn, 0, what, "the session is finished: it takes nothing after finish()");
-    if (closed_ && std::string_view(what) == "push_pose") {
+    const std::string_view w(what);
+    if (closed_ && (w == "push_pose" || w == "push_position" || w == "push_attitude")) {
       throw InputError(kFn, 0, what, "the poses are closed (close_poses): no pose can come after");
     }
     if (closed_ && std::string_view(what) == "close_poses") {
@@ -180,7 +249,7 @@ class PySession {
   std::optional<Geodetic> origin_;
   std::unique_ptr<detection::Detector> detector_;
   std::unique_ptr<RunSession> session_;
-  bool pixels_ = true, closed_ = false, finished_ = false;
+  bool pixels_ = true, streams_ = false, closed_ = false, finished_ = false;
   int frames_ = 0;
 };
 
@@ -192,6 +261,10 @@ void bind_session(py::module_& m) {
       .def("push_pose", &PySession::push_pose, py::arg("frame"), py::arg("time_s"), py::arg("position"),
            py::arg("ypr_deg") = py::none(), py::arg("R_world_cam") = py::none(), py::arg("quaternion") = py::none(),
            py::arg("agl_m") = py::none())
+      .def("push_position", &PySession::push_position, py::arg("time_s"), py::arg("position"),
+           py::arg("agl_m") = py::none())
+      .def("push_attitude", &PySession::push_attitude, py::arg("time_s"), py::arg("ypr_deg") = py::none(),
+           py::arg("R_world_cam") = py::none(), py::arg("quaternion") = py::none())
       .def("push_frame", &PySession::push_frame, py::arg("image"), py::arg("frame"), py::arg("time_s"))
       .def("push_detections", &PySession::push_detections, py::arg("frame"), py::arg("time_s"),
            py::arg("detections") = py::none())

@@ -119,3 +119,67 @@ def test_bad_pushes_are_input_errors(rendered, paper_run):
         with pytest.raises(flyloc.InputError) as caught:
             flyloc.Session(camera=camera, **keywords)
         assert (caught.value.source, caught.value.field) == ("Session", field), (keywords, str(caught.value))
+
+
+def test_pushed_position_and_attitude_streams_give_the_stream_lines(paper_run):
+    # An autopilot's positions (10 Hz) and attitudes (50 Hz) pushed apart, in time order, with each
+    # frame's detections at its capture time: the lines and the result of the stream files.
+    camera, det = paper_run / "camera.yaml", paper_run / "detections.txt"
+    files = ["--gps", str(paper_run / "gps.csv"), "--attitude", str(paper_run / "attitude.csv"),
+             "--frame-times", str(paper_run / "frames.csv")]
+    expected = stream_lines("--camera", str(camera), "--detections", str(det), *files)
+    gps = np.loadtxt(paper_run / "gps.csv", delimiter=",", skiprows=1, usecols=(0, 1, 2, 3))
+    attitude = np.loadtxt(paper_run / "attitude.csv", delimiter=",", skiprows=1, usecols=(0, 1, 2, 3, 4))
+    frames = np.loadtxt(paper_run / "frames.csv", delimiter=",", skiprows=1)
+    detections = flyloc.read_detections(det)
+    s = flyloc.Session(camera=camera, pixels=False, streams=True)
+    pushes = [(t, 0, row) for t, *row in gps] + [(t, 1, row) for t, *row in attitude] + \
+             [(t, 2, int(f)) for f, t in frames]
+    lines = []
+    for t, kind, what in sorted(pushes, key=lambda p: (p[0], p[1])):
+        if kind == 0:
+            lines += s.push_position(t, what)
+        elif kind == 1:
+            lines += s.push_attitude(t, quaternion=what)
+        else:
+            lines += s.push_detections(what, t, detections[detections[:, 0] == what])
+    lines += s.close_poses()
+    assert s.frames_waiting == 0 and s.frames_posed == len(frames)
+    assert len(lines) == len(expected) > 0
+    for got, want in zip(lines, expected):
+        assert_same(got, want)
+    batch = flyloc.localize(camera=camera, detections=det, gps=paper_run / "gps.csv",
+                            attitude=paper_run / "attitude.csv", frame_times=paper_run / "frames.csv")
+    assert_same(s.finish().to_dict()["targets"], batch.to_dict()["targets"])
+
+
+def test_stream_pushes_are_checked(paper_run):
+    camera = paper_run / "camera.yaml"
+    s = flyloc.Session(camera=camera, pixels=False)
+    for push in (lambda: s.push_position(0.0, (0, 0, 1)), lambda: s.push_attitude(0.0, ypr_deg=(0, 0, 0))):
+        with pytest.raises(flyloc.InputError) as caught:
+            push()
+        assert caught.value.field == "streams"
+    s = flyloc.Session(camera=camera, pixels=False, gps=paper_run / "gps.csv", attitude=paper_run / "attitude.csv")
+    with pytest.raises(flyloc.InputError) as caught:  # before the file's last sample
+        s.push_position(0.5, (0, 0, 1))
+    assert caught.value.field == "time_s"
+    with pytest.raises(flyloc.InputError) as caught:
+        s.push_attitude(99.0, ypr_deg=(0, float("nan"), 0))
+    with pytest.raises(flyloc.InputError) as caught:
+        s.push_attitude(99.0)  # no attitude given
+    with pytest.raises(flyloc.InputError) as caught:
+        s.push_position(99.0, (0, 0, 1), agl_m=-1.0)
+    assert caught.value.field == "agl_m"
+    s.close_poses()
+    with pytest.raises(flyloc.InputError) as caught:
+        s.push_position(100.0, (0, 0, 1))
+    assert caught.value.field == "push_position"
+    for keywords, field in [({"gps": paper_run / "gps.csv"}, "gps"),
+                            ({"streams": True, "telemetry": paper_run / "telemetry.csv"}, "telemetry"),
+                            ({"streams": True, "sync": "frame"}, "sync"),
+                            ({"streams": False, "gps": paper_run / "gps.csv", "attitude": paper_run / "attitude.csv"},
+                             "streams")]:
+        with pytest.raises(flyloc.InputError) as caught:
+            flyloc.Session(camera=camera, pixels=False, **keywords)
+        assert (caught.value.source, caught.value.field) == ("Session", field), (keywords, str(caught.value))
