@@ -46,6 +46,8 @@ struct MissionArgs {
   double pixel_sigma = 3.0;
   std::string geofence;  // GeoJSON polygon; empty = the circle only
   std::string home;      // --sim: lat,lon,alt of the take-off point (places --geofence)
+  std::string wind;      // --sim: steady wind E,N m/s; empty = calm
+  double gust_sigma_mps = 0;
 };
 
 // The --geofence polygons in the mission's ENU about home, each checked (its rings named as in the
@@ -148,6 +150,8 @@ void run(const MissionArgs& a, const CLI::App& c) {
   std::vector<io::GeofencePolygon> fence;  // read before any connection: a bad file is exit 2 at once
   if (!a.geofence.empty()) fence = io::read_geofence(a.geofence);
   if (mav) reject_if_given(c, "--home", "places the --sim take-off; with --mavlink home is the autopilot's HOME_POSITION");
+  if (mav) reject_if_given(c, "--wind", "blows in the --sim world; with --mavlink the wind is the autopilot's");
+  if (mav) reject_if_given(c, "--gust-sigma-mps", "blows in the --sim world; with --mavlink the wind is the autopilot's");
   if (a.geofence.empty()) reject_if_given(c, "--home", "places --geofence (the simulated world is metres about take-off)");
 
   sim::Scenario world = mission::paper_world(a.seed);
@@ -190,6 +194,14 @@ void run(const MissionArgs& a, const CLI::App& c) {
     vehicle::SimVehicleOptions vo;
     vo.initial_yaw_rad = kPi / 2;  // facing the target, north
     vo.link_loss_failsafe = o.failsafe;
+    if (!a.wind.empty()) {
+      const auto w = parse_numbers(a.wind, 2, "--wind", "E,N in m/s");
+      vo.wind.steady_mps = Vec3(w[0], w[1], 0);
+    }
+    vo.wind.gust_sigma_mps = a.gust_sigma_mps;
+    vo.wind.seed = a.seed;
+    vo.wind_compensation = true;  // as an autopilot flies: setpoints over the ground, a loiter that holds
+    check_valid(vo.validate(), {{"wind.gust_sigma_mps", "--gust-sigma-mps"}, {"wind.steady_mps", "--wind"}});
     owned = std::make_unique<vehicle::SimVehicle>(vo);
   }
   vehicle::Vehicle& vehicle = *owned;
@@ -268,6 +280,9 @@ void add_mission(CLI::App& app) {
                 "a polygon geofence: GeoJSON Polygon or MultiPolygon (holes allowed; or in a Feature or "
                 "FeatureCollection: the union), lon/lat WGS84");
   c->add_option("--home", a->home, "with --sim --geofence: the take-off point lat,lon,alt");
+  c->add_option("--wind", a->wind, "with --sim: a steady wind E,N, m/s (the simulated autopilot leans into it and holds its position)");
+  c->add_option("--gust-sigma-mps", a->gust_sigma_mps, "with --sim: gusts on the wind, 1-sigma per axis, m/s (seeded by --seed)")
+      ->capture_default_str();
   c->add_option("--pixel-sigma", a->pixel_sigma, "pixel noise, px (simulated and assumed)")->capture_default_str();
   c->callback([a, c] { run(*a, *c); });
 }

@@ -59,8 +59,10 @@ SimVehicle::SimVehicle(const SimVehicleOptions& options) : options_(options), wi
   p_ = options_.initial_position;
   yaw_ = yaw_sp_ = wrap_angle(options_.initial_yaw_rad);
   if (p_.z() > 0) {  // starts in the air, hovering
-    mode_ = Mode::kVelocity;
+    set_hover();
     armed_ = true;
+    // An autopilot's hover is at rest over the ground: the air streams past it.
+    if (options_.wind_compensation) v_air_.head<2>() = -wind_.velocity(0).head<2>();
   }
 }
 
@@ -74,7 +76,9 @@ VehicleState SimVehicle::state() const {
   // a + v / tau = v_sp / tau (horizontal; the climb does not tilt the body, as in sim). Body x lies
   // in the vertical plane of the heading, so the body's yaw is exactly yaw_.
   Vec3 thrust(0, 0, sim::kGravity);
-  if (mode_ == Mode::kVelocity) thrust.head<2>() = v_sp_.head<2>() / options_.tau_s;
+  if (mode_ == Mode::kVelocity || (options_.wind_compensation && in_air)) {
+    thrust.head<2>() = air_setpoint().head<2>() / options_.tau_s;
+  }
   const Vec3 z_b = thrust.normalized();
   const Vec3 y_heading(-std::sin(yaw_), std::cos(yaw_), 0.0);
   const Vec3 x_b = y_heading.cross(z_b).normalized();
@@ -106,7 +110,9 @@ void SimVehicle::step(double t_next) {
         p_.z() = takeoff_altitude_;
       }  // else at or above it already (a repeated take-off to a lower altitude): hover there
       v_air_.z() = 0;  // the take-off controller stops the climb at the altitude; then hover
+      const Vec3 start = p_hold_;
       set_hover();
+      if (options_.wind_compensation) p_hold_.head<2>() = start.head<2>();  // over the take-off point
     }
   } else if (mode_ == Mode::kLanding) {
     const double t_event = t_ + p_.z() / options_.landing_descent_rate_mps;
@@ -120,6 +126,25 @@ void SimVehicle::step(double t_next) {
   t_ = t_next;
 }
 
+// The air velocity's setpoint. The flight model's drone: the velocity setpoint (kVelocity; 0
+// horizontally in take-off and landing). Compensating: the ground velocity wanted (the setpoint,
+// or the position loop toward p_hold_) minus the wind, its horizontal part capped by the tilt.
+Vec3 SimVehicle::air_setpoint() const {
+  if (!options_.wind_compensation) return mode_ == Mode::kVelocity ? v_sp_ : Vec3::Zero();
+  Vec3 ground = v_sp_;
+  const double gain = 1 / (4 * options_.tau_s);  // with the first-order lag: critically damped
+  if (mode_ != Mode::kVelocity || holding_) {
+    ground.head<2>() = gain * (p_hold_ - p_).head<2>();
+    if (holding_) ground.z() = gain * (p_hold_.z() - p_.z());
+  }
+  Vec3 air = ground - wind_.velocity(t_);
+  air.z() = ground.z();
+  const double tilt_cap = sim::kGravity * options_.tau_s * std::tan(deg2rad(options_.max_tilt_deg));
+  if (const double speed = air.head<2>().norm(); speed > tilt_cap) air.head<2>() *= tilt_cap / speed;
+  air.z() = std::clamp(air.z(), -options_.max_vertical_speed_mps, options_.max_vertical_speed_mps);
+  return air;
+}
+
 // Exact solution over [t_, t_end] within one mode: per axis, with e = expm1(-h / tau) (< 0),
 //   v(t_end) = v + (v - v_sp) e,   displacement = v_sp h - (v - v_sp) tau e;
 // the climb and descent of take-off and landing are at constant rate; the wind adds its drift.
@@ -130,8 +155,9 @@ void SimVehicle::integrate(double t_end) {
     const double tau = options_.tau_s;
     const double e = std::expm1(-h / tau);
     const int axes = mode_ == Mode::kVelocity ? 3 : 2;
+    const Vec3 a = air_setpoint();  // held over the step (at most dt_s)
     for (int i = 0; i < axes; ++i) {
-      const double v_sp = mode_ == Mode::kVelocity ? v_sp_[i] : 0.0;
+      const double v_sp = a[i];
       const double dv = v_air_[i] - v_sp;
       p_[i] += v_sp * h - dv * tau * e;
       v_air_[i] += dv * e;
@@ -152,11 +178,14 @@ void SimVehicle::touch_down() {
   v_sp_.setZero();
   yaw_sp_ = yaw_;
   mode_ = Mode::kGround;
+  holding_ = false;
   armed_ = false;  // landed: the autopilot disarms
 }
 
 void SimVehicle::start_landing() {
   mode_ = Mode::kLanding;
+  p_hold_ = p_;
+  holding_ = false;
   v_sp_.setZero();
   v_air_.z() = -options_.landing_descent_rate_mps;
   yaw_sp_ = yaw_;
@@ -166,6 +195,8 @@ void SimVehicle::start_landing() {
 void SimVehicle::set_hover() {
   mode_ = Mode::kVelocity;
   v_sp_.setZero();
+  p_hold_ = p_;
+  holding_ = true;
   yaw_sp_ = yaw_;
 }
 
@@ -184,7 +215,13 @@ CommandResult SimVehicle::takeoff(double altitude_m) {
   if (mode_ != Mode::kGround && mode_ != Mode::kTakeoff) {
     return rejected("takeoff: already in the air (use set_velocity to change height)");
   }
+  if (mode_ == Mode::kGround) {
+    p_hold_ = p_;  // a repeated take-off keeps its point
+    // At rest on the ground the air streams past: an autopilot leaves it with that air velocity.
+    if (options_.wind_compensation) v_air_.head<2>() = -wind_.velocity(t_).head<2>();
+  }
   mode_ = Mode::kTakeoff;
+  holding_ = false;
   takeoff_altitude_ = altitude_m;
   v_sp_.setZero();
   v_air_.z() = options_.takeoff_climb_rate_mps;
@@ -214,6 +251,7 @@ CommandResult SimVehicle::set_velocity(const VelocitySetpoint& setpoint) {
   }
   mode_ = Mode::kVelocity;
   v_sp_ = v;
+  holding_ = false;
   yaw_sp_ = setpoint.yaw_rad ? wrap_angle(*setpoint.yaw_rad) : yaw_;
   return accepted(message);
 }

@@ -82,6 +82,40 @@ TEST(MissionCli, FlagsAreCheckedBeforeFlying) {
   EXPECT_EQ(Json::parse(read_text(sb.path("e") + "/result.json")).at("targets").at(0).at("status"), "ok");
 }
 
+// --wind: the simulated autopilot flies its setpoints over the ground and leans into the wind, so
+// the take-off in a 6 m/s wind climbs straight up over home (the flight model's drone would drift
+// 6 m/s with it), and the mission localizes as in calm air.
+TEST(MissionCli, WindIsFlownAsAnAutopilotFliesIt) {
+  Sandbox sb;
+  const Outcome r = sb.run({"mission", "--sim", "--measurement-level", "--cycles", "1", "--wind", "6,0", "--out",
+                            sb.path("w")});
+  ASSERT_EQ(r.code, 0) << r;
+  EXPECT_TRUE(contains(r.out, "outcome: completed")) << r;
+  const Table log = Table::read(sb.path("w") + "/flight_log.csv");
+  int takeoff = 0;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    if (log.rows[i].at(log.column("phase")) != "takeoff") continue;
+    ++takeoff;
+    EXPECT_LT(std::hypot(log.number(i, "x_m"), log.number(i, "y_m")), 1e-3) << i;
+  }
+  EXPECT_GT(takeoff, 5);
+  EXPECT_EQ(Json::parse(read_text(sb.path("w") + "/result.json")).at("targets").at(0).at("status"), "ok");
+  for (const auto& [args, flag] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--wind", "6"}, "--wind"},
+           {{"--wind", "6,nan"}, "--wind"},
+           {{"--gust-sigma-mps", "-1"}, "--gust-sigma-mps"}}) {
+    std::vector<std::string> cmd{"mission", "--sim", "--measurement-level", "--out", sb.path("x")};
+    cmd.insert(cmd.end(), args.begin(), args.end());
+    const Outcome bad = sb.run(cmd);
+    EXPECT_EQ(bad.code, 2) << bad;
+    EXPECT_TRUE(contains(bad.err, flag)) << bad;
+  }
+  const Outcome mav = sb.run({"mission", "--mavlink", "udp://:14599", "--wind", "3,0", "--out", sb.path("y")});
+  EXPECT_EQ(mav.code, 2) << mav;
+  EXPECT_TRUE(contains(mav.err, "--wind")) << mav;
+  EXPECT_FALSE(fs::exists(sb.path("x")) || fs::exists(sb.path("y")));
+}
+
 // --geofence: a GeoJSON square 12 m on a side about --home that the burst would cross. The
 // mission flies inside it (the steps it limited marked), and a bad file is exit 2 naming the file
 // and the field.

@@ -364,5 +364,101 @@ TEST(sim_vehicle, ValidateNamesTheField) {
   EXPECT_EQ(message({.home = Geodetic{91, 0, 0}}), "home.lat_deg latitude 91 deg is outside [-90, 90]");
 }
 
+// wind_compensation: an autopilot's velocity loop on the ground velocity and a loiter.
+TEST(sim_vehicle, CompensatingTheWindFliesGroundRelativeSetpointsAndHolds) {
+  const Vec3 w(3, -1, 0);  // steady wind, m/s
+  SimVehicleOptions o = paper_start(0.01);
+  o.wind = {.steady_mps = w};
+  o.wind_compensation = true;
+  {  // in calm air a step setpoint flies the flight model's pattern exactly
+    SimVehicleOptions calm = paper_start(0.01);
+    SimVehicleOptions comp = calm;
+    comp.wind_compensation = true;
+    SimVehicle a(calm), b(comp);
+    ASSERT_TRUE(a.set_velocity({.v_world = Vec3(-2, 1, 0.5)}).ok());
+    ASSERT_TRUE(b.set_velocity({.v_world = Vec3(-2, 1, 0.5)}).ok());
+    a.wait_until(5.0);
+    b.wait_until(5.0);
+    EXPECT_EQ(a.state().p_world, b.state().p_world);
+    EXPECT_EQ(a.state().v_world, b.state().v_world);
+    EXPECT_EQ(a.state().q_world_body.coeffs(), b.state().q_world_body.coeffs());
+  }
+  {  // hovering in steady wind: at rest over its point, leaning into the wind (thrust (-w / tau, g))
+    SimVehicle vehicle(o);
+    vehicle.wait_until(60.0);
+    const VehicleState s = vehicle.state();
+    EXPECT_LT((s.p_world - o.initial_position).norm(), 1e-9);
+    EXPECT_LT(s.v_world.norm(), 1e-12);
+    EXPECT_NEAR(tilt(s), std::atan(w.norm() / (kGravity * o.tau_s)), 1e-12);
+    EXPECT_GT((s.q_world_body * Vec3::UnitZ()).dot(-w), 0);
+    SimVehicleOptions drifting = o;
+    drifting.wind_compensation = false;
+    SimVehicle model(drifting);
+    model.wait_until(60.0);
+    EXPECT_NEAR((model.state().p_world - o.initial_position).norm(), 60 * w.norm(), 1e-9);
+  }
+  {  // a ground-relative setpoint gives that ground velocity; hold then comes back to its point
+    SimVehicle vehicle(o);
+    vehicle.wait_until(60.0);
+    ASSERT_TRUE(vehicle.set_velocity({.v_world = Vec3(0, 2, 0)}).ok());
+    vehicle.wait_until(60.0 + 10 * o.tau_s);
+    EXPECT_LT((vehicle.state().v_world - Vec3(0, 2, 0)).norm(), 1e-3);  // e^-10 of the 2 m/s step
+    const Vec3 held = vehicle.state().p_world;
+    ASSERT_TRUE(vehicle.hold().ok());
+    vehicle.wait_until(160.0);
+    EXPECT_LT((vehicle.state().p_world - held).norm(), 1e-3);
+  }
+  {  // take-off and landing stay over their start point
+    SimVehicleOptions g = o;
+    g.initial_position = Vec3::Zero();
+    SimVehicle vehicle(g);
+    ASSERT_TRUE(vehicle.arm().ok());
+    ASSERT_TRUE(vehicle.takeoff(10.0).ok());
+    vehicle.wait_until(60.0);
+    EXPECT_LT(vehicle.state().p_world.head<2>().norm(), 1e-9);
+    EXPECT_NEAR(vehicle.state().p_world.z(), 10.0, 1e-9);
+    ASSERT_TRUE(vehicle.land().ok());
+    vehicle.wait_until(90.0);
+    EXPECT_FALSE(vehicle.state().in_air);
+    EXPECT_LT(vehicle.state().p_world.head<2>().norm(), 1e-9);
+  }
+}
+
+TEST(sim_vehicle, CompensatingHoldFollowsItsLoopInGusts) {
+  // The loop feeds the wind forward, so only the air velocity's lag moves the vehicle: per axis
+  // the offset x from the hold point obeys tau x'' + x' + x / (4 tau) = tau w' (docs/simulator.md).
+  // Integrated here by RK4 at 2 ms against the vehicle's 100 Hz updates: the same path to 2 %.
+  SimVehicleOptions o = paper_start(0.01);
+  o.wind = {.steady_mps = Vec3(4, 0, 0), .gust_sigma_mps = 1.5, .gust_time_s = 4.0, .seed = 3};
+  o.wind_compensation = true;
+  const sim::WindField field(o.wind);
+  const double tau = o.tau_s, k = 1 / (4 * tau);
+  const auto w_rate = [&](double t) { return (field.velocity(t + 1e-5) - field.velocity(t - 1e-5)) / 2e-5; };
+  const auto f = [&](double t, const Eigen::Vector4d& y) {  // y = (x, y, x', y')
+    const Vec3 dw = w_rate(t);
+    Eigen::Vector4d d;
+    d << y[2], y[3], (-k * y[0] - y[2] + tau * dw.x()) / tau, (-k * y[1] - y[3] + tau * dw.y()) / tau;
+    return d;
+  };
+  SimVehicle vehicle(o);
+  Eigen::Vector4d y = Eigen::Vector4d::Zero();
+  const double h = 0.002;
+  double t = 0, worst_gap = 0, largest = 0;
+  for (int second = 1; second <= 100; ++second) {
+    for (int i = 0; i < 500; ++i, t += h) {
+      const Eigen::Vector4d k1 = f(t, y), k2 = f(t + h / 2, y + h / 2 * k1), k3 = f(t + h / 2, y + h / 2 * k2),
+                            k4 = f(t + h, y + h * k3);
+      y += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    vehicle.wait_until(second);
+    const Vec3 offset = vehicle.state().p_world - o.initial_position;
+    worst_gap = std::max(worst_gap, (offset.head<2>() - y.head<2>()).norm());
+    largest = std::max(largest, y.head<2>().norm());
+    EXPECT_LT(std::abs(offset.z()), 1e-9);
+  }
+  EXPECT_GT(largest, 1.0);  // the gusts do move it
+  EXPECT_LT(worst_gap, 0.02 * largest);
+}
+
 }  // namespace
 }  // namespace flyloc::vehicle

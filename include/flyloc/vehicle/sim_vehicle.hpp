@@ -5,7 +5,9 @@
 ///   v(t) = v_sp + (v(t0) - v_sp) exp(-(t - t0) / tau),
 /// integrated exactly (not stepped), so a step setpoint v_max from hover gives sim's kAccelerate
 /// pattern at any dt; the wind carries it (ground velocity = air velocity + WindField::velocity).
-/// The body tilts along the thrust (a + v / tau, g), a = dv/dt, as sim::bank_angle.
+/// The body tilts along the thrust (a + v / tau, g), a = dv/dt, as sim::bank_angle. With
+/// wind_compensation the air velocity follows the setpoint minus the wind instead (an autopilot's
+/// velocity loop on the ground velocity), updated every dt_s.
 #include <optional>
 #include <string>
 
@@ -26,6 +28,13 @@ struct SimVehicleOptions {
   double takeoff_climb_rate_mps = 1.5;   ///< take-off climbs at this constant rate, then hovers
   double landing_descent_rate_mps = 0.7; ///< landing descends at this constant rate to z = 0
   sim::WindOptions wind{};               ///< calm by default; time 0 is the vehicle's clock 0
+  /// An autopilot's behaviour in wind (PX4/ArduPilot): velocity setpoints are relative to the
+  /// ground (the autopilot knows the wind and leans into it), hold() holds its position and
+  /// take-off and landing stay over their start. false: the flight model's drone (sim sec. 2.1,
+  /// no position loop), whose setpoints are relative to the air and which drifts with the wind.
+  /// In calm air the velocity setpoints fly the same; a hold (or a landing) begun in motion
+  /// brakes and comes back to where it was commanded, as a loiter does, instead of coasting.
+  bool wind_compensation = false;
   /// Body origin at time 0, ENU m (world origin: the take-off point). z = 0: on the ground,
   /// disarmed; z > 0: in the air, armed and hovering (a flight that starts where sim's does).
   Vec3 initial_position = Vec3::Zero();
@@ -59,7 +68,8 @@ class SimVehicle final : public Vehicle {
   CommandResult takeoff(double altitude_m) override;
   CommandResult set_velocity(const VelocitySetpoint& setpoint) override;
   /// Zero velocity setpoint: the vehicle stops relative to the air and, in wind, drifts with it
-  /// (the flight model's drone has no position loop; a MAVLink autopilot's loiter holds position).
+  /// (the flight model's drone has no position loop), or with wind_compensation holds the
+  /// position it had (a loiter: a position loop of gain 1 / (4 tau), critically damped).
   CommandResult hold() override;
   CommandResult land() override;
   CommandResult stop(Failsafe failsafe) override;
@@ -80,6 +90,7 @@ class SimVehicle final : public Vehicle {
   void touch_down();
   void start_landing();
   void set_hover();
+  [[nodiscard]] Vec3 air_setpoint() const;  // what the air velocity follows now
 
   SimVehicleOptions options_;
   sim::WindField wind_;
@@ -90,6 +101,8 @@ class SimVehicle final : public Vehicle {
   Vec3 p_ = Vec3::Zero();      // body origin, ENU m
   Vec3 v_air_ = Vec3::Zero();  // velocity relative to the air, ENU m/s
   Vec3 v_sp_ = Vec3::Zero();   // clamped velocity setpoint (kVelocity; horizontal part elsewhere)
+  Vec3 p_hold_ = Vec3::Zero(); // the position a compensating hold, take-off or landing keeps
+  bool holding_ = false;       // kVelocity from hold() / hover: the position loop (compensating)
   double yaw_ = 0, yaw_sp_ = 0;
   double takeoff_altitude_ = 0;
 };
