@@ -370,6 +370,7 @@ class ReceiveClockFrames : public FrameSource {
     return f;
   }
   [[nodiscard]] std::optional<int> count() const override { return frames_->count(); }
+  [[nodiscard]] int dropped() const override { return frames_->dropped(); }
 
  private:
   std::unique_ptr<FrameSource> frames_;
@@ -484,6 +485,13 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
                               {"poses.baselines", "--baselines"}, {"localize.target", "--target"},
                               {"longest_track_only", "--target"}},
               "localize");
+  // A live video's frames that waited past its queue (the detector slower than the camera).
+  const auto report_dropped = [&] {
+    if (frames && frames->dropped() > 0 && !a.quiet) {
+      std::fprintf(stderr, "flyloc: %s: %d frames dropped: detection was slower than the camera\n", a.video.c_str(),
+                   frames->dropped());
+    }
+  };
   std::unique_ptr<flightlog::MavlinkPoseSource> live;
   LiveRunOptions live_options;
   if (!a.mavlink.empty()) {
@@ -491,10 +499,14 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     live_options.telemetry_timeout_s = a.mavlink_timeout_s.value_or(kMavlinkTimeoutS);
     live_options.session.stream = a.stream;
     if (a.stream) {
-      return write_stream(rc, *live, live_options, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
+      write_stream(rc, *live, live_options, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
+      return report_dropped();
     }
   }
-  if (a.stream && pixels) return write_stream(rc, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
+  if (a.stream && pixels) {
+    write_stream(rc, json_to_stdout ? "" : a.out, a.detections_out, a.quiet);
+    return report_dropped();
+  }
   if (a.stream) {
     const Telemetry poses = detection_poses(rc);
     check_geo_flags(a, poses);
@@ -511,6 +523,7 @@ void run(const LocalizeArgs& a, const CLI::App& c) {
     Progress progress("localize");
     record = flyloc::run(rc, [&](int done, int total) { progress.update(done, total); });
   }
+  report_dropped();
   if (!pixels || live) {
     check_geo_flags(a, record.telemetry);
     check_ground_flags(a.est, c, record.telemetry, pose_source(a));

@@ -6,6 +6,12 @@
 #include <cctype>
 #include <charconv>
 #include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <utility>
 #include <filesystem>
 #include <map>
 #include <fmt/format.h>
@@ -112,6 +118,78 @@ class VideoSource : public FrameSource {
   double fps_ = 0;
   std::optional<int> count_;
   std::chrono::steady_clock::time_point start_{};
+};
+
+// A live source read on its own thread from the first next() on: each frame is stamped when it is
+// grabbed, so a consumer slower than the camera gets late frames with their capture times rather
+// than frames that waited in the driver's buffer stamped at its own read. Up to `capacity` frames
+// wait; past that the oldest is dropped (counted: its frame number is skipped).
+class CapturedVideoSource : public FrameSource {
+ public:
+  CapturedVideoSource(std::unique_ptr<VideoSource> source, int capacity)
+      : source_(std::move(source)), capacity_(static_cast<std::size_t>(capacity)) {}
+  ~CapturedVideoSource() override {
+    {
+      const std::lock_guard lock(m_);
+      stop_ = true;
+    }
+    if (thread_.joinable()) thread_.join();  // within one grab: a device's next frame
+  }
+  CapturedVideoSource(const CapturedVideoSource&) = delete;
+  CapturedVideoSource& operator=(const CapturedVideoSource&) = delete;
+
+  std::optional<Frame> next() override {
+    // Started here, not at open: the first frame is grabbed when the consumer is ready for it
+    // (a receive-clock offset taken at the first frame stays right after a slow start-up).
+    if (!thread_.joinable()) thread_ = std::thread([this] { capture(); });
+    std::unique_lock lock(m_);
+    ready_.wait(lock, [&] { return !queue_.empty() || done_; });
+    if (!queue_.empty()) {
+      Frame f = std::move(queue_.front());
+      queue_.pop_front();
+      return f;
+    }
+    if (error_) std::rethrow_exception(std::exchange(error_, nullptr));
+    return std::nullopt;
+  }
+  [[nodiscard]] std::optional<int> count() const override { return std::nullopt; }
+  [[nodiscard]] int dropped() const override {
+    const std::lock_guard lock(m_);
+    return dropped_;
+  }
+
+ private:
+  void capture() {
+    try {
+      for (;;) {
+        std::optional<Frame> f = source_->next();
+        const std::lock_guard lock(m_);
+        if (!f || stop_) break;
+        if (queue_.size() == capacity_) {
+          queue_.pop_front();
+          ++dropped_;
+        }
+        queue_.push_back(std::move(*f));
+        ready_.notify_one();
+      }
+    } catch (...) {  // an unreadable source: the consumer's next() throws it
+      const std::lock_guard lock(m_);
+      error_ = std::current_exception();
+    }
+    const std::lock_guard lock(m_);
+    done_ = true;
+    ready_.notify_one();
+  }
+
+  std::unique_ptr<VideoSource> source_;
+  std::size_t capacity_;
+  mutable std::mutex m_;
+  std::condition_variable ready_;
+  std::deque<Frame> queue_;
+  int dropped_ = 0;
+  bool stop_ = false, done_ = false;
+  std::exception_ptr error_;
+  std::thread thread_;
 };
 
 // image_sequence() of the open_images() pattern: its errors name the reader's `images` field.
@@ -235,8 +313,11 @@ std::vector<NumberedFile> image_sequence(const std::string& pattern, const std::
 
 bool is_live_video(const std::string& name) { return video_kind(name) != VideoKind::kFile; }
 
-std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame) {
-  return std::make_unique<VideoSource>(path, first_frame);
+std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame, int live_queue_frames) {
+  if (!(live_queue_frames >= 1)) throw InputError("", 0, "live_queue_frames", "must be at least 1");
+  auto source = std::make_unique<VideoSource>(path, first_frame);
+  if (!is_live_video(path)) return source;
+  return std::make_unique<CapturedVideoSource>(std::move(source), live_queue_frames);
 }
 
 std::unique_ptr<FrameSource> open_images(const std::string& pattern, double fps, int first_frame) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "flyloc/core/error.hpp"
 #include "flyloc/io/frames.hpp"
@@ -137,6 +138,41 @@ TEST(Frames, AStreamUrlIsTimedByTheCaptureClock) {
       EXPECT_EQ(e.source(), bad);
     }
   }
+}
+
+// A live source is read on its own thread: the frames a slow consumer has not taken wait stamped
+// with their grab times, and past the queue the oldest are dropped and counted.
+TEST(Frames, ALiveSourceIsCapturedAheadOfItsConsumer) {
+  const std::string vtest = "/usr/share/doc/opencv-doc/examples/data/vtest.avi";
+  ASSERT_TRUE(fs::exists(vtest)) << "scripts/install-deps.sh installs opencv-doc";
+  const int n = static_cast<int>(open_video(vtest)->count().value());
+  auto src = open_video("file://" + vtest, 1, 4);
+  const auto before = std::chrono::steady_clock::now();  // frame 1, time 0, is grabbed after this
+  const auto first = src->next();
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->frame, 1);
+  // The capture thread reads the rest without the consumer: all but the last four are dropped.
+  for (int i = 0; i < 6000 && src->dropped() < n - 5; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_EQ(src->dropped(), n - 5) << "the capture thread stalled";
+  const double captured = std::chrono::duration<double>(std::chrono::steady_clock::now() - before).count();
+  double last = first->time_s;
+  for (int k = n - 3; k <= n; ++k) {
+    const auto f = src->next();
+    ASSERT_TRUE(f);
+    EXPECT_EQ(f->frame, k);  // the dropped frames' numbers are skipped
+    EXPECT_EQ(f->index, k - 1);
+    EXPECT_GT(f->time_s, last);
+    last = f->time_s;
+    EXPECT_LE(f->time_s, captured);  // stamped when grabbed, before the consumer asked for it
+  }
+  EXPECT_FALSE(src->next());
+  EXPECT_EQ(src->dropped(), n - 5);
+  EXPECT_EQ(open_video(vtest)->dropped(), 0);  // a file is read by its consumer, never dropped
+  {  // dropping a source while its thread reads ends the thread
+    auto busy = open_video("file://" + vtest);
+    ASSERT_TRUE(busy->next());
+  }
+  EXPECT_THROW((void)open_video(vtest, 1, 0), InputError);
 }
 
 }  // namespace

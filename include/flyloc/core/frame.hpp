@@ -22,6 +22,8 @@ class FrameSource {
   virtual std::optional<Frame> next() = 0;
   /// Number of frames if known (for progress), else empty.
   [[nodiscard]] virtual std::optional<int> count() const = 0;
+  /// Frames a live source dropped so far because the consumer fell behind (their numbers skipped).
+  [[nodiscard]] virtual int dropped() const { return 0; }
 };
 
 /// Frames held in memory (rendered flights, tests).

@@ -10,13 +10,21 @@
 
 namespace flyloc::io {
 
+/// Frames a live video holds for a consumer slower than its camera: about 2 s at 30 Hz (the
+/// RunSession's kMaxWaitingFrames), 180 MB at 720p.
+inline constexpr int kLiveQueueFrames = 64;
+
 /// A video as OpenCV's VideoCapture opens it: a file, a camera device (an index "0" or a path
 /// "/dev/video0") or a stream URL ("rtsp://host/path", "http://...", "udp://@:5000", anything
 /// with "://" that FFmpeg reads). Frame numbers first_frame, first_frame + 1, ...; a file's time
 /// is index / fps of the container (its timestamps when it has no frame rate), a live source's
-/// the capture clock (steady, 0 at its first frame), and only a file has a count. Throws
-/// InputError naming it if it cannot be opened or gives no frame.
-[[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame = 1);
+/// the capture clock (steady, 0 at its first frame), and only a file has a count. A live source is
+/// read on its own thread from the first next() on, each frame stamped when grabbed; up to
+/// live_queue_frames wait for the consumer, and past that the oldest is dropped (dropped() counts
+/// them; their frame numbers are skipped). Throws InputError naming it if it cannot be opened or
+/// gives no frame.
+[[nodiscard]] std::unique_ptr<FrameSource> open_video(const std::string& path, int first_frame = 1,
+                                                      int live_queue_frames = kLiveQueueFrames);
 /// True for what open_video reads as a live source (a device or a URL): it cannot be read twice.
 [[nodiscard]] bool is_live_video(const std::string& name);
 
