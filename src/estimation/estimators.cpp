@@ -155,8 +155,9 @@ bool bearings_can_fix_range(const Problem& p, const detail::MotionModel& model) 
     Vec6 s;
     s << last.camera_position() + r * last.b_world(), Vec3::Zero();
     double rc = 0;
-    const auto inv = detail::inverse_with_rcond(detail::information(p.obs, s, p.ref.time_s, model), &rc);
-    if (!inv || rc < p.options->min_rcond) continue;
+    // (inverse_above: the same verdict as the eigenvalues', without them where a bound decides.)
+    const auto inv = detail::inverse_above(detail::information(p.obs, s, p.ref.time_s, model), p.options->min_rcond, &rc);
+    if (!inv) continue;
     TargetState st;
     st.position = s.head<3>();
     const Mat6 cov = model.G * *inv * model.G.transpose();

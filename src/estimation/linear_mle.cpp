@@ -41,17 +41,16 @@ std::optional<Eigen::Matrix<double, K, 1>> scaled_normal_solve(const Eigen::Matr
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
   const VecK s = d.array().rsqrt();
   const MatK Ms = s.asDiagonal() * M * s.asDiagonal();
-  const Eigen::LDLT<MatK> ldlt(Ms);
   // For speed, the eigenvalues only where the bound from the inverse does not settle the test
   // (rcond_lower_bound); rcond of A = sqrt(rcond of A^T A).
-  const bool settled = positive_pivots(ldlt) &&
-                       rcond_lower_bound(MatK(ldlt.solve(MatK::Identity()))) >= kRcondBoundFloor;
-  if (!settled) {
-    const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
-    *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
-    if (!(*rcond > 1e-13)) return std::nullopt;
+  MatK Ms_inv;
+  if (cholesky_inverse(Ms, &Ms_inv) && rcond_lower_bound(Ms_inv) >= kRcondBoundFloor) {
+    return VecK(s.asDiagonal() * (Ms_inv * VecK(s.asDiagonal() * b)));
   }
-  return VecK(s.asDiagonal() * ldlt.solve(VecK(s.asDiagonal() * b)));
+  const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
+  *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
+  if (!(*rcond > 1e-13)) return std::nullopt;
+  return VecK(s.asDiagonal() * Eigen::LDLT<MatK>(Ms).solve(VecK(s.asDiagonal() * b)));
 }
 
 // Stationary start: the point closest to the first and last rays, if in front of both.
@@ -79,8 +78,7 @@ struct LinearRows {
 };
 
 LinearRows linear_rows(const Observation& o, const Prepared& prep, double t_ref) {
-  const Mat2 S = (prep.W.transpose() * prep.W).inverse();  // tangent-plane noise covariance
-  const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
+  const double w1 = prep.row_w(0), w2 = prep.row_w(1);
   const double tau = o.time_s - t_ref;
   const Vec3 e1 = prep.E.col(0), e2 = prep.E.col(1);
   const Vec3& c = o.camera_position();
@@ -191,14 +189,6 @@ bool in_front(std::span<const BearingTerm> frames, const Vec6& s) {
   return true;
 }
 
-// The 6x6 matrix [[A, B], [B, C]] of three symmetric 3x3 blocks.
-Mat6 blocks(const Sym3& A, const Sym3& B, const Sym3& C) {
-  const Mat3 b = to_mat3(B);
-  Mat6 M;
-  M << to_mat3(A), b, b, to_mat3(C);
-  return M;
-}
-
 }  // namespace
 
 // Predicted cost decrease below which a step is taken without comparing costs: the cost (~n/2
@@ -264,7 +254,7 @@ Solution solve_mle(const Problem& p) {
       g0 += grad;
       g1 += f.tau * grad;
     }
-    *H = blocks(H00, H01, H11);
+    *H = sym_blocks(H00, H01, H11);
     *g << g0, g1;
     *cost = 0.5 * c;
     return true;

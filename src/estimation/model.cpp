@@ -45,29 +45,57 @@ MotionModel MotionModel::along(const Vec3& dir) {
 }
 
 Mat32 tangent_basis(const Vec3& b) {
-  Vec3 e1 = b.cross(Vec3::UnitZ());
-  if (e1.norm() < 1e-9) e1 = b.cross(Vec3::UnitX());  // looking straight up or down
-  e1.normalize();
+  // e1 = b x up, or b x east looking straight up or down; e2 = b x e1, whose norm is |b| (e1 is
+  // a unit vector perpendicular to b): the two square roots are independent.
+  double h2 = b.x() * b.x() + b.y() * b.y();
+  Vec3 e1(b.y(), -b.x(), 0);
+  if (h2 < 1e-18) {
+    h2 = b.y() * b.y() + b.z() * b.z();
+    e1 = Vec3(0, b.z(), -b.y());
+  }
+  const double ih = 1 / std::sqrt(h2), ib = 1 / std::sqrt(b.squaredNorm());
+  e1 *= ih;
   Mat32 E;
   E.col(0) = e1;
-  E.col(1) = b.cross(e1).normalized();
+  E.col(1) = ib * b.cross(e1);
   return E;
 }
 
-Mat2 whitening(const Observation& obs, const Mat32& E) {
-  const Mat32 E_cam = obs.T_world_cam.R.transpose() * E;
-  Mat2 S = E_cam.transpose() * obs.cov_b_cam * E_cam;
-  // A zero covariance (noise-free input) would give infinite weights: floor it at 1 nrad.
+namespace {
+// The noise covariance (2x2, symmetric: S00, S01, S11) of E^T b, floored at 1 nrad where it is
+// zero (noise-free input would give infinite weights).
+Eigen::Vector3d tangent_covariance(const Observation& obs, const Mat32& E) {
+  const Mat3& R = obs.T_world_cam.R;
+  const Mat3& C = obs.cov_b_cam;
+  const Vec3 a = R.transpose() * E.col(0), b = R.transpose() * E.col(1);
+  const Vec3 Ca = C * a, Cb = C * b;
+  const double s00 = a.dot(Ca), s01 = a.dot(Cb), s11 = b.dot(Cb);
   const double floor = 1e-18;
-  if (!(S.determinant() > floor * floor) || !(S.trace() > 0)) S = Mat2::Identity() * floor;
-  // Closed-form inverse of the 2x2 Cholesky factor L (S = L L^T): W = L^-1.
-  const double l00 = std::sqrt(S(0, 0));
-  const double l10 = S(1, 0) / l00;
-  const double l11 = std::sqrt(S(1, 1) - l10 * l10);
+  if (!(s00 * s11 - s01 * s01 > floor * floor) || !(s00 + s11 > 0)) return {floor, 0, floor};
+  return {s00, s01, s11};
+}
+// W = L^-1 of the Cholesky factor L of S (closed form), with *i00 = 1 / L(0, 0).
+Mat2 whitening_of(const Eigen::Vector3d& S) {
+  const double l00 = std::sqrt(S(0));
+  const double i00 = 1 / l00;
+  const double l10 = S(1) * i00;
+  const double i11 = 1 / std::sqrt(S(2) - l10 * l10);
   Mat2 W;
-  W << 1 / l00, 0, -l10 / (l00 * l11), 1 / l11;
+  W << i00, 0, -l10 * i00 * i11, i11;
   return W;
 }
+// Q = E (W^T W) E^T = e1 f1^T + e2 f2^T with (f1, f2) = E W^T W (W lower triangular).
+Sym3 quadratic_form(const Mat32& E, const Mat2& W) {
+  const double w00 = W(0, 0), w10 = W(1, 0), w11 = W(1, 1);
+  const double a00 = w00 * w00 + w10 * w10, a01 = w10 * w11, a11 = w11 * w11;
+  const Vec3 e1 = E.col(0), e2 = E.col(1);
+  const Vec3 f1 = a00 * e1 + a01 * e2, f2 = a01 * e1 + a11 * e2;
+  return Sym3(e1(0) * f1(0) + e2(0) * f2(0), e1(0) * f1(1) + e2(0) * f2(1), e1(0) * f1(2) + e2(0) * f2(2),
+              e1(1) * f1(1) + e2(1) * f2(1), e1(1) * f1(2) + e2(1) * f2(2), e1(2) * f1(2) + e2(2) * f2(2));
+}
+}  // namespace
+
+Mat2 whitening(const Observation& obs, const Mat32& E) { return whitening_of(tangent_covariance(obs, E)); }
 
 bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
               Vec2* r, Mat26* J) {
@@ -86,22 +114,24 @@ bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6&
 }
 
 BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_ref) {
-  const Mat23 WEt = prep.W * prep.E.transpose();
-  const Mat3 Q = WEt.transpose() * WEt;
   BearingTerm f;
   f.c = obs.camera_position();
   f.tau = obs.time_s - t_ref;
   f.b = prep.b;
-  f.Q << Q(0, 0), Q(0, 1), Q(0, 2), Q(1, 1), Q(1, 2), Q(2, 2);
+  f.Q = prep.Q;
   return f;
 }
 
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
   std::vector<Prepared> out(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    out[i].b = obs[i].b_world();
-    out[i].E = tangent_basis(out[i].b);
-    out[i].W = whitening(obs[i], out[i].E);
+    Prepared& p = out[i];
+    p.b = obs[i].b_world();
+    p.E = tangent_basis(p.b);
+    const Eigen::Vector3d S = tangent_covariance(obs[i], p.E);
+    p.W = whitening_of(S);
+    p.Q = quadratic_form(p.E, p.W);
+    p.row_w = Vec2(p.W(0, 0), 1 / std::sqrt(S(2)));
   }
   return out;
 }
@@ -109,21 +139,29 @@ std::vector<Prepared> prepare(std::span<const Observation> obs) {
 MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
                  const MotionModel& model, std::span<const double> weights,
                  std::span<const Prepared> prepared) {
-  Mat6 info = Mat6::Zero();
+  // J = [A, tau A] per frame, so the information is three symmetric 3x3 sums (of A^T A, tau A^T A
+  // and tau^2 A^T A) instead of a 6x6 update per frame.
+  Sym3 H00 = Sym3::Zero(), H01 = Sym3::Zero(), H11 = Sym3::Zero();
   for (std::size_t i = 0; i < obs.size(); ++i) {
-    Mat26 J;
+    const double tau = obs[i].time_s - t_ref;
+    const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs[i].camera_position();
+    Sym3 M;
     if (prepared.empty()) {
-      const double tau = obs[i].time_s - t_ref;
-      const Vec3 d = s.head<3>() + tau * s.tail<3>() - obs[i].camera_position();
-      if (!(d.norm() > 1e-12)) continue;
-      const Mat32 E = tangent_basis(d.normalized());
-      if (!residual(obs[i], E, whitening(obs[i], E), s, t_ref, nullptr, &J)) continue;
-    } else if (!residual(obs[i], prepared[i].E, prepared[i].W, s, t_ref, nullptr, &J)) {
+      // The predicted direction's own tangent plane: E^T u = 0, so A^T A = Q(E) / |d|^2.
+      const double n2 = d.squaredNorm();
+      if (!(n2 > 1e-24)) continue;
+      const double inv = 1 / std::sqrt(n2);
+      const Mat32 E = tangent_basis(d * inv);
+      M = (inv * inv) * quadratic_form(E, whitening(obs[i], E));
+    } else if (!gauss_newton_block(prepared[i].Q, d, &M)) {
       continue;
     }
-    const double w = weights.empty() ? 1.0 : weights[i];
-    info += w * J.transpose() * J;
+    if (!weights.empty()) M *= weights[i];
+    H00 += M;
+    H01 += tau * M;
+    H11 += (tau * tau) * M;
   }
+  const Mat6 info = sym_blocks(H00, H01, H11);
   // The full model's G is the identity: skip the (dynamic-size, costly) product, same values.
   if (model.G.cols() == 6 && model.G.isIdentity(0)) return info;
   return model.G.transpose() * info * model.G;
@@ -133,13 +171,13 @@ namespace {
 // Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
 template <int K>
 std::optional<MatS> inverse_with_rcond_fixed(const MatS& A, double* rcond) {
-  const auto inv = scaled_inverse(Eigen::Matrix<double, K, K>(A), rcond);
+  const auto inv = cholesky_scaled_inverse(Eigen::Matrix<double, K, K>(A), rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }
 template <int K>
 std::optional<MatS> inverse_above_fixed(const MatS& A, double min_rcond, double* rcond) {
-  const auto inv = scaled_inverse_above(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
+  const auto inv = cholesky_inverse_above(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }

@@ -47,16 +47,6 @@ struct MotionModel {
 bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
               Vec2* r, Mat26* J_r_s);
 
-/// Per-observation quantities computed once per solve: the measured bearing's tangent basis and
-/// the whitening of its noise there, and the world bearing itself (b_world(), needed by several
-/// passes over the frames: one rotation per frame instead of one per pass).
-struct Prepared {
-  Mat32 E;
-  Mat2 W;
-  Vec3 b;
-};
-[[nodiscard]] std::vector<Prepared> prepare(std::span<const Observation> obs);
-
 /// A symmetric 3x3 matrix by the six entries of its upper triangle (xx, xy, xz, yy, yz, zz): mle's
 /// per-frame sums at the entries that differ (for speed: half the arithmetic of a Mat3).
 using Sym3 = Eigen::Matrix<double, 6, 1>;
@@ -70,6 +60,29 @@ using Sym3 = Eigen::Matrix<double, 6, 1>;
   // The constructor, not the comma initializer: the entries stay in registers.
   return Sym3(2 * x(0) * y(0), x(0) * y(1) + y(0) * x(1), x(0) * y(2) + y(0) * x(2), 2 * x(1) * y(1),
               x(1) * y(2) + y(1) * x(2), 2 * x(2) * y(2));
+}
+
+/// Per-observation quantities computed once per solve: the measured bearing's tangent basis and
+/// the whitening of its noise there, and the world bearing itself (b_world(), needed by several
+/// passes over the frames: one rotation per frame instead of one per pass). Q = (W E^T)^T (W E^T),
+/// through which the whitened residual enters every quadratic form (|r|^2 = u^T Q u, J^T J), and
+/// `row_w`, the inverse 1-sigma of each tangent component alone (the pseudo-linear rows' scales).
+struct Prepared {
+  Mat32 E;
+  Mat2 W;
+  Vec3 b;
+  Sym3 Q;
+  Vec2 row_w;
+};
+[[nodiscard]] std::vector<Prepared> prepare(std::span<const Observation> obs);
+
+/// The 6x6 matrix [[A, B], [B, C]] of three symmetric 3x3 blocks (a constant-velocity fit's
+/// normal matrix: the sums of M, tau M and tau^2 M over the frames).
+[[nodiscard]] inline Mat6 sym_blocks(const Sym3& A, const Sym3& B, const Sym3& C) {
+  const Mat3 b = to_mat3(B);
+  Mat6 M;
+  M << to_mat3(A), b, b, to_mat3(C);
+  return M;
 }
 
 /// One frame of the bearing cost (docs/math.md §6.1) laid out for mle's inner loop: the camera
@@ -112,6 +125,20 @@ struct BearingTerm {
   return true;
 }
 
+/// The Gauss-Newton block J^T J = (I - u u^T) Q (I - u u^T) / |d|^2 of one bearing at d = p - c
+/// (u = d / |d|), by the six entries (docs/math.md §6.3); false when d is (nearly) zero.
+[[gnu::always_inline]] inline bool gauss_newton_block(const Sym3& Q, const Vec3& d, Sym3* M) {
+  const double n2 = d.squaredNorm();
+  if (!(n2 > 1e-24)) return false;
+  const double inv = 1 / std::sqrt(n2);
+  const Vec3 u = d * inv;
+  const Vec3 q(Q(0) * u(0) + Q(1) * u(1) + Q(2) * u(2), Q(1) * u(0) + Q(3) * u(1) + Q(4) * u(2),
+               Q(2) * u(0) + Q(4) * u(1) + Q(5) * u(2));
+  const double a = u.dot(q);
+  *M = (inv * inv) * (Q - sym_outer2(u, q - 0.5 * a * u));
+  return true;
+}
+
 /// Fisher information in theta space at state s. With `prepared`, the tangent planes of the
 /// measured bearings (cheap, for estimates); without, those of the predicted directions (exact,
 /// for the CRLB at a given truth).
@@ -145,7 +172,7 @@ std::optional<M> scaled_inverse(const M& A, double* rcond) {
   return inv;
 }
 
-/// Inverse of a Jacobi-scaled symmetric matrix by one LDLT, with the scaled matrix's reciprocal
+/// Inverse of a Jacobi-scaled symmetric matrix by one Cholesky factorization, with the scaled matrix's reciprocal
 /// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
 
@@ -168,6 +195,95 @@ constexpr double kRcondBoundFloor = 1e-10;
 template <class L>
 bool positive_pivots(const L& ldlt) {
   return ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all();
+}
+
+/// The inverse of a symmetric positive definite K x K matrix S by an unpivoted Cholesky
+/// factorization, unrolled at compile time (Eigen's LDLT solve against the identity goes through
+/// its general blocked triangular solver, which costs more than the arithmetic at these sizes).
+/// False where a pivot is not positive: S is not positive definite to rounding.
+template <int K>
+bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
+  double L[K][K] = {};  // the lower factor, S = L L^T
+  double id[K];         // 1 / L(j, j)
+  for (int j = 0; j < K; ++j) {
+    double d = S(j, j);
+    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    if (!(d > 0)) return false;
+    L[j][j] = std::sqrt(d);
+    id[j] = 1 / L[j][j];
+    for (int i = j + 1; i < K; ++i) {
+      double v = S(i, j);
+      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      L[i][j] = v * id[j];
+    }
+  }
+  double X[K][K] = {};  // L^-1, lower
+  for (int j = 0; j < K; ++j) {
+    X[j][j] = id[j];
+    for (int i = j + 1; i < K; ++i) {
+      double v = 0;
+      for (int k = j; k < i; ++k) v -= L[i][k] * X[k][j];
+      X[i][j] = v * id[i];
+    }
+  }
+  for (int a = 0; a < K; ++a) {  // S^-1 = X^T X
+    for (int b = 0; b <= a; ++b) {
+      double v = 0;
+      for (int k = a; k < K; ++k) v += X[k][a] * X[k][b];
+      (*inv)(a, b) = (*inv)(b, a) = v;
+    }
+  }
+  return true;
+}
+
+/// scaled_inverse for a fixed size K with the inverse by cholesky_inverse (the same verdict, the
+/// same inverse to rounding): the kernel of inverse_with_rcond.
+template <int K>
+std::optional<Eigen::Matrix<double, K, K>> cholesky_scaled_inverse(const Eigen::Matrix<double, K, K>& A,
+                                                                   double* rcond) {
+  using M = Eigen::Matrix<double, K, K>;
+  using V = Eigen::Matrix<double, K, 1>;
+  *rcond = 0;
+  const V d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const V s = d.array().rsqrt();
+  const M S = s.asDiagonal() * A * s.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<M> eig(S, Eigen::EigenvaluesOnly);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
+  if (!(lo > 0 && hi > 0)) return std::nullopt;
+  M S_inv;
+  if (!cholesky_inverse(S, &S_inv)) return std::nullopt;
+  *rcond = lo / hi;
+  const M inv = s.asDiagonal() * S_inv * s.asDiagonal();
+  if (!inv.allFinite()) return std::nullopt;
+  return inv;
+}
+
+/// cholesky_scaled_inverse(A) when its rcond is at least min_rcond, else empty, as
+/// scaled_inverse_above: the eigenvalues only where rcond_lower_bound does not decide. The same
+/// inverse, bit for bit, and the same verdict: the kernel of inverse_above.
+template <int K>
+std::optional<Eigen::Matrix<double, K, K>> cholesky_inverse_above(const Eigen::Matrix<double, K, K>& A,
+                                                                  double min_rcond, double* rcond) {
+  using M = Eigen::Matrix<double, K, K>;
+  using V = Eigen::Matrix<double, K, 1>;
+  *rcond = 0;
+  const V d = A.diagonal();
+  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
+  const V s = d.array().rsqrt();
+  const M S = s.asDiagonal() * A * s.asDiagonal();
+  M S_inv;
+  if (cholesky_inverse(S, &S_inv)) {
+    const double bound = rcond_lower_bound(S_inv);
+    if (bound >= kRcondBoundFloor && bound >= min_rcond) {
+      *rcond = bound;
+      return M(s.asDiagonal() * S_inv * s.asDiagonal());
+    }
+  }
+  auto inv = cholesky_scaled_inverse(A, rcond);
+  if (!inv || *rcond < min_rcond) return std::nullopt;
+  return inv;
 }
 
 /// scaled_inverse(A) when its rcond is at least min_rcond, else empty (with *rcond set, for the
@@ -195,7 +311,7 @@ std::optional<M> scaled_inverse_above(const M& A, double min_rcond, double* rcon
   if (!inv || *rcond < min_rcond) return std::nullopt;
   return inv;
 }
-/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels).
+/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels: cholesky_inverse_above).
 [[nodiscard]] std::optional<MatS> inverse_above(const MatS& A, double min_rcond, double* rcond);
 
 }  // namespace flyloc::detail
