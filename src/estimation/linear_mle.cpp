@@ -300,10 +300,7 @@ Solution solve_mle(const Problem& p) {
       Vec6 delta;
       // The Hessian by Cholesky (no pivoting: cheaper), which fails where it is not positive
       // definite, away from a minimum; then Gauss-Newton there.
-      Eigen::LLT<Mat6> llt;
-      if (exact && llt.compute(Hd).info() == Eigen::Success) {
-        delta = llt.solve(-g);
-      } else {
+      if (!exact || !cholesky_solve<6>(Hd, Vec6(-g), &delta)) {
         if (!gauss_newton_at_s()) return at_camera();
         Hd = H;
         Hd.diagonal() *= (1.0 + lambda);

@@ -201,14 +201,14 @@ bool positive_pivots(const L& ldlt) {
 /// factorization, unrolled at compile time (Eigen's LDLT solve against the identity goes through
 /// its general blocked triangular solver, which costs more than the arithmetic at these sizes).
 /// False where a pivot is not positive: S is not positive definite to rounding.
-template <int K>
-bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
-  double L[K][K] = {};  // the lower factor, S = L L^T
-  double id[K];         // 1 / L(j, j)
+/// S = L L^T for the lower triangle of L, with id[j] = 1 / L(j, j); false at a pivot <= 0, and
+/// at a NaN one where `nan_fails` (Eigen's LLT lets NaN through).
+template <int K, bool nan_fails = true>
+bool cholesky_factor(const Eigen::Matrix<double, K, K>& S, double (&L)[K][K], double (&id)[K]) {
   for (int j = 0; j < K; ++j) {
     double d = S(j, j);
     for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-    if (!(d > 0)) return false;
+    if (nan_fails ? !(d > 0) : d <= 0) return false;
     L[j][j] = std::sqrt(d);
     id[j] = 1 / L[j][j];
     for (int i = j + 1; i < K; ++i) {
@@ -217,6 +217,34 @@ bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double
       L[i][j] = v * id[j];
     }
   }
+  return true;
+}
+
+/// The solution of A x = b by cholesky_factor, as Eigen's LLT<Matrix<K, K>> decides (false where
+/// its info() is not Success) and solves it, to rounding: unrolled, for mle's 6x6 steps.
+template <int K>
+bool cholesky_solve(const Eigen::Matrix<double, K, K>& A, const Eigen::Matrix<double, K, 1>& b,
+                    Eigen::Matrix<double, K, 1>* x) {
+  double L[K][K] = {}, id[K];
+  if (!cholesky_factor<K, false>(A, L, id)) return false;
+  double y[K];
+  for (int i = 0; i < K; ++i) {
+    double v = b(i);
+    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
+    y[i] = v * id[i];
+  }
+  for (int i = K - 1; i >= 0; --i) {
+    double v = y[i];
+    for (int k = i + 1; k < K; ++k) v -= L[k][i] * (*x)(k);
+    (*x)(i) = v * id[i];
+  }
+  return true;
+}
+
+template <int K>
+bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
+  double L[K][K] = {}, id[K];  // the lower factor, S = L L^T; 1 / L(j, j)
+  if (!cholesky_factor<K>(S, L, id)) return false;
   double X[K][K] = {};  // L^-1, lower
   for (int j = 0; j < K; ++j) {
     X[j][j] = id[j];
