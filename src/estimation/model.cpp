@@ -123,15 +123,33 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
 }
 
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
+  // tangent_basis and whitening, restructured so that no square root or division waits on
+  // another (their latency, not the arithmetic, set the cost): pass 1 the world bearings and
+  // their first tangents, pass 2 the rest.
   std::vector<Prepared> out(obs.size());
   for (std::size_t i = 0; i < obs.size(); ++i) {
     Prepared& p = out[i];
     p.b = obs[i].b_world();
-    p.E = tangent_basis(p.b);
+    const Vec3& b = p.b;
+    double h2 = b.x() * b.x() + b.y() * b.y();
+    Vec3 e1(b.y(), -b.x(), 0);
+    if (h2 < 1e-18) {
+      h2 = b.y() * b.y() + b.z() * b.z();
+      e1 = Vec3(0, b.z(), -b.y());
+    }
+    p.E.col(0) = e1 / std::sqrt(h2);
+    p.row_w(0) = 1 / std::sqrt(b.squaredNorm());  // (held here until pass 2)
+  }
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    Prepared& p = out[i];
+    p.E.col(1) = p.row_w(0) * p.b.cross(p.E.col(0));
     const Eigen::Vector3d S = tangent_covariance(obs[i], p.E);
-    p.W = whitening_of(S);
+    // W = L^-1 (whitening_of) with L(1, 1) = sqrt(det S / S00): three independent roots.
+    const double l00 = std::sqrt(S(0)), rdet = std::sqrt(S(0) * S(2) - S(1) * S(1)), r11 = std::sqrt(S(2));
+    const double i00 = 1 / l00, i11 = l00 / rdet;
+    p.W << i00, 0, -S(1) * i00 * i00 * i11, i11;
     p.Q = quadratic_form(p.E, p.W);
-    p.row_w = Vec2(p.W(0, 0), 1 / std::sqrt(S(2)));
+    p.row_w = Vec2(i00, 1 / r11);
   }
   return out;
 }

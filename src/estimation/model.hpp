@@ -104,13 +104,11 @@ struct BearingTerm {
 ///   hess f = (Q - a I - 2 (u t^T + t u^T)) / |d|^2                 (exact = true)
 /// into *curvature. False when d is (nearly) zero: no bearing. Always inlined: it is mle's inner
 /// loop, where a call per frame costs as much as the arithmetic.
-[[gnu::always_inline]] inline bool bearing_derivatives(const BearingTerm& f, const Vec3& d, bool exact,
-                                                       double* r2, Vec3* grad, Sym3* curvature) {
-  const double n2 = d.squaredNorm();
-  if (!(n2 > 1e-24)) return false;
-  const double inv = 1 / std::sqrt(n2);
-  const Vec3 u = d * inv;
-  const Sym3& Q = f.Q;
+/// bearing_derivatives at u = d / |d| and inv = 1 / |d| already computed (mle computes them for
+/// all frames first, so that the square roots and divisions overlap), with the curvature before
+/// its 1 / |d|^2 (the caller scales its sums).
+[[gnu::always_inline]] inline void bearing_derivatives_at(const Sym3& Q, const Vec3& u, double inv, bool exact,
+                                                          double* r2, Vec3* grad, Sym3* curvature_d2) {
   const Vec3 q(Q(0) * u(0) + Q(1) * u(1) + Q(2) * u(2), Q(1) * u(0) + Q(3) * u(1) + Q(4) * u(2),
                Q(2) * u(0) + Q(4) * u(1) + Q(5) * u(2));
   const double a = u.dot(q);
@@ -118,10 +116,19 @@ struct BearingTerm {
   *r2 = a;
   *grad = inv * t;
   if (exact) {
-    *curvature = (inv * inv) * (Q - sym_outer2(u, 2 * t) - Sym3(a, 0, 0, a, 0, a));
+    *curvature_d2 = Q - sym_outer2(u, 2 * t) - Sym3(a, 0, 0, a, 0, a);
   } else {
-    *curvature = (inv * inv) * (Q - sym_outer2(u, q - 0.5 * a * u));
+    *curvature_d2 = Q - sym_outer2(u, q - 0.5 * a * u);
   }
+}
+
+[[gnu::always_inline]] inline bool bearing_derivatives(const BearingTerm& f, const Vec3& d, bool exact,
+                                                       double* r2, Vec3* grad, Sym3* curvature) {
+  const double n2 = d.squaredNorm();
+  if (!(n2 > 1e-24)) return false;
+  const double inv = 1 / std::sqrt(n2);
+  bearing_derivatives_at(f.Q, d * inv, inv, exact, r2, grad, curvature);
+  *curvature *= inv * inv;
   return true;
 }
 
