@@ -16,7 +16,8 @@ bool plainly_valid(const Observation& o) {
   const double dev = std::abs(a.dot(a) - 1) + std::abs(b.dot(b) - 1) + std::abs(c.dot(c) - 1) +
                      std::abs(a.dot(b)) + std::abs(a.dot(c)) + std::abs(b.dot(c));
   return dev < 1e-6 && std::isfinite(o.time_s) && o.T_world_cam.t.allFinite() &&
-         std::abs(o.b_cam.norm() - 1) < 1e-9 && o.cov_b_cam.allFinite() && o.pixel.allFinite();
+         // |n^2 - 1| < 1.9e-9 implies |n - 1| < 1e-9 (n^2 - 1 = (n - 1)(n + 1)): no square root.
+         std::abs(o.b_cam.squaredNorm() - 1) < 1.9e-9 && o.cov_b_cam.allFinite() && o.pixel.allFinite();
 }
 }  // namespace
 
