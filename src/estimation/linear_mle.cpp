@@ -41,17 +41,16 @@ std::optional<Eigen::Matrix<double, K, 1>> scaled_normal_solve(const Eigen::Matr
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
   const VecK s = d.array().rsqrt();
   const MatK Ms = s.asDiagonal() * M * s.asDiagonal();
-  const Eigen::LDLT<MatK> ldlt(Ms);
   // For speed, the eigenvalues only where the bound from the inverse does not settle the test
   // (rcond_lower_bound); rcond of A = sqrt(rcond of A^T A).
-  const bool settled = positive_pivots(ldlt) &&
-                       rcond_lower_bound(MatK(ldlt.solve(MatK::Identity()))) >= kRcondBoundFloor;
-  if (!settled) {
-    const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
-    *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
-    if (!(*rcond > 1e-13)) return std::nullopt;
+  MatK Ms_inv;
+  if (cholesky_inverse(Ms, &Ms_inv) && rcond_lower_bound(Ms_inv) >= kRcondBoundFloor) {
+    return VecK(s.asDiagonal() * (Ms_inv * VecK(s.asDiagonal() * b)));
   }
-  return VecK(s.asDiagonal() * ldlt.solve(VecK(s.asDiagonal() * b)));
+  const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
+  *rcond = std::sqrt(std::max(0.0, eig.eigenvalues()(0)) / eig.eigenvalues()(K - 1));
+  if (!(*rcond > 1e-13)) return std::nullopt;
+  return VecK(s.asDiagonal() * Eigen::LDLT<MatK>(Ms).solve(VecK(s.asDiagonal() * b)));
 }
 
 // Stationary start: the point closest to the first and last rays, if in front of both.
@@ -79,8 +78,7 @@ struct LinearRows {
 };
 
 LinearRows linear_rows(const Observation& o, const Prepared& prep, double t_ref) {
-  const Mat2 S = (prep.W.transpose() * prep.W).inverse();  // tangent-plane noise covariance
-  const double w1 = 1 / std::sqrt(S(0, 0)), w2 = 1 / std::sqrt(S(1, 1));
+  const double w1 = prep.row_w(0), w2 = prep.row_w(1);
   const double tau = o.time_s - t_ref;
   const Vec3 e1 = prep.E.col(0), e2 = prep.E.col(1);
   const Vec3& c = o.camera_position();
@@ -191,14 +189,6 @@ bool in_front(std::span<const BearingTerm> frames, const Vec6& s) {
   return true;
 }
 
-// The 6x6 matrix [[A, B], [B, C]] of three symmetric 3x3 blocks.
-Mat6 blocks(const Sym3& A, const Sym3& B, const Sym3& C) {
-  const Mat3 b = to_mat3(B);
-  Mat6 M;
-  M << to_mat3(A), b, b, to_mat3(C);
-  return M;
-}
-
 }  // namespace
 
 // Predicted cost decrease below which a step is taken without comparing costs: the cost (~n/2
@@ -234,37 +224,48 @@ Solution solve_mle(const Problem& p) {
   // Robust weights per frame and the squared residuals they are taken from (robust losses only).
   std::vector<double> weights(robust ? n : 0, 1.0), sq(robust ? n : 0, 0.0);
 
+  std::vector<Eigen::Vector4d> unit(n);  // per frame u = d / |d| and 1 / |d|
   // At s: the robust cost, the gradient g and the curvature matrix H: the Gauss-Newton normal
   // matrix (weighted by the robust weights of the previous iterate) or, `exact`, the Hessian of
   // the plain cost (math.md §6.3). J = [A, tau A] per frame, so H is three 3x3 blocks, the sums
-  // of A^T A, tau A^T A and tau^2 A^T A. False if a point coincides with a camera.
+  // of A^T A, tau A^T A and tau^2 A^T A. False if a point coincides with a camera. Two passes:
+  // the square roots and divisions first, where those of all the frames overlap (a third faster
+  // than one pass, whose every frame waits on its own).
   auto evaluate = [&](const Vec6& s, bool exact, Mat6* H, Vec6* g, double* cost) {
+    for (int i = 0; i < n; ++i) {
+      const BearingTerm& f = frames[i];
+      const Vec3 d = s.head<3>() + f.tau * s.tail<3>() - f.c;
+      const double n2 = d.squaredNorm();
+      if (!(n2 > 1e-24)) return false;
+      const double inv = 1 / std::sqrt(n2);
+      unit[i] << d * inv, inv;
+    }
     Sym3 H00 = Sym3::Zero(), H01 = Sym3::Zero(), H11 = Sym3::Zero();
     Vec3 g0 = Vec3::Zero(), g1 = Vec3::Zero();
     double c = 0;
     for (int i = 0; i < n; ++i) {
       const BearingTerm& f = frames[i];
+      const double inv = unit[i](3);
       double r2;
       Vec3 grad;
-      Sym3 M;
-      if (!bearing_derivatives(f, s.head<3>() + f.tau * s.tail<3>() - f.c, exact, &r2, &grad, &M)) {
-        return false;
-      }
+      Sym3 M;  // the curvature times |d|^2
+      bearing_derivatives_at(f.Q, unit[i].head<3>(), inv, exact, &r2, &grad, &M);
+      double w = inv * inv;
       if (robust) {
         sq[i] = r2;
         c += robust_cost(opt.loss, kscale, r2);
-        M *= weights[i];
+        w *= weights[i];
         grad *= weights[i];
       } else {
         c += r2;
       }
-      H00 += M;
-      H01 += f.tau * M;
-      H11 += (f.tau * f.tau) * M;
+      H00 += w * M;
+      H01 += (f.tau * w) * M;
+      H11 += (f.tau * f.tau * w) * M;
       g0 += grad;
       g1 += f.tau * grad;
     }
-    *H = blocks(H00, H01, H11);
+    *H = sym_blocks(H00, H01, H11);
     *g << g0, g1;
     *cost = 0.5 * c;
     return true;
@@ -310,10 +311,7 @@ Solution solve_mle(const Problem& p) {
       Vec6 delta;
       // The Hessian by Cholesky (no pivoting: cheaper), which fails where it is not positive
       // definite, away from a minimum; then Gauss-Newton there.
-      Eigen::LLT<Mat6> llt;
-      if (exact && llt.compute(Hd).info() == Eigen::Success) {
-        delta = llt.solve(-g);
-      } else {
+      if (!exact || !cholesky_solve<6>(Hd, Vec6(-g), &delta)) {
         if (!gauss_newton_at_s()) return at_camera();
         Hd = H;
         Hd.diagonal() *= (1.0 + lambda);
