@@ -44,7 +44,10 @@ std::vector<ScoredBox> decode_yolo(const cv::Mat& raw, const Letterbox& lb,
   // The tensor comes from the user's model file: a shape we cannot decode is bad input.
   const auto unexpected = [&](const char* why) {
     std::string shape;
-    for (int i = 0; i < raw.dims; ++i) shape += (i ? "x" : "") + std::to_string(raw.size[i]);
+    for (int i = 0; i < raw.dims; ++i) {
+      if (i) shape += 'x';  // not (i ? "x" : "") + ...: gcc 12's false -Wstringop-overflow on it
+      shape += std::to_string(raw.size[i]);
+    }
     return InputError("", 0, "",
                       fmt::format("the model's output has shape [{}] (type {}): {}; a YOLO detector gives "
                                   "[N, 5+C], [1, N, 5+C] (v5) or [1, 4+C, N] (v8) of 32-bit floats",

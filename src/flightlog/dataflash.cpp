@@ -399,10 +399,10 @@ class Parser {
     FlightLog& chosen = use_pos ? pos_ : gps_;
     log_.positions = std::move(chosen.positions);
     for (const auto& [reason, n] : chosen.skipped) count_skip(log_, reason, n);
-    log_.notes.push_back(use_pos ? "dataflash: positions from POS (the EKF's estimate)"
+    log_.notes.emplace_back(use_pos ? "dataflash: positions from POS (the EKF's estimate)"
                                  : "dataflash: positions from GPS records with a 3D fix (the receiver's)");
     if (options_.attitude == DataflashAttitudeSource::kAhr2) {
-      log_.notes.push_back("dataflash: attitude from AHR2 (the secondary estimate), not ATT");
+      log_.notes.emplace_back("dataflash: attitude from AHR2 (the secondary estimate), not ATT");
     }
   }
 

@@ -580,32 +580,32 @@ class SrtReader {
   void add_notes() {
     auto& notes = log_.notes;
     if (*time_mode_ == DjiSrtTime::kDateLine) {
-      notes.push_back(no_timecodes_ ? "time from the cues' date lines, relative to the first cue (the file has no timecodes)"
+      notes.emplace_back(no_timecodes_ ? "time from the cues' date lines, relative to the first cue (the file has no timecodes)"
                                     : "time from the cues' date lines, relative to the first cue (not the video's timecodes)");
     }
     const auto had = [&](AltitudeRef r) { return (altitude_refs_ & (1u << static_cast<unsigned>(r))) != 0; };
     if (had(AltitudeRef::kAboveTakeoff)) {
-      notes.push_back("alt_m is the height above take-off or home (BAROMETER, Hb, H or rel_alt), not above sea level");
+      notes.emplace_back("alt_m is the height above take-off or home (BAROMETER, Hb, H or rel_alt), not above sea level");
     }
     if (had(AltitudeRef::kUndocumented)) {
-      notes.push_back("alt_m is the cues' 'altitude', which DJI does not document as above take-off or above sea level");
+      notes.emplace_back("alt_m is the cues' 'altitude', which DJI does not document as above take-off or above sea level");
     }
-    if (had(AltitudeRef::kNone)) notes.push_back("positions without any altitude have alt_m 0 (horizontal only)");
-    if (log_.positions.empty()) notes.push_back("no position in the file");
+    if (had(AltitudeRef::kNone)) notes.emplace_back("positions without any altitude have alt_m 0 (horizontal only)");
+    if (log_.positions.empty()) notes.emplace_back("no position in the file");
     if (attitude_cues_ == 0 && gimbal_cues_ == 0) {
-      notes.push_back("no attitude in the file: neither the aircraft's (F.PRY) nor the gimbal's angles");
+      notes.emplace_back("no attitude in the file: neither the aircraft's (F.PRY) nor the gimbal's angles");
     } else if (attitude_cues_ == 0) {
-      notes.push_back("no aircraft attitude in the file: only the gimbal's angles (relative to north and the horizon)");
+      notes.emplace_back("no aircraft attitude in the file: only the gimbal's angles (relative to north and the horizon)");
     } else if (attitude_cues_ < cues_) {
-      notes.push_back(fmt::format("aircraft attitude (F.PRY) in {} of {} cues", attitude_cues_, cues_));
+      notes.emplace_back(fmt::format("aircraft attitude (F.PRY) in {} of {} cues", attitude_cues_, cues_));
     }
     if (attitude_cues_ > 0 && gimbal_cues_ == 0) {
-      notes.push_back("no gimbal angles in the file: only the aircraft's attitude (F.PRY)");
+      notes.emplace_back("no gimbal angles in the file: only the aircraft's attitude (F.PRY)");
     } else if (gimbal_cues_ > 0 && gimbal_cues_ < cues_) {
-      notes.push_back(fmt::format("gimbal angles in {} of {} cues", gimbal_cues_, cues_));
+      notes.emplace_back(fmt::format("gimbal angles in {} of {} cues", gimbal_cues_, cues_));
     }
     if (gb_gimbal_) {
-      notes.push_back("gb_yaw is taken as a heading from north, like G.PRY's yaw (DJI does not document it)");
+      notes.emplace_back("gb_yaw is taken as a heading from north, like G.PRY's yaw (DJI does not document it)");
     }
   }
 
