@@ -26,6 +26,7 @@ endif()
 include(GNUInstallDirs)  # before the modules: their installed include folder
 include(FlylocWarnings)
 include(FlylocModule)
+include(FlylocPch)  # option FLYLOC_PCH
 include(FlylocPython)  # option FLYLOC_PYTHON; before the libraries: they need -fPIC for it
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

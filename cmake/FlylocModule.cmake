@@ -14,6 +14,7 @@ function(flyloc_module)
                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(flyloc_${M_NAME} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   flyloc_set_warnings(flyloc_${M_NAME})
+  flyloc_module_pch(flyloc_${M_NAME})
   set_property(GLOBAL APPEND PROPERTY FLYLOC_MODULES ${M_NAME})
 endfunction()
 
@@ -24,6 +25,7 @@ function(flyloc_test)
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   flyloc_set_warnings(${T_NAME})
+  flyloc_test_pch(${T_NAME})
   gtest_discover_tests(${T_NAME} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
   # Each test also carries its executable's name as a label, so `ctest -L '^io_test$'` selects one
   # executable's tests (make sanitize-ci). gtest_discover_tests splits a list-valued property, so the
