@@ -97,7 +97,10 @@ std::string position_fields(const PositionSample& p, const std::optional<LocalFr
     const Geodetic g = frame->to_geodetic(p.p_world);
     s += fmt::format(",{},{},{}", g.lat_deg, g.lon_deg, g.alt_m);
   }
-  if (agl) s += "," + number(*p.agl_m);
+  if (agl) {
+    s += ',';  // not "," + ...: gcc 12's false -Wrestrict / -Wstringop-overflow on it
+    s += number(*p.agl_m);
+  }
   return s;
 }
 
