@@ -11,6 +11,10 @@ pybind11_add_module(_flyloc NO_EXTRAS ${_sources})
 target_link_libraries(_flyloc PRIVATE flyloc::io flyloc::pipeline flyloc::detection flyloc::report flyloc::eval flyloc::sim flyloc::estimation flyloc::flightlog
                       flyloc::geodesy flyloc::core fmt::fmt)
 flyloc_set_warnings(_flyloc)
+if(FLYLOC_PCH)  # pybind11 in every file (cmake/FlylocPch.cmake)
+  target_precompile_headers(_flyloc PRIVATE ${FLYLOC_PCH_LIBRARY_HEADERS} <pybind11/pybind11.h> <pybind11/numpy.h>
+                                            <pybind11/stl.h> <fmt/format.h>)
+endif()
 target_compile_definitions(_flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")
 set(_package_dir ${CMAKE_CURRENT_BINARY_DIR}/flyloc)
 set_target_properties(_flyloc PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${_package_dir})

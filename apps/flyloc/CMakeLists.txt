@@ -5,6 +5,11 @@ target_link_libraries(flyloc PRIVATE flyloc::io flyloc::eval flyloc::mission fly
                       nlohmann_json::nlohmann_json fmt::fmt)
 target_compile_definitions(flyloc PRIVATE FLYLOC_VERSION="${PROJECT_VERSION}")  # flyloc --version
 flyloc_set_warnings(flyloc)
+# Every command includes CLI11 and most fmt (cmake/FlylocPch.cmake): parsed once for the CLI.
+if(FLYLOC_PCH)
+  target_precompile_headers(flyloc PRIVATE ${FLYLOC_PCH_LIBRARY_HEADERS} <cstdio> <filesystem> <CLI/CLI.hpp>
+                                           <fmt/format.h>)
+endif()
 install(TARGETS flyloc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The man pages (flyloc(1), flyloc-<command>(1) for every command and subcommand) and the bash

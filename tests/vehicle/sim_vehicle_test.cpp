@@ -433,7 +433,10 @@ TEST(sim_vehicle, CompensatingHoldFollowsItsLoopInGusts) {
   o.wind_compensation = true;
   const sim::WindField field(o.wind);
   const double tau = o.tau_s, k = 1 / (4 * tau);
-  const auto w_rate = [&](double t) { return (field.velocity(t + 1e-5) - field.velocity(t - 1e-5)) / 2e-5; };
+  const auto w_rate = [&](double t) {
+    const Vec3 ahead = field.velocity(t + 1e-5), behind = field.velocity(t - 1e-5);
+    return Vec3((ahead - behind) / 2e-5);
+  };
   const auto f = [&](double t, const Eigen::Vector4d& y) {  // y = (x, y, x', y')
     const Vec3 dw = w_rate(t);
     Eigen::Vector4d d;
