@@ -113,24 +113,15 @@ class PySession {
   py::list push_pose(int frame, double time_s, const py::object& position, const py::object& ypr_deg,
                      const py::object& R_world_cam, const py::object& quaternion, const py::object& agl_m) {
     open("push_pose");
-    // One row of a telemetry dict, checked as telemetry_arg checks a whole one.
-    py::dict row;
-    row["frame"] = std::vector<int>{frame};
-    row["time_s"] = std::vector<double>{time_s};
-    row["position"] = py::make_tuple(position);
-    if (!ypr_deg.is_none()) row["ypr_deg"] = py::make_tuple(ypr_deg);
-    if (!R_world_cam.is_none()) row["R_world_cam"] = py::make_tuple(R_world_cam);
-    if (!quaternion.is_none()) row["quaternion"] = py::make_tuple(quaternion);
-    if (!agl_m.is_none()) row["agl_m"] = py::make_tuple(agl_m);
-    const Telemetry t = telemetry_arg(row, "pose", origin_);
-    return answers([&] { return session_->push_pose(t.samples.front()); });
+    const CameraSample pose = one_row("pose", frame, time_s, position, ypr_deg, R_world_cam, quaternion, agl_m);
+    return answers([&] { return session_->push_pose(pose); });
   }
 
   // A sample of the position stream (streams=True); checked as push_pose checks its position.
   py::list push_position(double time_s, const py::object& position, const py::object& agl_m) {
     open("push_position");
     if (!streams_) throw InputError(kFn, 0, "streams", "push_position needs a session on streams (streams=True)");
-    const CameraSample one = one_row("position", time_s, position, py::make_tuple(0.0, 0.0, 0.0), py::none(),
+    const CameraSample one = one_row("position", 1, time_s, position, py::make_tuple(0.0, 0.0, 0.0), py::none(),
                                      py::none(), agl_m);
     PositionSample s;
     s.time_s = one.time_s;
@@ -144,7 +135,7 @@ class PySession {
                          const py::object& quaternion) {
     open("push_attitude");
     if (!streams_) throw InputError(kFn, 0, "streams", "push_attitude needs a session on streams (streams=True)");
-    const CameraSample one = one_row("attitude", time_s, py::make_tuple(0.0, 0.0, 0.0), ypr_deg, R_world_cam,
+    const CameraSample one = one_row("attitude", 1, time_s, py::make_tuple(0.0, 0.0, 0.0), ypr_deg, R_world_cam,
                                      quaternion, py::none());
     AttitudeSample a;
     a.time_s = one.time_s;
@@ -207,11 +198,13 @@ class PySession {
   [[nodiscard]] int frames_waiting() const { return session_->frames_waiting(); }
 
  private:
-  // One row of a telemetry dict, checked as telemetry_arg checks a whole one (its frame number unused).
-  CameraSample one_row(const char* source, double time_s, const py::object& position, const py::object& ypr_deg,
-                       const py::object& R_world_cam, const py::object& quaternion, const py::object& agl_m) const {
+  // One row of a telemetry dict, checked as telemetry_arg checks a whole one (a stream sample's
+  // frame number is unused).
+  CameraSample one_row(const char* source, int frame, double time_s, const py::object& position,
+                       const py::object& ypr_deg, const py::object& R_world_cam, const py::object& quaternion,
+                       const py::object& agl_m) const {
     py::dict row;
-    row["frame"] = std::vector<int>{1};
+    row["frame"] = std::vector<int>{frame};
     row["time_s"] = std::vector<double>{time_s};
     row["position"] = py::make_tuple(position);
     if (!ypr_deg.is_none()) row["ypr_deg"] = py::make_tuple(ypr_deg);
