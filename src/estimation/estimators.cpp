@@ -107,14 +107,10 @@ bool exact_count(Method m) { return m == Method::kPaper || m == Method::kStereo 
 
 // The frames a closed form (exact_count) takes by default, of n sorted by time.
 std::vector<std::size_t> default_selection(Method m, std::size_t n) {
-  switch (m) {
-    case Method::kPaper: return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
-    case Method::kStereo: return {0, n - 1};           // the longest baseline
-    case Method::kParallel: return {0, (n - 1) / 2, n - 1};
-    default: break;
-  }
-  FLYLOC_CHECK(false, "the all-frames methods take every frame");
-  return {};
+  if (m == Method::kStereo) return {0, n - 1};  // the longest baseline
+  if (m == Method::kParallel) return {0, (n - 1) / 2, n - 1};
+  FLYLOC_CHECK(m == Method::kPaper, "the all-frames methods take every frame");
+  return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
 }
 
 // True if the camera centres of the frames lie on one constant-velocity line, to `tol` times the
