@@ -5,7 +5,7 @@ if(_benches)
   # No benchmark_main: ceres_peer_bench.cpp has main() (the agreement check and the ratio).
   add_executable(flyloc_bench ${_benches})
   target_link_libraries(flyloc_bench PRIVATE flyloc::estimation flyloc::sim flyloc::pipeline
-                        flyloc::detection flyloc::calibration flyloc::report
+                        flyloc::detection flyloc::calibration flyloc::report flyloc::render
                         benchmark::benchmark Ceres::ceres)
   flyloc_set_warnings(flyloc_bench)
 endif()

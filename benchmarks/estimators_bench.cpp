@@ -60,12 +60,15 @@ void run_method(benchmark::State& state, Method m, bool boxes = false) {
   const auto probs = boxes ? box_problems(64) : problems(64);
   std::size_t i = 0;
   int ok = 0;
+  long iterations = 0;
   for (auto _ : state) {
     const Estimate e = estimate(m, probs[i++ % probs.size()]);
     ok += e.ok();
+    iterations += e.iterations;
     benchmark::DoNotOptimize(e.state.position.data());
   }
   state.counters["ok_fraction"] = benchmark::Counter(ok, benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] = benchmark::Counter(double(iterations), benchmark::Counter::kAvgIterations);
 }
 
 void BM_Paper(benchmark::State& s) { run_method(s, Method::kPaper); }

@@ -74,6 +74,9 @@ std::string validate_config(const RunConfig& c, bool batch) {
     if (batch && !pixels->frames) return "pixels.frames must be set";
     if (!pixels->detector) return "pixels.detector must be set";
     if (pixels->full_frame_every < 1) return "pixels.full_frame_every must be at least 1";
+    if (!(pixels->full_frame_period_s >= 0 && std::isfinite(pixels->full_frame_period_s))) {
+      return "pixels.full_frame_period_s must be a number >= 0";
+    }
     if (auto bad = pixels->tracker.validate(); !bad.empty()) return "pixels.tracker." + bad;
   } else if (c.longest_track_only) {
     return "longest_track_only picks the longest track tracked in pixels; detections are localized by their ids";

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <fmt/format.h>
 #include <map>
 #include <utility>
@@ -84,6 +85,7 @@ struct RunSession::State {
   std::vector<Detection> raw;
   int full_frame_searches = 0;
   int since_full = 0;
+  double last_full_time_s = -std::numeric_limits<double>::infinity();
   // Streaming.
   std::optional<StreamLocalizer> stream;
   std::optional<std::pair<int, double>> last_streamed;  // the last frame given to the stream, its time
@@ -242,7 +244,10 @@ struct RunSession::State {
     const auto predictions = tracker->predict(pose.frame, pose.time_s);
     const bool have_confirmed =
         std::any_of(predictions.begin(), predictions.end(), [](const auto& p) { return p.confirmed; });
-    if (px.restrict_to_predictions && have_confirmed && since_full < px.full_frame_every) {
+    // (The 1 ms: frame times, often stamped to the millisecond, that fall short of the period.)
+    const bool due = since_full >= px.full_frame_every &&
+                     pose.time_s - last_full_time_s >= px.full_frame_period_s - 1e-3;
+    if (px.restrict_to_predictions && have_confirmed && !due) {
       std::vector<detection::SearchRegion> regions;
       for (const auto& p : predictions) {
         // Three box sizes around the prediction: room for its uncertainty and the image motion.
@@ -256,6 +261,7 @@ struct RunSession::State {
       boxes = px.detector->detect(img, pose.frame);
       ++full_frame_searches;
       since_full = 1;
+      last_full_time_s = pose.time_s;
     }
     std::vector<tracking::Candidate> cands;
     for (const auto& b : boxes) {

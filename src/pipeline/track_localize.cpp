@@ -1,5 +1,6 @@
 #include "flyloc/pipeline/track_localize.hpp"
 
+#include <cmath>
 #include <utility>
 
 #include "flyloc/core/error.hpp"
@@ -11,6 +12,9 @@ std::string TrackLocalizeOptions::validate() const {
   if (auto bad = localize.validate(); !bad.empty()) return bad;
   if (auto bad = tracker.validate(); !bad.empty()) return "tracker: " + bad;
   if (full_frame_every < 1) return "full_frame_every must be at least 1";
+  if (!(full_frame_period_s >= 0 && std::isfinite(full_frame_period_s))) {
+    return "full_frame_period_s must be a number >= 0";
+  }
   return {};
 }
 
@@ -31,6 +35,7 @@ TrackLocalizeResult track_and_localize(FrameSource& frames, detection::Detector&
   px.tracker = opt.tracker;
   px.restrict_to_predictions = opt.restrict_to_predictions;
   px.full_frame_every = opt.full_frame_every;
+  px.full_frame_period_s = opt.full_frame_period_s;
   c.pixels = px;
   c.localize = opt.localize;
   c.longest_track_only = opt.longest_track_only;

@@ -232,6 +232,66 @@ TEST(TrackAndLocalize, SyncByTimeMatchesDirectLocalization) {
   EXPECT_THROW((void)track_and_localize(again, *det, s.camera, s.telemetry, to), InputError);
 }
 
+// Records which frames a detector was asked to search whole.
+class WholeFrameLog final : public detection::Detector {
+ public:
+  explicit WholeFrameLog(detection::Detector& inner) : inner_(inner) {}
+  std::vector<detection::ScoredBox> detect(const cv::Mat& bgr, int frame) override {
+    whole.push_back(frame);
+    return inner_.detect(bgr, frame);
+  }
+  std::vector<detection::ScoredBox> detect(const cv::Mat& bgr, int frame,
+                                           std::span<const detection::SearchRegion> regions) override {
+    return inner_.detect(bgr, frame, regions);
+  }
+  [[nodiscard]] std::string name() const override { return inner_.name(); }
+  std::vector<int> whole;
+
+ private:
+  detection::Detector& inner_;
+};
+
+// New targets are looked for once a second of frame time (and at least every full_frame_every
+// frames apart): every 5 frames at the paper's 5 Hz, every 10 at 10 Hz; by frames alone with a
+// zero period. Before a track is confirmed every frame is searched whole.
+TEST(TrackAndLocalize, WholeFrameSearchesOnceASecondOfFrameTime) {
+  for (const double dt : {0.2, 0.1}) {
+    auto sc = *sim::preset("paper");
+    sc.flight.frame_interval_s = dt;
+    sc.flight.num_frames = static_cast<int>(std::lround(8.0 / dt));
+    const auto s = sim::simulate(sc);
+    std::vector<Frame> frames;
+    for (const auto& c : s.telemetry.samples) {
+      frames.push_back({static_cast<int>(frames.size()), c.frame, c.time_s, ImageBGR(1280, 720)});
+    }
+    detection::DetectorOptions d;
+    d.kind = "mot";
+    d.mot = s.detections;
+    auto mot = detection::make_detector(d);
+    for (const double period : {1.0, 0.0}) {
+      WholeFrameLog det(*mot);
+      TrackLocalizeOptions to;
+      to.full_frame_period_s = period;
+      MemoryFrameSource src(frames);
+      const auto r = track_and_localize(src, det, s.camera, s.telemetry, to);
+      ASSERT_EQ(r.result.targets.size(), 1u);
+      ASSERT_TRUE(r.result.targets[0].estimate.ok()) << r.result.targets[0].estimate.message;
+      ASSERT_EQ(r.full_frame_searches, static_cast<int>(det.whole.size()));
+      // The searches before the track's confirmation are consecutive; the rest are spaced.
+      std::size_t k = 1;
+      while (k < det.whole.size() && det.whole[k] == det.whole[k - 1] + 1) ++k;
+      ASSERT_LT(k + 2, det.whole.size()) << "dt " << dt << " period " << period;
+      const int expected = period > 0 ? static_cast<int>(std::lround(std::max(5.0, period / dt))) : 5;
+      for (; k < det.whole.size(); ++k) {
+        EXPECT_EQ(det.whole[k] - det.whole[k - 1], expected) << "dt " << dt << " period " << period << " at frame " << det.whole[k];
+      }
+    }
+  }
+  TrackLocalizeOptions bad;
+  bad.full_frame_period_s = -1;
+  EXPECT_NE(bad.validate().find("full_frame_period_s"), std::string::npos);
+}
+
 // The run frame by frame from pixels (pipeline/session.hpp), on blank frames with replayed
 // detections (the tracker's work without the detector's cost).
 struct Replayed {

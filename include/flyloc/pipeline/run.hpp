@@ -59,7 +59,11 @@ struct PixelConfig {
   std::string detector_name;                  ///< for the record ("hog", "dnn", ...)
   tracking::TrackerOptions tracker;
   bool restrict_to_predictions = true;
+  /// The whole frame is searched again (to find new targets) once both this many frames and this
+  /// much frame time have passed since the last whole search: every 5 frames at the paper's 5 Hz,
+  /// every 30 at 30 Hz (the latency for a new target stays ~1 s whatever the frame rate).
   int full_frame_every = 5;
+  double full_frame_period_s = 1.0;  ///< 0: by frames only
   std::string source = "frames";              ///< the video or images, for the record
 };
 

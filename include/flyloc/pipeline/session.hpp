@@ -83,8 +83,8 @@ class RunSession {
   std::vector<StreamEstimate> close_poses();
 
   /// One frame of pixels (config.pixels): detected and tracked when its pose is known, exactly as
-  /// run() does (the whole frame every pixels.full_frame_every frames, the tracker's predicted
-  /// regions in between). Throws InputError at once for a size other than the camera's.
+  /// run() does (the whole frame every pixels.full_frame_every frames and full_frame_period_s,
+  /// the tracker's predicted regions in between). Throws InputError at once for a size other than the camera's.
   std::vector<StreamEstimate> push_frame(const Frame& frame);
   /// The detections of one frame (config.detections; each one's frame must be time.frame; none is
   /// a frame posed but not observed, e.g. localize.at_frame's). time: the frame's capture time

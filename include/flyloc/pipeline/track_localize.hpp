@@ -27,9 +27,11 @@ struct TrackLocalizeOptions {
   FrameSync sync = FrameSync::kFrame;
   double time_offset_s = 0;  ///< camera clock minus telemetry clock: telemetry t = frame t - offset
   /// Search only the tracker's predicted regions at their expected sizes once a track is
-  /// confirmed; the whole frame every `full_frame_every` frames to find new targets.
+  /// confirmed; the whole frame again, to find new targets, once `full_frame_every` frames and
+  /// `full_frame_period_s` of frame time have passed since the last whole search.
   bool restrict_to_predictions = true;
   int full_frame_every = 5;
+  double full_frame_period_s = 1.0;  ///< 0: by frames only
   /// Report only the longest track (--target auto). localize.target picks one id instead.
   bool longest_track_only = false;
 
