@@ -224,54 +224,106 @@ Solution solve_mle(const Problem& p) {
   // Robust weights per frame and the squared residuals they are taken from (robust losses only).
   std::vector<double> weights(robust ? n : 0, 1.0), sq(robust ? n : 0, 0.0);
 
-  std::vector<Eigen::Vector4d> unit(n);  // per frame u = d / |d| and 1 / |d|
+  // The frames in pairs, structure of arrays: each quantity of two frames in one Array2d, so that
+  // the per-frame arithmetic below runs on both SIMD lanes (SSE2 or NEON) at once. An odd count
+  // is padded with a frame of zero weight (Q = 0: it adds exact zeros) far from any target.
+  using A2 = Eigen::Array2d;
+  struct Pair {
+    A2 cx, cy, cz, tau, Q[6];
+  };
+  const int np = (n + 1) / 2;
+  std::vector<Pair> pairs(np);
+  for (int i = 0; i < 2 * np; ++i) {
+    Pair& P = pairs[i / 2];
+    const int l = i % 2;
+    if (i < n) {
+      const BearingTerm& f = frames[i];
+      P.cx(l) = f.c.x(), P.cy(l) = f.c.y(), P.cz(l) = f.c.z(), P.tau(l) = f.tau;
+      for (int k = 0; k < 6; ++k) P.Q[k](l) = f.Q(k);
+    } else {
+      P.cx(l) = frames[0].c.x(), P.cy(l) = frames[0].c.y(), P.cz(l) = frames[0].c.z() + 1e9, P.tau(l) = 0;
+      for (int k = 0; k < 6; ++k) P.Q[k](l) = 0;
+    }
+  }
+  struct Unit {
+    A2 x, y, z, inv;  // u = d / |d| and 1 / |d|
+  };
+  std::vector<Unit> unit(np);
+  std::vector<A2> wpair(robust ? np : 0, A2::Ones());  // the robust weights, paired
   // At s: the robust cost, the gradient g and the curvature matrix H: the Gauss-Newton normal
   // matrix (weighted by the robust weights of the previous iterate) or, `exact`, the Hessian of
-  // the plain cost (math.md §6.3). J = [A, tau A] per frame, so H is three 3x3 blocks, the sums
-  // of A^T A, tau A^T A and tau^2 A^T A. False if a point coincides with a camera. Two passes:
-  // the square roots and divisions first, where those of all the frames overlap (a third faster
-  // than one pass, whose every frame waits on its own).
+  // the plain cost (math.md §6.3), as bearing_derivatives_at has them, per lane. J = [A, tau A]
+  // per frame, so H is three 3x3 blocks, the sums of A^T A, tau A^T A and tau^2 A^T A. False if a
+  // point coincides with a camera. Two passes: the square roots and divisions first, where those
+  // of all the frames overlap (a third faster than one pass, whose every frame waits on its own).
   auto evaluate = [&](const Vec6& s, bool exact, Mat6* H, Vec6* g, double* cost) {
-    for (int i = 0; i < n; ++i) {
-      const BearingTerm& f = frames[i];
-      const Vec3 d = s.head<3>() + f.tau * s.tail<3>() - f.c;
-      const double n2 = d.squaredNorm();
-      if (!(n2 > 1e-24)) return false;
-      const double inv = 1 / std::sqrt(n2);
-      unit[i] << d * inv, inv;
+    for (int k = 0; k < np; ++k) {
+      const Pair& P = pairs[k];
+      const A2 dx = s(0) + P.tau * s(3) - P.cx, dy = s(1) + P.tau * s(4) - P.cy, dz = s(2) + P.tau * s(5) - P.cz;
+      const A2 n2 = dx * dx + dy * dy + dz * dz;
+      if (!(n2 > 1e-24).all()) return false;
+      const A2 inv = n2.rsqrt();
+      unit[k] = {dx * inv, dy * inv, dz * inv, inv};
     }
-    Sym3 H00 = Sym3::Zero(), H01 = Sym3::Zero(), H11 = Sym3::Zero();
-    Vec3 g0 = Vec3::Zero(), g1 = Vec3::Zero();
-    double c = 0;
-    for (int i = 0; i < n; ++i) {
-      const BearingTerm& f = frames[i];
-      const double inv = unit[i](3);
-      double r2;
-      Vec3 grad;
-      Sym3 M;  // the curvature times |d|^2
-      bearing_derivatives_at(f.Q, unit[i].head<3>(), inv, exact, &r2, &grad, &M);
-      double w = inv * inv;
-      if (robust) {
-        sq[i] = r2;
-        c += robust_cost(opt.loss, kscale, r2);
-        w *= weights[i];
-        grad *= weights[i];
+    A2 H00[6], H01[6], H11[6], g0[3], g1[3];
+    for (int j = 0; j < 6; ++j) H00[j] = H01[j] = H11[j] = A2::Zero();
+    for (int j = 0; j < 3; ++j) g0[j] = g1[j] = A2::Zero();
+    A2 c = A2::Zero();
+    for (int k = 0; k < np; ++k) {
+      const Pair& P = pairs[k];
+      const A2* Q = P.Q;
+      const Unit& u = unit[k];
+      const A2 qx = Q[0] * u.x + Q[1] * u.y + Q[2] * u.z, qy = Q[1] * u.x + Q[3] * u.y + Q[4] * u.z,
+               qz = Q[2] * u.x + Q[4] * u.y + Q[5] * u.z;
+      const A2 a = u.x * qx + u.y * qy + u.z * qz;  // |r|^2
+      const A2 tx = qx - a * u.x, ty = qy - a * u.y, tz = qz - a * u.z;
+      // M = the curvature times |d|^2: Q - (u y^T + y u^T) - e a I with y = 2 t, e = 1 (exact), or
+      // y = q - a u / 2, e = 0 (Gauss-Newton).
+      A2 yx, yy, yz, e;
+      if (exact) {
+        yx = 2 * tx, yy = 2 * ty, yz = 2 * tz, e = a;
       } else {
-        c += r2;
+        yx = qx - 0.5 * a * u.x, yy = qy - 0.5 * a * u.y, yz = qz - 0.5 * a * u.z, e = A2::Zero();
       }
-      H00 += w * M;
-      H01 += (f.tau * w) * M;
-      H11 += (f.tau * f.tau * w) * M;
-      g0 += grad;
-      g1 += f.tau * grad;
+      const A2 M[6] = {Q[0] - 2 * u.x * yx - e, Q[1] - (u.x * yy + yx * u.y), Q[2] - (u.x * yz + yx * u.z),
+                       Q[3] - 2 * u.y * yy - e, Q[4] - (u.y * yz + yy * u.z), Q[5] - 2 * u.z * yz - e};
+      A2 w = u.inv * u.inv, gw = u.inv;
+      if (robust) {
+        for (int l = 0; l < 2; ++l) {
+          const int i = 2 * k + l;
+          if (i < n) {
+            sq[i] = a(l);
+            c(l) += robust_cost(opt.loss, kscale, a(l));
+          }
+        }
+        w *= wpair[k];
+        gw *= wpair[k];
+      } else {
+        c += a;
+      }
+      const A2 tw = P.tau * w, ttw = P.tau * tw;
+      for (int j = 0; j < 6; ++j) {
+        H00[j] += w * M[j];
+        H01[j] += tw * M[j];
+        H11[j] += ttw * M[j];
+      }
+      const A2 gr[3] = {gw * tx, gw * ty, gw * tz};
+      for (int j = 0; j < 3; ++j) {
+        g0[j] += gr[j];
+        g1[j] += P.tau * gr[j];
+      }
     }
-    *H = sym_blocks(H00, H01, H11);
-    *g << g0, g1;
-    *cost = 0.5 * c;
+    const auto sum6 = [](const A2* x) { return Sym3(x[0].sum(), x[1].sum(), x[2].sum(), x[3].sum(), x[4].sum(), x[5].sum()); };
+    *H = sym_blocks(sum6(H00), sum6(H01), sum6(H11));
+    *g << g0[0].sum(), g0[1].sum(), g0[2].sum(), g1[0].sum(), g1[1].sum(), g1[2].sum();
+    *cost = 0.5 * c.sum();
     return true;
   };
   auto reweight = [&] {
-    for (int i = 0; i < n; ++i) weights[i] = robust_weight(opt.loss, kscale, sq[i]);
+    for (int i = 0; i < n; ++i) {
+      weights[i] = robust_weight(opt.loss, kscale, sq[i]);
+      wpair[i / 2](i % 2) = weights[i];
+    }
   };
 
   Vec6 s = start.s;
