@@ -189,13 +189,13 @@ namespace {
 // Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
 template <int K>
 std::optional<MatS> inverse_with_rcond_fixed(const MatS& A, double* rcond) {
-  const auto inv = cholesky_scaled_inverse(Eigen::Matrix<double, K, K>(A), rcond);
+  const auto inv = scaled_inverse<CholeskyInverse>(Eigen::Matrix<double, K, K>(A), rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }
 template <int K>
 std::optional<MatS> inverse_above_fixed(const MatS& A, double min_rcond, double* rcond) {
-  const auto inv = cholesky_inverse_above(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
+  const auto inv = scaled_inverse_above<CholeskyInverse>(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }

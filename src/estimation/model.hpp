@@ -153,32 +153,6 @@ struct BearingTerm {
                                const MotionModel& model, std::span<const double> weights = {},
                                std::span<const Prepared> prepared = {});
 
-/// The kernel of inverse_with_rcond for any Eigen matrix type M (fixed or bounded size): the
-/// inverse of the Jacobi-scaled A by one LDLT, *rcond the scaled matrix's reciprocal condition
-/// (its smallest over its largest eigenvalue); empty when A is not positive definite or the
-/// inverse is not finite. The eigenvalues, not LDLT's estimate: an exactly singular A (a null
-/// direction, as at constant camera velocity) can pivot a zero or a rounding-level value, which
-/// LDLT's isPositive() and rcond() let pass and its solve silently zeroes.
-template <class M>
-std::optional<M> scaled_inverse(const M& A, double* rcond) {
-  using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
-  *rcond = 0;
-  const V d = A.diagonal();
-  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
-  const V s = d.array().rsqrt();
-  const M S = s.asDiagonal() * A * s.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<M> eig(S, Eigen::EigenvaluesOnly);
-  if (eig.info() != Eigen::Success) return std::nullopt;
-  const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
-  if (!(lo > 0 && hi > 0)) return std::nullopt;
-  const Eigen::LDLT<M> ldlt(S);
-  if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) return std::nullopt;
-  *rcond = lo / hi;
-  const M inv = s.asDiagonal() * ldlt.solve(M::Identity(A.rows(), A.cols())) * s.asDiagonal();
-  if (!inv.allFinite()) return std::nullopt;
-  return inv;
-}
-
 /// Inverse of a Jacobi-scaled symmetric matrix by one Cholesky factorization, with the scaled matrix's reciprocal
 /// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
@@ -271,13 +245,35 @@ bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double
   return true;
 }
 
-/// scaled_inverse for a fixed size K with the inverse by cholesky_inverse (the same verdict, the
-/// same inverse to rounding): the kernel of inverse_with_rcond.
-template <int K>
-std::optional<Eigen::Matrix<double, K, K>> cholesky_scaled_inverse(const Eigen::Matrix<double, K, K>& A,
-                                                                   double* rcond) {
-  using M = Eigen::Matrix<double, K, K>;
-  using V = Eigen::Matrix<double, K, 1>;
+/// The inverse S^-1 of a Jacobi-scaled matrix by one LDLT (any Eigen matrix type M, fixed or
+/// bounded size). `strict`: every pivot strictly positive (positive_pivots), as a bound from the
+/// inverse needs; else LDLT's own isPositive(), the eigenvalues having decided already.
+struct LdltInverse {
+  template <class M>
+  static bool invert(const M& S, M* S_inv, bool strict) {
+    const Eigen::LDLT<M> ldlt(S);
+    if (strict ? !positive_pivots(ldlt) : (ldlt.info() != Eigen::Success || !ldlt.isPositive())) return false;
+    *S_inv = ldlt.solve(M::Identity(S.rows(), S.cols()));
+    return true;
+  }
+};
+/// The same by cholesky_inverse (fixed sizes: unrolled, cheaper), which fails at any pivot <= 0.
+struct CholeskyInverse {
+  template <class M>
+  static bool invert(const M& S, M* S_inv, bool /*strict*/) {
+    return cholesky_inverse(S, S_inv);
+  }
+};
+
+/// The kernel of inverse_with_rcond: the inverse of the Jacobi-scaled A by Kernel (LdltInverse
+/// or CholeskyInverse), *rcond the scaled matrix's reciprocal condition (its smallest over its
+/// largest eigenvalue); empty when A is not positive definite or the inverse is not finite. The
+/// eigenvalues, not a factorization's estimate: an exactly singular A (a null direction, as at
+/// constant camera velocity) can pivot a zero or a rounding-level value, which LDLT's
+/// isPositive() and rcond() let pass and its solve silently zeroes.
+template <class Kernel = LdltInverse, class M>
+std::optional<M> scaled_inverse(const M& A, double* rcond) {
+  using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
   *rcond = 0;
   const V d = A.diagonal();
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
@@ -288,44 +284,18 @@ std::optional<Eigen::Matrix<double, K, K>> cholesky_scaled_inverse(const Eigen::
   const double lo = eig.eigenvalues().minCoeff(), hi = eig.eigenvalues().maxCoeff();
   if (!(lo > 0 && hi > 0)) return std::nullopt;
   M S_inv;
-  if (!cholesky_inverse(S, &S_inv)) return std::nullopt;
+  if (!Kernel::invert(S, &S_inv, false)) return std::nullopt;
   *rcond = lo / hi;
   const M inv = s.asDiagonal() * S_inv * s.asDiagonal();
   if (!inv.allFinite()) return std::nullopt;
   return inv;
 }
 
-/// cholesky_scaled_inverse(A) when its rcond is at least min_rcond, else empty, as
-/// scaled_inverse_above: the eigenvalues only where rcond_lower_bound does not decide. The same
-/// inverse, bit for bit, and the same verdict: the kernel of inverse_above.
-template <int K>
-std::optional<Eigen::Matrix<double, K, K>> cholesky_inverse_above(const Eigen::Matrix<double, K, K>& A,
-                                                                  double min_rcond, double* rcond) {
-  using M = Eigen::Matrix<double, K, K>;
-  using V = Eigen::Matrix<double, K, 1>;
-  *rcond = 0;
-  const V d = A.diagonal();
-  if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
-  const V s = d.array().rsqrt();
-  const M S = s.asDiagonal() * A * s.asDiagonal();
-  M S_inv;
-  if (cholesky_inverse(S, &S_inv)) {
-    const double bound = rcond_lower_bound(S_inv);
-    if (bound >= kRcondBoundFloor && bound >= min_rcond) {
-      *rcond = bound;
-      return M(s.asDiagonal() * S_inv * s.asDiagonal());
-    }
-  }
-  auto inv = cholesky_scaled_inverse(A, rcond);
-  if (!inv || *rcond < min_rcond) return std::nullopt;
-  return inv;
-}
-
 /// scaled_inverse(A) when its rcond is at least min_rcond, else empty (with *rcond set, for the
 /// message). The same inverse and verdict as scaled_inverse, for speed without its eigenvalues
-/// where rcond_lower_bound of the inverse (which the LDLT gives anyway) already passes the test;
-/// *rcond is then that bound.
-template <class M>
+/// where rcond_lower_bound of the inverse (which the factorization gives anyway) already passes
+/// the test; *rcond is then that bound.
+template <class Kernel = LdltInverse, class M>
 std::optional<M> scaled_inverse_above(const M& A, double min_rcond, double* rcond) {
   using V = Eigen::Matrix<double, M::RowsAtCompileTime, 1, 0, M::MaxRowsAtCompileTime, 1>;
   *rcond = 0;
@@ -333,20 +303,19 @@ std::optional<M> scaled_inverse_above(const M& A, double min_rcond, double* rcon
   if ((d.array() <= 0).any() || !d.allFinite()) return std::nullopt;
   const V s = d.array().rsqrt();
   const M S = s.asDiagonal() * A * s.asDiagonal();
-  const Eigen::LDLT<M> ldlt(S);
-  if (positive_pivots(ldlt)) {
-    const M S_inv = ldlt.solve(M::Identity(A.rows(), A.cols()));
+  M S_inv;
+  if (Kernel::invert(S, &S_inv, true)) {
     const double bound = rcond_lower_bound(S_inv);
     if (bound >= kRcondBoundFloor && bound >= min_rcond) {
       *rcond = bound;
       return M(s.asDiagonal() * S_inv * s.asDiagonal());
     }
   }
-  auto inv = scaled_inverse(A, rcond);
+  auto inv = scaled_inverse<Kernel>(A, rcond);
   if (!inv || *rcond < min_rcond) return std::nullopt;
   return inv;
 }
-/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels: cholesky_inverse_above).
+/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels: CholeskyInverse).
 [[nodiscard]] std::optional<MatS> inverse_above(const MatS& A, double min_rcond, double* rcond);
 
 }  // namespace flyloc::detail
