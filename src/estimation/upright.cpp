@@ -1102,6 +1102,13 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
 // of the telemetry column and the options, which the CLI and Python share; no flags here).
 std::string missing_cues(const Cues& have, bool boxes) {
   std::vector<std::string> cues;
+  // With the ground cue in use its range error grows as range / height x the slope's sigma: far
+  // targets seen from low cameras stay open unless the ground is known flatter.
+  if (have.ground) {
+    cues.push_back("a ground known to be flatter than ground_slope_sigma_rad says (the ground cue is in use, but "
+                   "from the camera's height the range it gives is only as good as the ground's slope is known, "
+                   "less so the farther the target)");
+  }
   if (!have.ground && boxes) cues.push_back("the camera's height above the ground (the telemetry's agl_m column, or one agl_m for every frame)");
   if (!have.prior && boxes) cues.push_back("a prior on the object's size (size_prior_m)");
   if (!boxes) cues.push_back("detection boxes (their bottom edge, with the camera's height above ground)");

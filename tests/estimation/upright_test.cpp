@@ -680,6 +680,29 @@ TEST(Upright, AStraightWalkDoesNotTurn) {
   EXPECT_EQ(opt.validate().rfind("turn_alpha ", 0), 0u) << opt.validate();
 }
 
+// From a hovering camera 1.5 m up, a person 100 m away: the ground cue alone gives the range only
+// to (100 / 1.5) x 0.02 rad = 1.3 times itself (the default slope sigma), so auto says
+// unobservable and names the slope as what would resolve it; at 10 m the same cue answers. (1 px
+// noise: the far box is 9 px tall.)
+TEST(Upright, GroundLimitedByTheSlopeSaysSo) {
+  Geometry g;
+  g.profile = Profile::kHover;
+  std::mt19937_64 rng(23);
+  for (const double depth : {100.0, 10.0}) {
+    Upright u;
+    u.state = testing::paper_target(g, 45, depth, 0.0, false, 21, 40);
+    u.state.position.z() = 0.5 * u.height;
+    const Estimate e = estimate(Method::kAuto, boxes(g, u, 1.0, 1.0, rng, g.height));
+    if (depth > 50) {
+      EXPECT_EQ(e.status, Status::kUnobservable) << e.message;
+      EXPECT_NE(e.message.find("ground_slope_sigma_rad"), std::string::npos) << e.message;
+      EXPECT_EQ(e.message.find("agl_m column"), std::string::npos) << e.message;  // that cue is in use
+    } else {
+      EXPECT_TRUE(e.ok()) << e.message;
+    }
+  }
+}
+
 TEST(Upright, GroundAndBearingAngleSayWhatTheyNeed) {
   Geometry g;
   const Upright u = paper_target(g, 1.5);
