@@ -252,7 +252,7 @@ Solution solve_mle(const Problem& p) {
   std::vector<A2> wpair(robust ? np : 0, A2::Ones());  // the robust weights, paired
   // At s: the robust cost, the gradient g and the curvature matrix H: the Gauss-Newton normal
   // matrix (weighted by the robust weights of the previous iterate) or, `exact`, the Hessian of
-  // the plain cost (math.md §6.3), as bearing_derivatives_at has them, per lane. J = [A, tau A]
+  // the plain cost (math.md §6.3), as bearing_terms has them, per lane. J = [A, tau A]
   // per frame, so H is three 3x3 blocks, the sums of A^T A, tau A^T A and tau^2 A^T A. False if a
   // point coincides with a camera. Two passes: the square roots and divisions first, where those
   // of all the frames overlap (a third faster than one pass, whose every frame waits on its own).
@@ -273,20 +273,8 @@ Solution solve_mle(const Problem& p) {
       const Pair& P = pairs[k];
       const A2* Q = P.Q;
       const Unit& u = unit[k];
-      const A2 qx = Q[0] * u.x + Q[1] * u.y + Q[2] * u.z, qy = Q[1] * u.x + Q[3] * u.y + Q[4] * u.z,
-               qz = Q[2] * u.x + Q[4] * u.y + Q[5] * u.z;
-      const A2 a = u.x * qx + u.y * qy + u.z * qz;  // |r|^2
-      const A2 tx = qx - a * u.x, ty = qy - a * u.y, tz = qz - a * u.z;
-      // M = the curvature times |d|^2: Q - (u y^T + y u^T) - e a I with y = 2 t, e = 1 (exact), or
-      // y = q - a u / 2, e = 0 (Gauss-Newton).
-      A2 yx, yy, yz, e;
-      if (exact) {
-        yx = 2 * tx, yy = 2 * ty, yz = 2 * tz, e = a;
-      } else {
-        yx = qx - 0.5 * a * u.x, yy = qy - 0.5 * a * u.y, yz = qz - 0.5 * a * u.z, e = A2::Zero();
-      }
-      const A2 M[6] = {Q[0] - 2 * u.x * yx - e, Q[1] - (u.x * yy + yx * u.y), Q[2] - (u.x * yz + yx * u.z),
-                       Q[3] - 2 * u.y * yy - e, Q[4] - (u.y * yz + yy * u.z), Q[5] - 2 * u.z * yz - e};
+      A2 a, t[3], M[6];
+      bearing_terms(Q, u.x, u.y, u.z, exact, &a, t, M);
       A2 w = u.inv * u.inv, gw = u.inv;
       if (robust) {
         for (int l = 0; l < 2; ++l) {
@@ -307,7 +295,7 @@ Solution solve_mle(const Problem& p) {
         H01[j] += tw * M[j];
         H11[j] += ttw * M[j];
       }
-      const A2 gr[3] = {gw * tx, gw * ty, gw * tz};
+      const A2 gr[3] = {gw * t[0], gw * t[1], gw * t[2]};
       for (int j = 0; j < 3; ++j) {
         g0[j] += gr[j];
         g1[j] += P.tau * gr[j];

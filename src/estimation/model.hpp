@@ -102,24 +102,27 @@ struct BearingTerm {
 ///   grad f = t / |d|                                             (= A^T r)
 ///   A^T A  = (Q - u m^T - m u^T) / |d|^2,  m = q - a u / 2         (Gauss-Newton, exact = false)
 ///   hess f = (Q - a I - 2 (u t^T + t u^T)) / |d|^2                 (exact = true)
-/// into *curvature. False when d is (nearly) zero: no bearing. Always inlined: it is mle's inner
-/// loop, where a call per frame costs as much as the arithmetic.
-/// bearing_derivatives at u = d / |d| and inv = 1 / |d| already computed (mle computes them for
-/// all frames first, so that the square roots and divisions overlap), with the curvature before
-/// its 1 / |d|^2 (the caller scales its sums).
-[[gnu::always_inline]] inline void bearing_derivatives_at(const Sym3& Q, const Vec3& u, double inv, bool exact,
-                                                          double* r2, Vec3* grad, Sym3* curvature_d2) {
-  const Vec3 q(Q(0) * u(0) + Q(1) * u(1) + Q(2) * u(2), Q(1) * u(0) + Q(3) * u(1) + Q(4) * u(2),
-               Q(2) * u(0) + Q(4) * u(1) + Q(5) * u(2));
-  const double a = u.dot(q);
-  const Vec3 t = q - a * u;
-  *r2 = a;
-  *grad = inv * t;
+/// into *curvature. False when d is (nearly) zero: no bearing. (mle runs bearing_terms on frame
+/// pairs; this is its one-frame form, which the derivative tests check.)
+/// The arithmetic of bearing_derivatives at u = d / |d| for any scalar type T: double, or an
+/// Eigen::Array2d holding two frames (mle's inner loop runs on the SIMD lanes): Q and M by the six
+/// entries of Sym3, *a = |r|^2, t as above (grad f = t / |d|), M the curvature times |d|^2.
+template <class T>
+[[gnu::always_inline]] inline void bearing_terms(const T* Q, const T& ux, const T& uy, const T& uz, bool exact,
+                                                 T* a, T* t, T* M) {
+  const T qx = Q[0] * ux + Q[1] * uy + Q[2] * uz, qy = Q[1] * ux + Q[3] * uy + Q[4] * uz,
+          qz = Q[2] * ux + Q[4] * uy + Q[5] * uz;
+  *a = ux * qx + uy * qy + uz * qz;
+  t[0] = qx - *a * ux, t[1] = qy - *a * uy, t[2] = qz - *a * uz;
+  // M = Q - (u y^T + y u^T) - e a I: y = 2 t, e = 1 (exact), or y = q - a u / 2, e = 0.
+  T yx, yy, yz, e;
   if (exact) {
-    *curvature_d2 = Q - sym_outer2(u, 2 * t) - Sym3(a, 0, 0, a, 0, a);
+    yx = 2 * t[0], yy = 2 * t[1], yz = 2 * t[2], e = *a;
   } else {
-    *curvature_d2 = Q - sym_outer2(u, q - 0.5 * a * u);
+    yx = qx - 0.5 * *a * ux, yy = qy - 0.5 * *a * uy, yz = qz - 0.5 * *a * uz, e = 0 * *a;
   }
+  M[0] = Q[0] - 2 * ux * yx - e, M[1] = Q[1] - (ux * yy + yx * uy), M[2] = Q[2] - (ux * yz + yx * uz);
+  M[3] = Q[3] - 2 * uy * yy - e, M[4] = Q[4] - (uy * yz + yy * uz), M[5] = Q[5] - 2 * uz * yz - e;
 }
 
 [[gnu::always_inline]] inline bool bearing_derivatives(const BearingTerm& f, const Vec3& d, bool exact,
@@ -127,8 +130,10 @@ struct BearingTerm {
   const double n2 = d.squaredNorm();
   if (!(n2 > 1e-24)) return false;
   const double inv = 1 / std::sqrt(n2);
-  bearing_derivatives_at(f.Q, d * inv, inv, exact, r2, grad, curvature);
-  *curvature *= inv * inv;
+  double t[3], M[6];
+  bearing_terms(f.Q.data(), d(0) * inv, d(1) * inv, d(2) * inv, exact, r2, t, M);
+  *grad = inv * Vec3(t[0], t[1], t[2]);
+  *curvature = (inv * inv) * Sym3(M[0], M[1], M[2], M[3], M[4], M[5]);
   return true;
 }
 
