@@ -31,9 +31,10 @@ std::optional<Mat6> upright_crlb(Method method, const TargetState& truth, double
   }
   detail::Problem p;
   p.options = &options;
-  p.obs.assign(observations.begin(), observations.end());
-  std::stable_sort(p.obs.begin(), p.obs.end(),
+  p.own.assign(observations.begin(), observations.end());
+  std::stable_sort(p.own.begin(), p.own.end(),
                    [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+  p.use_own();
   p.ref = {p.obs.back().frame, p.obs.back().time_s, p.obs.back().camera_position()};
   p.prep = detail::prepare(p.obs);
   if (turn_rate_rad_s != 0 && method == Method::kAuto) {  // the turning truth at the last observation

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fmt/compile.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -105,12 +106,17 @@ bool upright(Method m) {
 // Exactly this many frames for the closed forms; at least this many for the others.
 bool exact_count(Method m) { return m == Method::kPaper || m == Method::kStereo || m == Method::kParallel; }
 
-// The frames a closed form (exact_count) takes by default, of n sorted by time.
-std::vector<std::size_t> default_selection(Method m, std::size_t n) {
-  if (m == Method::kStereo) return {0, n - 1};  // the longest baseline
-  if (m == Method::kParallel) return {0, (n - 1) / 2, n - 1};
+// The frames a closed form (exact_count) takes by default, of n sorted by time (at most 4: kept
+// off the heap).
+struct Selection {
+  std::array<std::size_t, 4> index{};
+  std::size_t size = 0;
+};
+Selection default_selection(Method m, std::size_t n) {
+  if (m == Method::kStereo) return {{0, n - 1}, 2};  // the longest baseline
+  if (m == Method::kParallel) return {{0, (n - 1) / 2, n - 1}, 3};
   FLYLOC_CHECK(m == Method::kPaper, "the all-frames methods take every frame");
-  return {0, 1, n - 2, n - 1};  // first two and last two (paper sec. 4)
+  return {{0, 1, n - 2, n - 1}, 4};  // first two and last two (paper sec. 4)
 }
 
 // True if the camera centres of the frames lie on one constant-velocity line, to `tol` times the
@@ -176,7 +182,6 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   e.model = sol.model.dof() == 3 ? "static" : "constant_velocity";
   e.covariance_first_order = method != Method::kMle;
   e.status = sol.status;
-  e.message = sol.message;
   // A solve that failed on data that cannot fix the range: the geometry is the answer.
   const auto unfixable = [&](const std::string& why) {
     if (bearings_can_fix_range(p, method == Method::kStereo ? detail::MotionModel::stationary()
@@ -193,6 +198,7 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
   };
   if (sol.status == Status::kFailed && unfixable(sol.message)) return e;
   if (sol.status != Status::kOk) {
+    e.message = std::move(sol.message);
     if (sol.status == Status::kUnobservable && constant_camera_velocity(p.obs)) {
       e.message += "; the camera moved at constant velocity over these frames, which leaves the "
                    "depth ambiguous (paper sec. 3.4): the drone must accelerate";
@@ -222,7 +228,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     return e;
   }
   const detail::MatS cov_theta = sol.cov_theta ? *sol.cov_theta : *info_inv;
-  const Mat6 cov = sol.model.G * cov_theta * sol.model.G.transpose();
+  // (The full model's G is the identity: the dynamic-size product costs more than the rest.)
+  const Mat6 cov = sol.model.identity() ? Mat6(cov_theta) : Mat6(sol.model.G * cov_theta * sol.model.G.transpose());
   e.state.position = sol.s.head<3>();
   e.state.velocity = sol.s.tail<3>();
   e.state.covariance = 0.5 * (cov + cov.transpose());
@@ -248,7 +255,8 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
       return e;
     }
   }
-  e.message = fmt::format("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}", p.obs.size(),
+  // (Compiled: every ok answer formats it.)
+  e.message = fmt::format(FMT_COMPILE("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}"), p.obs.size(),
                           e.range_m, sigma_r, sol.message);
   return e;
 }
@@ -266,24 +274,35 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     e.message = "invalid options: " + bad;
     return e;
   }
-  // Non-finite input would otherwise end as a geometric diagnosis ("constant velocity").
-  for (const auto& o : observations) {
-    if (const auto bad = observation_problem(o); !bad.empty()) {
-      e.status = Status::kFailed;
-      e.message = fmt::format("invalid input at frame {}: {}", o.frame, bad);
-      return e;
+  // Non-finite input would otherwise end as a geometric diagnosis ("constant velocity"). One
+  // pass: each frame's validity (the full checks only where the quick one fails) and whether the
+  // frames come in time order already, as they usually do.
+  bool in_order = true;
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    const Observation& o = observations[i];
+    if (!detail::plainly_valid(o)) {
+      if (const auto bad = observation_problem(o); !bad.empty()) {
+        e.status = Status::kFailed;
+        e.message = fmt::format("invalid input at frame {}: {}", o.frame, bad);
+        return e;
+      }
     }
+    if (i > 0 && !(observations[i - 1].time_s < o.time_s)) in_order = false;
   }
-  std::vector<const Observation*> all(observations.size());
-  for (std::size_t i = 0; i < all.size(); ++i) all[i] = &observations[i];
-  const auto earlier = [](const Observation* a, const Observation* b) { return a->time_s < b->time_s; };
-  // Usually in order already; stable_sort would allocate a buffer regardless.
-  if (!std::is_sorted(all.begin(), all.end(), earlier)) std::stable_sort(all.begin(), all.end(), earlier);
-  for (std::size_t i = 1; i < all.size(); ++i) {
-    if (all[i]->frame == all[i - 1]->frame || !(all[i]->time_s > all[i - 1]->time_s)) {
+  // Out of order: sorted through pointers (stable, so that equal times keep their order).
+  std::vector<const Observation*> sorted;
+  if (!in_order) {
+    sorted.resize(observations.size());
+    for (std::size_t i = 0; i < sorted.size(); ++i) sorted[i] = &observations[i];
+    std::stable_sort(sorted.begin(), sorted.end(),
+                     [](const Observation* a, const Observation* b) { return a->time_s < b->time_s; });
+  }
+  const auto at = [&](std::size_t i) -> const Observation& { return in_order ? observations[i] : *sorted[i]; };
+  const std::size_t count = observations.size();
+  for (std::size_t i = 1; i < count; ++i) {
+    if (at(i).frame == at(i - 1).frame || !(at(i).time_s > at(i - 1).time_s)) {
       e.status = Status::kFailed;
-      e.message = fmt::format("frames {} and {} have the same time or number", all[i - 1]->frame,
-                              all[i]->frame);
+      e.message = fmt::format("frames {} and {} have the same time or number", at(i - 1).frame, at(i).frame);
       return e;
     }
   }
@@ -293,36 +312,42 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   const auto need = static_cast<std::size_t>(min_frames(method));
   if (!options.frames.empty()) {
     for (int f : options.frames) {
-      auto it = std::find_if(all.begin(), all.end(), [f](const Observation* o) { return o->frame == f; });
-      if (it == all.end()) {
+      std::size_t i = 0;
+      while (i < count && at(i).frame != f) ++i;
+      if (i == count) {
         e.status = Status::kInsufficient;
         e.message = fmt::format("frame {} was asked for but the target was not seen in it", f);
         return e;
       }
-      p.obs.push_back(**it);
+      p.own.push_back(at(i));
     }
-    std::sort(p.obs.begin(), p.obs.end(),
+    std::sort(p.own.begin(), p.own.end(),
               [](const Observation& a, const Observation& b) { return a.time_s < b.time_s; });
+    p.use_own();
     if (exact_count(method) && p.obs.size() != need) {
       e.status = Status::kInsufficient;
       e.message = fmt::format("{} uses exactly {} frames; {} were given", to_string(method), need,
                               p.obs.size());
       return e;
     }
-  } else if (all.size() >= need) {
+  } else if (count >= need) {
     if (exact_count(method)) {
-      const auto selection = default_selection(method, all.size());
-      p.obs.reserve(selection.size());
-      for (std::size_t i : selection) p.obs.push_back(*all[i]);
-    } else {  // all frames (no index list: one allocation fewer)
-      p.obs.reserve(all.size());
-      for (const Observation* o : all) p.obs.push_back(*o);
+      const Selection sel = default_selection(method, count);
+      p.own.reserve(sel.size);
+      for (std::size_t k = 0; k < sel.size; ++k) p.own.push_back(at(sel.index[k]));
+      p.use_own();
+    } else if (in_order) {
+      p.obs = observations;
+    } else {
+      p.own.reserve(count);
+      for (std::size_t i = 0; i < count; ++i) p.own.push_back(at(i));
+      p.use_own();
     }
   }
   if (p.obs.size() < need) {
     e.status = Status::kInsufficient;
     e.message = fmt::format("{} needs at least {} frames; the target was seen in {}",
-                            to_string(method), need, options.frames.empty() ? all.size() : p.obs.size());
+                            to_string(method), need, options.frames.empty() ? count : p.obs.size());
     for (const auto& o : p.obs) e.frames_used.push_back(o.frame);
     return e;
   }

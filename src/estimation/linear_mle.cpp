@@ -4,6 +4,7 @@
 #include <optional>
 #include <span>
 #include <vector>
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include "solvers.hpp"
@@ -44,7 +45,7 @@ std::optional<Eigen::Matrix<double, K, 1>> scaled_normal_solve(const Eigen::Matr
   // For speed, the eigenvalues only where the bound from the inverse does not settle the test
   // (rcond_lower_bound); rcond of A = sqrt(rcond of A^T A).
   MatK Ms_inv;
-  if (cholesky_inverse(Ms, &Ms_inv) && rcond_lower_bound(Ms_inv) >= kRcondBoundFloor) {
+  if (ldlt_inverse(Ms, &Ms_inv) && rcond_lower_bound(Ms_inv) >= kRcondBoundFloor) {
     return VecK(s.asDiagonal() * (Ms_inv * VecK(s.asDiagonal() * b)));
   }
   const Eigen::SelfAdjointEigenSolver<MatK> eig(Ms, Eigen::EigenvaluesOnly);
@@ -180,17 +181,6 @@ Solution solve_linear(const Problem& p) { return linear_fit(p, true); }
 // Relative predicted decrease below which a step that cannot lower the cost counts as converged.
 constexpr double kStallDecrement = 1e-9;
 
-namespace {
-
-bool in_front(std::span<const BearingTerm> frames, const Vec6& s) {
-  for (const auto& f : frames) {
-    if (!(f.b.dot(s.head<3>() + f.tau * s.tail<3>() - f.c) > 0)) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 // Predicted cost decrease below which a step is taken without comparing costs: the cost (~n/2
 // for n frames) is computed to ~1e-13 of itself (each whitened residual W E^T u loses eps/sigma
 // to rounding), so a smaller decrease cannot be verified (docs/math.md §6.3).
@@ -217,34 +207,40 @@ Solution solve_mle(const Problem& p) {
   }
 
   const int n = static_cast<int>(p.obs.size());
-  std::vector<BearingTerm> frames(n);
-  for (int i = 0; i < n; ++i) frames[i] = bearing_term(p.obs[i], p.prep[i], p.ref.time_s);
   const bool robust = opt.loss != RobustLoss::kNone;
   const double kscale = opt.loss_scale;
   // Robust weights per frame and the squared residuals they are taken from (robust losses only).
   std::vector<double> weights(robust ? n : 0, 1.0), sq(robust ? n : 0, 0.0);
 
-  // The frames in pairs, structure of arrays: each quantity of two frames in one Array2d, so that
-  // the per-frame arithmetic below runs on both SIMD lanes (SSE2 or NEON) at once. An odd count
-  // is padded with a frame of zero weight (Q = 0: it adds exact zeros) far from any target.
+  // The frames in pairs, structure of arrays (bearing_term's c, tau, b and Q): each quantity of
+  // two frames in one Array2d, so that the per-frame arithmetic below runs on both SIMD lanes
+  // (SSE2 or NEON) at once. An odd count is padded with a frame of zero weight (Q = 0: it adds
+  // exact zeros) far from any target, its bearing pointing at any point in front of the others.
   using A2 = Eigen::Array2d;
   struct Pair {
-    A2 cx, cy, cz, tau, Q[6];
+    A2 cx, cy, cz, tau, bx, by, bz, Q[6];
   };
   const int np = (n + 1) / 2;
   std::vector<Pair> pairs(np);
   for (int i = 0; i < 2 * np; ++i) {
     Pair& P = pairs[i / 2];
     const int l = i % 2;
-    if (i < n) {
-      const BearingTerm& f = frames[i];
-      P.cx(l) = f.c.x(), P.cy(l) = f.c.y(), P.cz(l) = f.c.z(), P.tau(l) = f.tau;
-      for (int k = 0; k < 6; ++k) P.Q[k](l) = f.Q(k);
-    } else {
-      P.cx(l) = frames[0].c.x(), P.cy(l) = frames[0].c.y(), P.cz(l) = frames[0].c.z() + 1e9, P.tau(l) = 0;
-      for (int k = 0; k < 6; ++k) P.Q[k](l) = 0;
-    }
+    const int src = i < n ? i : 0;
+    const Vec3& c = p.obs[src].camera_position();
+    const Prepared& f = p.prep[src];
+    P.cx(l) = c.x(), P.cy(l) = c.y(), P.tau(l) = i < n ? p.obs[i].time_s - p.ref.time_s : 0.0;
+    P.cz(l) = i < n ? c.z() : c.z() + 1e9;
+    P.bx(l) = i < n ? f.b.x() : 0.0, P.by(l) = i < n ? f.b.y() : 0.0, P.bz(l) = i < n ? f.b.z() : -1.0;
+    for (int k = 0; k < 6; ++k) P.Q[k](l) = i < n ? f.Q(k) : 0.0;
   }
+  // Every frame sees the track at s in front of its camera (the pad's looks down at it from 1e9 m).
+  const auto in_front_all = [&](const Vec6& s) {
+    for (const Pair& P : pairs) {
+      const A2 dx = s(0) + P.tau * s(3) - P.cx, dy = s(1) + P.tau * s(4) - P.cy, dz = s(2) + P.tau * s(5) - P.cz;
+      if (!(P.bx * dx + P.by * dy + P.bz * dz > 0).all()) return false;
+    }
+    return true;
+  };
   struct Unit {
     A2 x, y, z, inv;  // u = d / |d| and 1 / |d|
   };
@@ -349,9 +345,9 @@ Solution solve_mle(const Problem& p) {
       Mat6 Hd = H;
       Hd.diagonal() *= (1.0 + lambda);
       Vec6 delta;
-      // The Hessian by Cholesky (no pivoting: cheaper), which fails where it is not positive
+      // The Hessian by an unpivoted LDL^T (cheaper than pivoting), which fails where it is not positive
       // definite, away from a minimum; then Gauss-Newton there.
-      if (!exact || !cholesky_solve<6>(Hd, Vec6(-g), &delta)) {
+      if (!exact || !ldlt_solve<6>(Hd, Vec6(-g), &delta)) {
         if (!gauss_newton_at_s()) return at_camera();
         Hd = H;
         Hd.diagonal() *= (1.0 + lambda);
@@ -368,7 +364,7 @@ Solution solve_mle(const Problem& p) {
       Mat6 H_new;
       Vec6 g_new;
       double cost_new = 0;
-      if (delta.allFinite() && in_front(frames, s_new) &&
+      if (delta.allFinite() && in_front_all(s_new) &&
           evaluate(s_new, exact_new, &H_new, &g_new, &cost_new) && (cost_new <= cost || unresolved)) {
         converged = small || unresolved || (!exact && cost - cost_new <= 1e-14 * cost);
         s = s_new;
@@ -423,7 +419,7 @@ Solution solve_mle(const Problem& p) {
     return sol;
   }
   sol.status = Status::kOk;
-  sol.message = fmt::format("maximum likelihood, converged in {} iterations", it);
+  sol.message = fmt::format(FMT_COMPILE("maximum likelihood, converged in {} iterations"), it);
   return sol;
 }
 

@@ -1,6 +1,7 @@
 #include "model.hpp"
 
 #include <cmath>
+#include <type_traits>
 
 #include "flyloc/core/check.hpp"
 
@@ -122,34 +123,107 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
   return f;
 }
 
-std::vector<Prepared> prepare(std::span<const Observation> obs) {
-  // tangent_basis and whitening, restructured so that no square root or division waits on
-  // another (their latency, not the arithmetic, set the cost): pass 1 the world bearings and
-  // their first tangents, pass 2 the rest.
-  std::vector<Prepared> out(obs.size());
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    Prepared& p = out[i];
-    p.b = obs[i].b_world();
-    const Vec3& b = p.b;
-    double h2 = b.x() * b.x() + b.y() * b.y();
-    Vec3 e1(b.y(), -b.x(), 0);
-    if (h2 < 1e-18) {
-      h2 = b.y() * b.y() + b.z() * b.z();
-      e1 = Vec3(0, b.z(), -b.y());
-    }
-    p.E.col(0) = e1 / std::sqrt(h2);
-    p.row_w(0) = 1 / std::sqrt(b.squaredNorm());  // (held here until pass 2)
+namespace {
+using std::sqrt;  // (Eigen's, for its arrays, by argument-dependent lookup)
+
+// c ? a : b, for a double or per lane of an Eigen array; whether c holds anywhere.
+inline double pick(bool c, double a, double b) { return c ? a : b; }
+inline Eigen::Array2d pick(const Eigen::Array<bool, 2, 1>& c, const Eigen::Array2d& a, const Eigen::Array2d& b) {
+  return c.select(a, b);
+}
+inline bool any(bool c) { return c; }
+inline bool any(const Eigen::Array<bool, 2, 1>& c) { return c.any(); }
+template <class T>
+using MaskOf = std::conditional_t<std::is_same_v<T, double>, bool, Eigen::Array<bool, 2, 1>>;
+
+// prepare's arithmetic for one frame (T = double) or two (T = Eigen::Array2d, a frame per SIMD
+// lane), as tangent_basis, whitening_of(tangent_covariance) and quadratic_form have it, but with
+// no square root or division waiting on another (their latency, not the arithmetic, sets the
+// cost). R and C (the rotation and the bearing covariance) by rows; out: the world bearing b, the
+// tangent basis e1, e2, W's lower triangle (w00, w10, w11), Q's six entries and the row scales.
+template <class T>
+void prepare_terms(const T* R, const T* bc, const T* C, T* b, T* e1, T* e2, T* w, T* Q, T* rw) {
+  for (int i = 0; i < 3; ++i) b[i] = (R[3 * i] * bc[0] + R[3 * i + 1] * bc[1]) + R[3 * i + 2] * bc[2];
+  // e1 = b x up, or b x east looking straight up or down; e2 = b x e1 / |b|.
+  using Mask = MaskOf<T>;
+  const T zero = 0 * b[0];
+  T h2 = b[0] * b[0] + b[1] * b[1], x = b[1], y = -b[0], z = zero;
+  if (const Mask vertical = h2 < 1e-18; any(vertical)) {  // (rare: the selects only then)
+    h2 = pick(vertical, T(b[1] * b[1] + b[2] * b[2]), h2);
+    x = pick(vertical, zero, x), y = pick(vertical, b[2], y), z = pick(vertical, T(-b[1]), z);
   }
-  for (std::size_t i = 0; i < obs.size(); ++i) {
-    Prepared& p = out[i];
-    p.E.col(1) = p.row_w(0) * p.b.cross(p.E.col(0));
-    const Eigen::Vector3d S = tangent_covariance(obs[i], p.E);
-    // W = L^-1 (whitening_of) with L(1, 1) = sqrt(det S / S00): three independent roots.
-    const double l00 = std::sqrt(S(0)), rdet = std::sqrt(S(0) * S(2) - S(1) * S(1)), r11 = std::sqrt(S(2));
-    const double i00 = 1 / l00, i11 = l00 / rdet;
-    p.W << i00, 0, -S(1) * i00 * i00 * i11, i11;
-    p.Q = quadratic_form(p.E, p.W);
-    p.row_w = Vec2(i00, 1 / r11);
+  const T rh = sqrt(h2), ib = 1 / sqrt(T((b[0] * b[0] + b[1] * b[1]) + b[2] * b[2]));
+  e1[0] = x / rh, e1[1] = y / rh, e1[2] = z / rh;
+  e2[0] = ib * (b[1] * e1[2] - b[2] * e1[1]);
+  e2[1] = ib * (b[2] * e1[0] - b[0] * e1[2]);
+  e2[2] = ib * (b[0] * e1[1] - b[1] * e1[0]);
+  // S = the noise covariance of E^T b: E in the camera frame (R^T E), through C.
+  T a[3], c[3], Ca[3], Cc[3];
+  for (int j = 0; j < 3; ++j) {
+    a[j] = (R[j] * e1[0] + R[3 + j] * e1[1]) + R[6 + j] * e1[2];
+    c[j] = (R[j] * e2[0] + R[3 + j] * e2[1]) + R[6 + j] * e2[2];
+  }
+  for (int i = 0; i < 3; ++i) {
+    Ca[i] = (C[3 * i] * a[0] + C[3 * i + 1] * a[1]) + C[3 * i + 2] * a[2];
+    Cc[i] = (C[3 * i] * c[0] + C[3 * i + 1] * c[1]) + C[3 * i + 2] * c[2];
+  }
+  T s00 = (a[0] * Ca[0] + a[1] * Ca[1]) + a[2] * Ca[2];
+  T s01 = (a[0] * Cc[0] + a[1] * Cc[1]) + a[2] * Cc[2];
+  T s11 = (c[0] * Cc[0] + c[1] * Cc[1]) + c[2] * Cc[2];
+  // Floored at 1 nrad where it is zero (noise-free input would give infinite weights).
+  constexpr double kFloor = 1e-18;
+  // (Not regular: a NaN as well as a zero or negative determinant.)
+  if (const Mask regular = (s00 * s11 - s01 * s01 > kFloor * kFloor) && (s00 + s11 > 0); any(!regular)) {
+    s00 = pick(regular, s00, T(zero + kFloor)), s01 = pick(regular, s01, zero), s11 = pick(regular, s11, T(zero + kFloor));
+  }
+  // W = L^-1 (whitening_of) with L(1, 1) = sqrt(det S / S00): three independent roots.
+  const T l00 = sqrt(s00), rdet = sqrt(T(s00 * s11 - s01 * s01)), r11 = sqrt(s11);
+  const T i00 = 1 / l00, i11 = l00 / rdet;
+  w[0] = i00, w[1] = -s01 * i00 * i00 * i11, w[2] = i11;
+  // Q = E (W^T W) E^T = e1 f1^T + e2 f2^T with (f1, f2) = E W^T W.
+  const T a00 = w[0] * w[0] + w[1] * w[1], a01 = w[1] * w[2], a11 = w[2] * w[2];
+  T f1[3], f2[3];
+  for (int i = 0; i < 3; ++i) f1[i] = a00 * e1[i] + a01 * e2[i], f2[i] = a01 * e1[i] + a11 * e2[i];
+  Q[0] = e1[0] * f1[0] + e2[0] * f2[0], Q[1] = e1[0] * f1[1] + e2[0] * f2[1], Q[2] = e1[0] * f1[2] + e2[0] * f2[2];
+  Q[3] = e1[1] * f1[1] + e2[1] * f2[1], Q[4] = e1[1] * f1[2] + e2[1] * f2[2], Q[5] = e1[2] * f1[2] + e2[2] * f2[2];
+  rw[0] = i00, rw[1] = 1 / r11;
+}
+
+}  // namespace
+
+std::vector<Prepared> prepare(std::span<const Observation> obs) {
+  std::vector<Prepared> out(obs.size());
+  // (Unpacks one frame's T = double results, or lane l of an Array2d's.)
+  const auto store = [](Prepared* p, const auto* b, const auto* e1, const auto* e2, const auto* w, const auto* Q,
+                        const auto* rw, auto lane) {
+    for (int i = 0; i < 3; ++i) p->b(i) = lane(b[i]), p->E(i, 0) = lane(e1[i]), p->E(i, 1) = lane(e2[i]);
+    p->W << lane(w[0]), 0, lane(w[1]), lane(w[2]);
+    p->Q = Sym3(lane(Q[0]), lane(Q[1]), lane(Q[2]), lane(Q[3]), lane(Q[4]), lane(Q[5]));
+    p->row_w = Vec2(lane(rw[0]), lane(rw[1]));
+  };
+  using A2 = Eigen::Array2d;
+  std::size_t i = 0;
+  for (; i + 1 < obs.size(); i += 2) {
+    A2 R[9], bc[3], C[9], b[3], e1[3], e2[3], w[3], Q[6], rw[2];
+    for (int l = 0; l < 2; ++l) {
+      const Observation& o = obs[i + l];
+      for (int r = 0; r < 3; ++r) {
+        bc[r](l) = o.b_cam(r);
+        for (int k = 0; k < 3; ++k) R[3 * r + k](l) = o.T_world_cam.R(r, k), C[3 * r + k](l) = o.cov_b_cam(r, k);
+      }
+    }
+    prepare_terms(R, bc, C, b, e1, e2, w, Q, rw);
+    for (int l = 0; l < 2; ++l) store(&out[i + l], b, e1, e2, w, Q, rw, [l](const A2& v) { return v(l); });
+  }
+  if (i < obs.size()) {
+    const Observation& o = obs[i];
+    double R[9], bc[3], C[9], b[3], e1[3], e2[3], w[3], Q[6], rw[2];
+    for (int r = 0; r < 3; ++r) {
+      bc[r] = o.b_cam(r);
+      for (int k = 0; k < 3; ++k) R[3 * r + k] = o.T_world_cam.R(r, k), C[3 * r + k] = o.cov_b_cam(r, k);
+    }
+    prepare_terms(R, bc, C, b, e1, e2, w, Q, rw);
+    store(&out[i], b, e1, e2, w, Q, rw, [](double v) { return v; });
   }
   return out;
 }
@@ -181,7 +255,7 @@ MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
   }
   const Mat6 info = sym_blocks(H00, H01, H11);
   // The full model's G is the identity: skip the (dynamic-size, costly) product, same values.
-  if (model.G.cols() == 6 && model.G.isIdentity(0)) return info;
+  if (model.identity()) return info;
   return model.G.transpose() * info * model.G;
 }
 
@@ -189,13 +263,13 @@ namespace {
 // Fixed-size kernel: dynamic-size loops cost more than the 6x6 arithmetic itself.
 template <int K>
 std::optional<MatS> inverse_with_rcond_fixed(const MatS& A, double* rcond) {
-  const auto inv = scaled_inverse<CholeskyInverse>(Eigen::Matrix<double, K, K>(A), rcond);
+  const auto inv = scaled_inverse<UnrolledLdltInverse>(Eigen::Matrix<double, K, K>(A), rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }
 template <int K>
 std::optional<MatS> inverse_above_fixed(const MatS& A, double min_rcond, double* rcond) {
-  const auto inv = scaled_inverse_above<CholeskyInverse>(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
+  const auto inv = scaled_inverse_above<UnrolledLdltInverse>(Eigen::Matrix<double, K, K>(A), min_rcond, rcond);
   if (!inv) return std::nullopt;
   return MatS(*inv);
 }

@@ -21,10 +21,30 @@ using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 
+/// The common case of observation_problem, branch-light (every estimate checks every frame):
+/// true when none of its checks can fail. Any NaN or infinity fails a comparison here, so the
+/// full checks then name what is wrong.
+[[nodiscard]] inline bool plainly_valid(const Observation& o) {
+  if (o.box_rays || o.agl_m) return false;  // checked in full
+  const Mat3& R = o.T_world_cam.R;
+  const Vec3 a = R.col(0), b = R.col(1), c = R.col(2);
+  // A sum, not a max: NaN propagates through it (std::max would drop it); at most 6 x the max.
+  // A non-finite R makes it NaN or infinite too.
+  // (Summed as a tree, not a chain: the adds' latency, not their count, set the cost.)
+  const double dev = (std::abs(a.dot(a) - 1) + std::abs(b.dot(b) - 1)) + (std::abs(c.dot(c) - 1) + std::abs(a.dot(b))) +
+                     (std::abs(a.dot(c)) + std::abs(b.dot(c)));
+  // One sum for the finiteness of the rest: a NaN or an infinity makes it NaN or infinite (a sum
+  // of finite values that overflows only sends the frame to the full checks).
+  const double sum = (o.time_s + o.T_world_cam.t.sum()) + (o.cov_b_cam.sum() + o.pixel.sum());
+  // |n^2 - 1| < 1.9e-9 implies |n - 1| < 1e-9 (n^2 - 1 = (n - 1)(n + 1)): no square root.
+  return dev < 1e-6 && std::isfinite(sum) && std::abs(o.b_cam.squaredNorm() - 1) < 1.9e-9;
+}
+
 /// state (p, v) at t_ref = G * theta. Full: G = I6; stationary: v = 0; along: v = w * dir.
 struct MotionModel {
   Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> G = Mat6::Identity();
   [[nodiscard]] int dof() const { return static_cast<int>(G.cols()); }
+  [[nodiscard]] bool identity() const { return G.cols() == 6 && G.isIdentity(0); }
   static MotionModel full() { return {}; }
   static MotionModel stationary();
   static MotionModel along(const Vec3& dir);
@@ -158,7 +178,7 @@ template <class T>
                                const MotionModel& model, std::span<const double> weights = {},
                                std::span<const Prepared> prepared = {});
 
-/// Inverse of a Jacobi-scaled symmetric matrix by one Cholesky factorization, with the scaled matrix's reciprocal
+/// Inverse of a Jacobi-scaled symmetric matrix by one unpivoted LDL^T factorization, with the scaled matrix's reciprocal
 /// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
 
@@ -183,67 +203,70 @@ bool positive_pivots(const L& ldlt) {
   return ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all();
 }
 
-/// The inverse of a symmetric positive definite K x K matrix S by an unpivoted Cholesky
-/// factorization, unrolled at compile time (Eigen's LDLT solve against the identity goes through
-/// its general blocked triangular solver, which costs more than the arithmetic at these sizes).
-/// False where a pivot is not positive: S is not positive definite to rounding.
-/// S = L L^T for the lower triangle of L, with id[j] = 1 / L(j, j); false at a pivot <= 0, and
-/// at a NaN one where `nan_fails` (Eigen's LLT lets NaN through).
+/// The inverse of a symmetric positive definite K x K matrix S, and solves with it, by an
+/// unpivoted LDL^T factorization unrolled at compile time (Eigen's LDLT solve against the
+/// identity goes through its general blocked triangular solver, which costs more than the
+/// arithmetic at these sizes; and LDL^T has no square root: one division per column is the
+/// chain that sets the cost, where a Cholesky factor waits on a root and a division).
+/// S = L D L^T with L unit lower triangular (below the diagonal in L) and id[j] = 1 / D(j); false
+/// at a pivot <= 0 (S is not positive definite to rounding), and at a NaN one where `nan_fails`
+/// (Eigen's LLT lets NaN through).
 template <int K, bool nan_fails = true>
-bool cholesky_factor(const Eigen::Matrix<double, K, K>& S, double (&L)[K][K], double (&id)[K]) {
+bool ldlt_factor(const Eigen::Matrix<double, K, K>& S, double (&L)[K][K], double (&id)[K]) {
+  double LD[K][K];  // L(i, k) D(k)
   for (int j = 0; j < K; ++j) {
     double d = S(j, j);
-    for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
+    for (int k = 0; k < j; ++k) d -= L[j][k] * LD[j][k];
     if (nan_fails ? !(d > 0) : d <= 0) return false;
-    L[j][j] = std::sqrt(d);
-    id[j] = 1 / L[j][j];
+    id[j] = 1 / d;
     for (int i = j + 1; i < K; ++i) {
       double v = S(i, j);
-      for (int k = 0; k < j; ++k) v -= L[i][k] * L[j][k];
+      for (int k = 0; k < j; ++k) v -= LD[i][k] * L[j][k];
+      LD[i][j] = v;
       L[i][j] = v * id[j];
     }
   }
   return true;
 }
 
-/// The solution of A x = b by cholesky_factor, as Eigen's LLT<Matrix<K, K>> decides (false where
-/// its info() is not Success) and solves it, to rounding: unrolled, for mle's 6x6 steps.
+/// The solution of A x = b by ldlt_factor; false where A is not positive definite (a NaN pivot
+/// passes, as in Eigen's LLT, and gives a non-finite x): for mle's 6x6 steps.
 template <int K>
-bool cholesky_solve(const Eigen::Matrix<double, K, K>& A, const Eigen::Matrix<double, K, 1>& b,
+bool ldlt_solve(const Eigen::Matrix<double, K, K>& A, const Eigen::Matrix<double, K, 1>& b,
                     Eigen::Matrix<double, K, 1>* x) {
-  double L[K][K] = {}, id[K];
-  if (!cholesky_factor<K, false>(A, L, id)) return false;
+  double L[K][K], id[K];
+  if (!ldlt_factor<K, false>(A, L, id)) return false;
   double y[K];
   for (int i = 0; i < K; ++i) {
     double v = b(i);
     for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-    y[i] = v * id[i];
+    y[i] = v;
   }
   for (int i = K - 1; i >= 0; --i) {
-    double v = y[i];
+    double v = y[i] * id[i];
     for (int k = i + 1; k < K; ++k) v -= L[k][i] * (*x)(k);
-    (*x)(i) = v * id[i];
+    (*x)(i) = v;
   }
   return true;
 }
 
+/// S^-1 = X^T D^-1 X with X = L^-1 (unit lower triangular: no division), by ldlt_factor.
 template <int K>
-bool cholesky_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
-  double L[K][K] = {}, id[K];  // the lower factor, S = L L^T; 1 / L(j, j)
-  if (!cholesky_factor<K>(S, L, id)) return false;
-  double X[K][K] = {};  // L^-1, lower
+bool ldlt_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
+  double L[K][K], id[K];
+  if (!ldlt_factor<K>(S, L, id)) return false;
+  double X[K][K];  // L^-1 below the diagonal (its diagonal is 1)
   for (int j = 0; j < K; ++j) {
-    X[j][j] = id[j];
     for (int i = j + 1; i < K; ++i) {
-      double v = 0;
-      for (int k = j; k < i; ++k) v -= L[i][k] * X[k][j];
-      X[i][j] = v * id[i];
+      double v = -L[i][j];
+      for (int k = j + 1; k < i; ++k) v -= L[i][k] * X[k][j];
+      X[i][j] = v;
     }
   }
-  for (int a = 0; a < K; ++a) {  // S^-1 = X^T X
+  for (int a = 0; a < K; ++a) {  // (S^-1)(a, b) = sum_k X(k, a) X(k, b) / D(k), k >= a >= b
     for (int b = 0; b <= a; ++b) {
-      double v = 0;
-      for (int k = a; k < K; ++k) v += X[k][a] * X[k][b];
+      double v = (a == b ? 1.0 : X[a][b]) * id[a];
+      for (int k = a + 1; k < K; ++k) v += X[k][a] * X[k][b] * id[k];
       (*inv)(a, b) = (*inv)(b, a) = v;
     }
   }
@@ -262,16 +285,16 @@ struct LdltInverse {
     return true;
   }
 };
-/// The same by cholesky_inverse (fixed sizes: unrolled, cheaper), which fails at any pivot <= 0.
-struct CholeskyInverse {
+/// The same by ldlt_inverse (fixed sizes: unrolled, cheaper), which fails at any pivot <= 0.
+struct UnrolledLdltInverse {
   template <class M>
   static bool invert(const M& S, M* S_inv, bool /*strict*/) {
-    return cholesky_inverse(S, S_inv);
+    return ldlt_inverse(S, S_inv);
   }
 };
 
 /// The kernel of inverse_with_rcond: the inverse of the Jacobi-scaled A by Kernel (LdltInverse
-/// or CholeskyInverse), *rcond the scaled matrix's reciprocal condition (its smallest over its
+/// or UnrolledLdltInverse), *rcond the scaled matrix's reciprocal condition (its smallest over its
 /// largest eigenvalue); empty when A is not positive definite or the inverse is not finite. The
 /// eigenvalues, not a factorization's estimate: an exactly singular A (a null direction, as at
 /// constant camera velocity) can pivot a zero or a rounding-level value, which LDLT's
@@ -320,7 +343,7 @@ std::optional<M> scaled_inverse_above(const M& A, double min_rcond, double* rcon
   if (!inv || *rcond < min_rcond) return std::nullopt;
   return inv;
 }
-/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels: CholeskyInverse).
+/// scaled_inverse_above for the motion models' 3, 4 or 6 parameters (fixed-size kernels: UnrolledLdltInverse).
 [[nodiscard]] std::optional<MatS> inverse_above(const MatS& A, double min_rcond, double* rcond);
 
 }  // namespace flyloc::detail

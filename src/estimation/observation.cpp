@@ -2,27 +2,12 @@
 
 #include <cmath>
 
+#include "model.hpp"
+
 namespace flyloc {
 
-namespace {
-// The common case, branch-light (every estimate checks every frame): true when none of the
-// checks below can fail. Any NaN or infinity fails a comparison here, so the full checks then
-// name what is wrong.
-bool plainly_valid(const Observation& o) {
-  if (o.box_rays || o.agl_m) return false;  // checked in full
-  const Mat3& R = o.T_world_cam.R;
-  const Vec3 a = R.col(0), b = R.col(1), c = R.col(2);
-  // A sum, not a max: NaN propagates through it (std::max would drop it); at most 6 x the max.
-  const double dev = std::abs(a.dot(a) - 1) + std::abs(b.dot(b) - 1) + std::abs(c.dot(c) - 1) +
-                     std::abs(a.dot(b)) + std::abs(a.dot(c)) + std::abs(b.dot(c));
-  return dev < 1e-6 && std::isfinite(o.time_s) && o.T_world_cam.t.allFinite() &&
-         // |n^2 - 1| < 1.9e-9 implies |n - 1| < 1e-9 (n^2 - 1 = (n - 1)(n + 1)): no square root.
-         std::abs(o.b_cam.squaredNorm() - 1) < 1.9e-9 && o.cov_b_cam.allFinite() && o.pixel.allFinite();
-}
-}  // namespace
-
 std::string observation_problem(const Observation& o) {
-  if (plainly_valid(o)) return {};
+  if (detail::plainly_valid(o)) return {};
   if (!std::isfinite(o.time_s)) return "the time is not finite";
   if (!o.T_world_cam.t.allFinite()) return "the camera position is not finite";
   if (!o.T_world_cam.R.allFinite()) return "the camera rotation is not finite";

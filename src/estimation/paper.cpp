@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fmt/compile.h>
 #include <fmt/format.h>
 
 #include "flyloc/core/check.hpp"
@@ -172,7 +173,7 @@ Solution solve_paper(const Problem& p) {
         pl.vx = (x4 - x1) / (t[3] - t[0]);
         pl.vy = a * pl.vx;
         solved = true;
-        path = fmt::format("genuine root of the corrected cubic, slope a = {:.6g}", a);
+        path = fmt::format(FMT_COMPILE("genuine root of the corrected cubic, slope a = {:.6g}"), a);
       }
     } else if (!(cmax > 0)) {
       return fail(Status::kUnobservable,
@@ -216,7 +217,8 @@ Solution solve_paper(const Problem& p) {
   fit_height(p, *f, pl, true, &sol.s);
   sol.model = MotionModel::full();
   sol.status = Status::kOk;
-  sol.message = path + offset_note(*f);
+  sol.message = std::move(path);
+  sol.message += offset_note(*f);
   sol.require_in_front_everywhere = false;
   return sol;
 }

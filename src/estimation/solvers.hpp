@@ -1,6 +1,7 @@
 #pragma once
 // Internal: the selected problem handed to each solver, and what a solver returns.
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -10,10 +11,31 @@
 namespace flyloc::detail {
 
 struct Problem {
-  std::vector<Observation> obs;  ///< the frames the method uses, sorted by time
+  /// The frames the method uses, sorted by time: the caller's own where they come in order and
+  /// all are used (no copy), else `own`.
+  std::span<const Observation> obs;
+  std::vector<Observation> own;  ///< obs's storage where the frames had to be sorted or picked
   std::vector<Prepared> prep;    ///< prepare(obs); empty for the upright methods until they need it
   ReferenceFrame ref;            ///< where the state is reported
   const EstimateOptions* options = nullptr;
+
+  Problem() = default;
+  Problem(Problem&&) = default;  // (a vector's move keeps its buffer: obs stays valid)
+  Problem& operator=(Problem&&) = default;
+  // A copy would point into the original's storage: view() says so.
+  Problem(const Problem&) = delete;
+  Problem& operator=(const Problem&) = delete;
+  /// The same frames, reference and preparation, as a view valid while this problem lives.
+  [[nodiscard]] Problem view() const {
+    Problem q;
+    q.obs = obs;
+    q.prep = prep;
+    q.ref = ref;
+    q.options = options;
+    return q;
+  }
+  /// Takes `own` as the frames.
+  void use_own() { obs = own; }
 };
 
 struct Solution {

@@ -897,7 +897,7 @@ class LinearStart {
       if (p_->prep.size() == p_->obs.size()) {
         solve(*p_);
       } else {
-        Problem q = *p_;
+        Problem q = p_->view();
         q.prep = prepare(q.obs);
         solve(q);
       }
@@ -1583,8 +1583,8 @@ Estimate solve_upright(Method method, const Problem& p) {
                                       "p = {:.1e})",
                                       p.obs.size(), e.fit->chi2, e.fit->dof, e.fit->p_value);
   for (std::size_t m = p.obs.size() / 2; m >= kMinWindowFrames; m /= 2) {
-    Problem w = p;
-    w.obs.assign(p.obs.end() - static_cast<std::ptrdiff_t>(m), p.obs.end());
+    Problem w = p.view();
+    w.obs = p.obs.last(m);
     w.prep.clear();
     const std::vector<Measured> wmeas(meas.end() - static_cast<std::ptrdiff_t>(m), meas.end());
     bool wboxes = false, wagl = false;
@@ -1618,7 +1618,7 @@ Estimate auto_with_retry(const Problem& p, const std::vector<Measured>& meas, co
   if (opt.loss != RobustLoss::kNone || !opt.robust_retry || !rejected(e, opt)) return e;
   EstimateOptions robust_options = opt;
   robust_options.loss = RobustLoss::kCauchy;
-  Problem rp = p;
+  Problem rp = p.view();
   rp.options = &robust_options;
   Estimate r = solve_auto(rp, meas, avail, boxes, extra);
   const std::string plain = fmt::format("the plain fit's residuals reject the assumed noise (chi2 {:.1f} on {} dof, "

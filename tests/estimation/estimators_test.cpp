@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
 #include <unsupported/Eigen/Polynomials>
 
@@ -295,6 +297,47 @@ TEST(Estimators, FramesAndReferenceOptions) {
   }
 }
 
+// The frames may come in any order: estimate sorts them by time (and takes the caller's own
+// frames, uncopied, where they are in order already); a repeated time is an input error either way.
+TEST(Estimators, TheFramesMayComeInAnyOrder) {
+  Geometry g;
+  const auto truth = testing::paper_target(g, 30, 10, 1.4, false, 21, 40);
+  std::mt19937_64 rng(5);
+  const auto obs = testing::observe(g, truth, kCam, 3.0, &rng);
+  auto shuffled = obs;
+  std::shuffle(shuffled.begin(), shuffled.end(), rng);
+  ASSERT_NE(shuffled.front().frame, obs.front().frame);
+  EstimateOptions picked;
+  picked.frames = {30, 1, 20, 10};
+  for (Method m : {Method::kPaper, Method::kStereo, Method::kParallel, Method::kLinear, Method::kMle,
+                   Method::kStatic, Method::kAuto}) {
+    const Estimate a = estimate(m, obs), b = estimate(m, shuffled);
+    EXPECT_EQ(a.status, b.status) << to_string(m);
+    EXPECT_EQ(a.state.position, b.state.position) << to_string(m);  // the same frames, the same arithmetic
+    EXPECT_EQ(a.state.covariance, b.state.covariance) << to_string(m);
+    EXPECT_EQ(a.frames_used, b.frames_used) << to_string(m);
+    EXPECT_EQ(a.message, b.message) << to_string(m);
+    if (m == Method::kPaper || m == Method::kLinear || m == Method::kMle) {
+      const Estimate c = estimate(m, obs, picked), d = estimate(m, shuffled, picked);
+      ASSERT_TRUE(c.ok()) << c.message;
+      EXPECT_EQ(c.state.position, d.state.position) << to_string(m);
+      EXPECT_EQ(d.frames_used, (std::vector<int>{1, 10, 20, 30}));
+    }
+  }
+  auto repeated = obs;
+  repeated[7].time_s = repeated[6].time_s;  // in order, one time twice
+  auto repeated_shuffled = repeated;
+  std::shuffle(repeated_shuffled.begin(), repeated_shuffled.end(), rng);
+  for (const auto* input : {&repeated, &repeated_shuffled}) {
+    const Estimate e = estimate(Method::kMle, *input);
+    EXPECT_EQ(e.status, Status::kFailed);
+    // (In the input's order where the times tie: a stable sort.)
+    const bool named = e.message.find("frames 7 and 8 have the same time or number") != std::string::npos ||
+                       e.message.find("frames 8 and 7 have the same time or number") != std::string::npos;
+    EXPECT_TRUE(named) << e.message;
+  }
+}
+
 TEST(Model, ResidualJacobianMatchesNumeric) {
   Geometry g;
   g.yaw_deg = 20;
@@ -396,6 +439,79 @@ TEST(Model, TangentBasisIsOrthonormalAndHorizontalFirst) {
       EXPECT_NEAR(E(2, 0), 0.0, 1e-12);
     }
   }
+}
+
+// prepare (two frames at a time on the SIMD lanes) gives what the one-frame formulas give:
+// tangent_basis, whitening and the quadratic form Q = E W^T W E^T, for any bearing (straight up or
+// down too: the other tangent) and a noise-free one (floored), paired with either and alone.
+TEST(Model, PreparedFramesMatchTheOneFrameFormulas) {
+  Geometry g;
+  g.yaw_deg = 25;
+  const auto truth = testing::paper_target(g, 60, 12, 1.4, false, 21, 40);
+  auto obs = testing::observe(g, truth, kCam, 3.0, nullptr);
+  ASSERT_GE(obs.size(), 9u);
+  obs.resize(9);  // odd: the last frame alone
+  // Frame 2 looks straight down (and frame 8, the unpaired one, straight up); frame 5 has no noise.
+  for (const int i : {2, 8}) obs[i].b_cam = obs[i].T_world_cam.R.transpose() * Vec3(0, 0, i == 2 ? -1 : 1);
+  obs[5].cov_b_cam.setZero();
+  const auto prep = detail::prepare(obs);
+  ASSERT_EQ(prep.size(), obs.size());
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const Vec3 b = obs[i].b_world();
+    const Mat32 E = detail::tangent_basis(b);
+    const Mat2 W = detail::whitening(obs[i], E);
+    const Mat3 Q = E * W.transpose() * W * E.transpose();
+    const detail::Prepared& f = prep[i];
+    EXPECT_LT((f.b - b).norm(), 1e-15) << i;
+    EXPECT_LT((f.E - E).norm(), 1e-14) << i;
+    EXPECT_LT((f.W - W).norm(), 1e-12 * W.norm()) << i;
+    EXPECT_LT((detail::to_mat3(f.Q) - Q).norm(), 1e-12 * Q.norm()) << i;
+    // The rows' scales: 1 / sigma of each tangent component, S = (W^T W)^-1 the noise covariance.
+    const Mat2 S = (W.transpose() * W).inverse();
+    EXPECT_NEAR(f.row_w(0), 1 / std::sqrt(S(0, 0)), 1e-9 * f.row_w(0)) << i;
+    EXPECT_NEAR(f.row_w(1), 1 / std::sqrt(S(1, 1)), 1e-9 * f.row_w(1)) << i;
+  }
+  EXPECT_NEAR(prep[5].W(0, 0), 1e9, 1);  // the floor: 1 nrad
+}
+
+// The unrolled LDL^T (fixed-size inverses, mle's steps) solves and inverts as Eigen's LDLT does,
+// to rounding times the condition, and refuses what is not positive definite.
+TEST(Model, UnrolledLdltMatchesEigen) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Mat6 B;
+    for (int i = 0; i < 36; ++i) B(i) = n(rng);
+    B.col(trial % 6) *= std::pow(10.0, -2.0 * (trial % 4));  // conditions ~1 to ~1e-12
+    const Mat6 A = B * B.transpose() + 1e-12 * Mat6::Identity();
+    const Vec6 rhs = Vec6::NullaryExpr([&] { return n(rng); });
+    const Eigen::LDLT<Mat6> ref(A);
+    const double cond = 1 / ref.rcond();
+    Vec6 x;
+    ASSERT_TRUE(detail::ldlt_solve<6>(A, rhs, &x)) << trial;
+    const Vec6 x_ref = ref.solve(rhs);
+    EXPECT_LT((x - x_ref).norm(), 1e-13 * cond * x_ref.norm()) << trial;
+    Mat6 inv;
+    ASSERT_TRUE(detail::ldlt_inverse<6>(A, &inv)) << trial;
+    const Mat6 inv_ref = ref.solve(Mat6::Identity());
+    EXPECT_LT((inv - inv_ref).norm(), 1e-13 * cond * inv_ref.norm()) << trial;
+    EXPECT_EQ(inv, inv.transpose());
+  }
+  Mat6 indefinite = Mat6::Identity();
+  indefinite(3, 3) = -1;
+  Mat6 inv;
+  Vec6 x;
+  EXPECT_FALSE(detail::ldlt_inverse<6>(indefinite, &inv));
+  EXPECT_FALSE(detail::ldlt_solve<6>(indefinite, Vec6::Ones(), &x));
+  Mat6 singular = Mat6::Identity();
+  singular(5, 5) = 0;
+  EXPECT_FALSE(detail::ldlt_inverse<6>(singular, &inv));
+  Mat6 nan = Mat6::Identity();
+  nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(detail::ldlt_inverse<6>(nan, &inv));  // the inverse refuses a NaN pivot
+  // The solve lets it through, as Eigen's LLT does; its answer is not finite (mle then damps).
+  EXPECT_TRUE(detail::ldlt_solve<6>(nan, Vec6::Ones(), &x));
+  EXPECT_FALSE(x.allFinite());
 }
 
 // The CRLB of docs/math.md §7 (angle noise 5 px / 516.49 px, isotropic), paper profile.
