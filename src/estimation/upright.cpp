@@ -965,7 +965,10 @@ Context make_context(const Problem& p, const Layout& L, const std::vector<Measur
 double chi2_upper_tail(double x, double dof) {
   if (!(dof > 0)) return 1.0;
   if (!(x > 0)) return 1.0;
-  return boost::math::gamma_q(0.5 * dof, 0.5 * x);
+  // In double (boost promotes to long double by default: several times the cost, for digits that
+  // a test at 1 % or 1e-8 never reads).
+  using InDouble = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
+  return boost::math::gamma_q(0.5 * dof, 0.5 * x, InDouble());
 }
 
 // extra: position-velocity starts (the linear solution's), or none. every_start: try them all (the
