@@ -138,9 +138,10 @@ using MaskOf = std::conditional_t<std::is_same_v<T, double>, bool, Eigen::Array<
 
 // prepare's arithmetic for one frame (T = double) or two (T = Eigen::Array2d, a frame per SIMD
 // lane), as tangent_basis, whitening_of(tangent_covariance) and quadratic_form have it, but with
-// no square root or division waiting on another (their latency, not the arithmetic, sets the
-// cost). R and C (the rotation and the bearing covariance) by rows; out: the world bearing b, the
-// tangent basis e1, e2, W's lower triangle (w00, w10, w11), Q's six entries and the row scales.
+// as few square roots and divisions waiting on one another as the formulas allow (their latency,
+// not the arithmetic, sets the cost). R and C (the rotation and the bearing covariance) by rows;
+// out: the world bearing b, the tangent basis e1, e2, W's lower triangle (w00, w10, w11), Q's six
+// entries and the row scales.
 template <class T>
 void prepare_terms(const T* R, const T* bc, const T* C, T* b, T* e1, T* e2, T* w, T* Q, T* rw) {
   for (int i = 0; i < 3; ++i) b[i] = (R[3 * i] * bc[0] + R[3 * i + 1] * bc[1]) + R[3 * i + 2] * bc[2];

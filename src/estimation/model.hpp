@@ -30,7 +30,6 @@ using Mat26 = Eigen::Matrix<double, 2, 6>;
   const Vec3 a = R.col(0), b = R.col(1), c = R.col(2);
   // A sum, not a max: NaN propagates through it (std::max would drop it); at most 6 x the max.
   // A non-finite R makes it NaN or infinite too.
-  // (Summed as a tree, not a chain: the adds' latency, not their count, set the cost.)
   const double dev = (std::abs(a.dot(a) - 1) + std::abs(b.dot(b) - 1)) + (std::abs(c.dot(c) - 1) + std::abs(a.dot(b))) +
                      (std::abs(a.dot(c)) + std::abs(b.dot(c)));
   // One sum for the finiteness of the rest: a NaN or an infinity makes it NaN or infinite (a sum
