@@ -175,7 +175,8 @@ void prepare_terms(const T* R, const T* bc, const T* C, T* b, T* e1, T* e2, T* w
   constexpr double kFloor = 1e-18;
   // (Not regular: a NaN as well as a zero or negative determinant.)
   if (const Mask regular = (s00 * s11 - s01 * s01 > kFloor * kFloor) && (s00 + s11 > 0); any(!regular)) {
-    s00 = pick(regular, s00, T(zero + kFloor)), s01 = pick(regular, s01, zero), s11 = pick(regular, s11, T(zero + kFloor));
+    s00 = pick(regular, s00, T(zero + kFloor)), s01 = pick(regular, s01, zero);
+    s11 = pick(regular, s11, T(zero + kFloor));
   }
   // W = L^-1 (whitening_of) with L(1, 1) = sqrt(det S / S00): three independent roots.
   const T l00 = sqrt(s00), rdet = sqrt(T(s00 * s11 - s01 * s01)), r11 = sqrt(s11);

@@ -177,8 +177,9 @@ template <class T>
                                const MotionModel& model, std::span<const double> weights = {},
                                std::span<const Prepared> prepared = {});
 
-/// Inverse of a Jacobi-scaled symmetric matrix by one unpivoted LDL^T factorization, with the scaled matrix's reciprocal
-/// condition number (eigenvalues, 2-norm) in *rcond; empty if it is not positive definite.
+/// Inverse of a Jacobi-scaled symmetric matrix by one unpivoted LDL^T factorization, with the scaled
+/// matrix's reciprocal condition number (eigenvalues, 2-norm) in *rcond; empty if it is not
+/// positive definite.
 [[nodiscard]] std::optional<MatS> inverse_with_rcond(const MatS& A, double* rcond);
 
 /// A lower bound on the reciprocal condition (smallest over largest eigenvalue) of a positive
