@@ -45,58 +45,112 @@ MotionModel MotionModel::along(const Vec3& dir) {
   return m;
 }
 
-Mat32 tangent_basis(const Vec3& b) {
-  // e1 = b x up, or b x east looking straight up or down; e2 = b x e1, whose norm is |b| (e1 is
-  // a unit vector perpendicular to b): the two square roots are independent.
-  double h2 = b.x() * b.x() + b.y() * b.y();
-  Vec3 e1(b.y(), -b.x(), 0);
-  if (h2 < 1e-18) {
-    h2 = b.y() * b.y() + b.z() * b.z();
-    e1 = Vec3(0, b.z(), -b.y());
+namespace {
+using std::sqrt;  // (Eigen's, for its arrays, by argument-dependent lookup)
+
+// c ? a : b, for a double or per lane of an Eigen array; whether c holds anywhere.
+inline double pick(bool c, double a, double b) { return c ? a : b; }
+inline Eigen::Array2d pick(const Eigen::Array<bool, 2, 1>& c, const Eigen::Array2d& a, const Eigen::Array2d& b) {
+  return c.select(a, b);
+}
+inline bool any(bool c) { return c; }
+inline bool any(const Eigen::Array<bool, 2, 1>& c) { return c.any(); }
+template <class T>
+using MaskOf = std::conditional_t<std::is_same_v<T, double>, bool, Eigen::Array<bool, 2, 1>>;
+
+// A frame's terms for one frame (T = double) or two (T = Eigen::Array2d, a frame per SIMD lane):
+// prepare runs them in pairs, tangent_basis, whitening and the CRLB's information one at a time.
+// Written with as few square roots and divisions waiting on one another as the formulas allow
+// (their latency, not the arithmetic, sets the cost).
+
+// The tangent basis of the world direction b: e1 = b x up, or b x east looking straight up or
+// down; e2 = b x e1 / |b|.
+template <class T>
+void basis_terms(const T* b, T* e1, T* e2) {
+  using Mask = MaskOf<T>;
+  const T zero = 0 * b[0];
+  T h2 = b[0] * b[0] + b[1] * b[1], x = b[1], y = -b[0], z = zero;
+  if (const Mask vertical = h2 < 1e-18; any(vertical)) {  // (rare: the selects only then)
+    h2 = pick(vertical, T(b[1] * b[1] + b[2] * b[2]), h2);
+    x = pick(vertical, zero, x), y = pick(vertical, b[2], y), z = pick(vertical, T(-b[1]), z);
   }
-  const double ih = 1 / std::sqrt(h2), ib = 1 / std::sqrt(b.squaredNorm());
-  e1 *= ih;
-  Mat32 E;
-  E.col(0) = e1;
-  E.col(1) = ib * b.cross(e1);
-  return E;
+  const T rh = sqrt(h2), ib = 1 / sqrt(T((b[0] * b[0] + b[1] * b[1]) + b[2] * b[2]));
+  e1[0] = x / rh, e1[1] = y / rh, e1[2] = z / rh;
+  e2[0] = ib * (b[1] * e1[2] - b[2] * e1[1]);
+  e2[1] = ib * (b[2] * e1[0] - b[0] * e1[2]);
+  e2[2] = ib * (b[0] * e1[1] - b[1] * e1[0]);
 }
 
-namespace {
-// The noise covariance (2x2, symmetric: S00, S01, S11) of E^T b, floored at 1 nrad where it is
-// zero (noise-free input would give infinite weights).
-Eigen::Vector3d tangent_covariance(const Observation& obs, const Mat32& E) {
-  const Mat3& R = obs.T_world_cam.R;
-  const Mat3& C = obs.cov_b_cam;
-  const Vec3 a = R.transpose() * E.col(0), b = R.transpose() * E.col(1);
-  const Vec3 Ca = C * a, Cb = C * b;
-  const double s00 = a.dot(Ca), s01 = a.dot(Cb), s11 = b.dot(Cb);
-  const double floor = 1e-18;
-  if (!(s00 * s11 - s01 * s01 > floor * floor) || !(s00 + s11 > 0)) return {floor, 0, floor};
-  return {s00, s01, s11};
+// The noise of E^T b for the basis (e1, e2): S = E^T R C R^T E (R, the camera rotation, and C,
+// the bearing covariance, by rows), floored at 1 nrad where it is zero (noise-free input would
+// give infinite weights); out W = L^-1 of its Cholesky factor (w00, w10, w11), Q = E W^T W E^T
+// by its six entries and the rows' scales 1 / sqrt(S00), 1 / sqrt(S11).
+template <class T>
+void noise_terms(const T* R, const T* C, const T* e1, const T* e2, T* w, T* Q, T* rw) {
+  using Mask = MaskOf<T>;
+  T a[3], c[3], Ca[3], Cc[3];
+  for (int j = 0; j < 3; ++j) {
+    a[j] = (R[j] * e1[0] + R[3 + j] * e1[1]) + R[6 + j] * e1[2];
+    c[j] = (R[j] * e2[0] + R[3 + j] * e2[1]) + R[6 + j] * e2[2];
+  }
+  for (int i = 0; i < 3; ++i) {
+    Ca[i] = (C[3 * i] * a[0] + C[3 * i + 1] * a[1]) + C[3 * i + 2] * a[2];
+    Cc[i] = (C[3 * i] * c[0] + C[3 * i + 1] * c[1]) + C[3 * i + 2] * c[2];
+  }
+  T s00 = (a[0] * Ca[0] + a[1] * Ca[1]) + a[2] * Ca[2];
+  T s01 = (a[0] * Cc[0] + a[1] * Cc[1]) + a[2] * Cc[2];
+  T s11 = (c[0] * Cc[0] + c[1] * Cc[1]) + c[2] * Cc[2];
+  constexpr double kFloor = 1e-18;
+  const T zero = 0 * s00;
+  // (Not regular: a NaN as well as a zero or negative determinant.)
+  if (const Mask regular = (s00 * s11 - s01 * s01 > kFloor * kFloor) && (s00 + s11 > 0); any(!regular)) {
+    s00 = pick(regular, s00, T(zero + kFloor)), s01 = pick(regular, s01, zero);
+    s11 = pick(regular, s11, T(zero + kFloor));
+  }
+  // L(1, 1) = sqrt(det S / S00): three independent roots.
+  const T l00 = sqrt(s00), rdet = sqrt(T(s00 * s11 - s01 * s01)), r11 = sqrt(s11);
+  const T i00 = 1 / l00, i11 = l00 / rdet;
+  w[0] = i00, w[1] = -s01 * i00 * i00 * i11, w[2] = i11;
+  // Q = E (W^T W) E^T = e1 f1^T + e2 f2^T with (f1, f2) = E W^T W.
+  const T a00 = w[0] * w[0] + w[1] * w[1], a01 = w[1] * w[2], a11 = w[2] * w[2];
+  T f1[3], f2[3];
+  for (int i = 0; i < 3; ++i) f1[i] = a00 * e1[i] + a01 * e2[i], f2[i] = a01 * e1[i] + a11 * e2[i];
+  Q[0] = e1[0] * f1[0] + e2[0] * f2[0], Q[1] = e1[0] * f1[1] + e2[0] * f2[1], Q[2] = e1[0] * f1[2] + e2[0] * f2[2];
+  Q[3] = e1[1] * f1[1] + e2[1] * f2[1], Q[4] = e1[1] * f1[2] + e2[1] * f2[2], Q[5] = e1[2] * f1[2] + e2[2] * f2[2];
+  rw[0] = i00, rw[1] = 1 / r11;
 }
-// W = L^-1 of the Cholesky factor L of S (closed form), with *i00 = 1 / L(0, 0).
-Mat2 whitening_of(const Eigen::Vector3d& S) {
-  const double l00 = std::sqrt(S(0));
-  const double i00 = 1 / l00;
-  const double l10 = S(1) * i00;
-  const double i11 = 1 / std::sqrt(S(2) - l10 * l10);
-  Mat2 W;
-  W << i00, 0, -l10 * i00 * i11, i11;
-  return W;
+
+// One observation's R and C by rows, as noise_terms takes them.
+void rows_of(const Observation& o, double* R, double* C) {
+  for (int r = 0; r < 3; ++r) {
+    for (int k = 0; k < 3; ++k) R[3 * r + k] = o.T_world_cam.R(r, k), C[3 * r + k] = o.cov_b_cam(r, k);
+  }
 }
-// Q = E (W^T W) E^T = e1 f1^T + e2 f2^T with (f1, f2) = E W^T W (W lower triangular).
-Sym3 quadratic_form(const Mat32& E, const Mat2& W) {
-  const double w00 = W(0, 0), w10 = W(1, 0), w11 = W(1, 1);
-  const double a00 = w00 * w00 + w10 * w10, a01 = w10 * w11, a11 = w11 * w11;
-  const Vec3 e1 = E.col(0), e2 = E.col(1);
-  const Vec3 f1 = a00 * e1 + a01 * e2, f2 = a01 * e1 + a11 * e2;
-  return Sym3(e1(0) * f1(0) + e2(0) * f2(0), e1(0) * f1(1) + e2(0) * f2(1), e1(0) * f1(2) + e2(0) * f2(2),
-              e1(1) * f1(1) + e2(1) * f2(1), e1(1) * f1(2) + e2(1) * f2(2), e1(2) * f1(2) + e2(2) * f2(2));
+
+// noise_terms for one observation and the basis E.
+void noise_of(const Observation& o, const Mat32& E, Mat2* W, Sym3* Q) {
+  double R[9], C[9], e1[3], e2[3], w[3], q[6], rw[2];
+  rows_of(o, R, C);
+  for (int i = 0; i < 3; ++i) e1[i] = E(i, 0), e2[i] = E(i, 1);
+  noise_terms(R, C, e1, e2, w, q, rw);
+  if (W) *W << w[0], 0, w[1], w[2];
+  if (Q) *Q = Sym3(q[0], q[1], q[2], q[3], q[4], q[5]);
 }
 }  // namespace
 
-Mat2 whitening(const Observation& obs, const Mat32& E) { return whitening_of(tangent_covariance(obs, E)); }
+Mat32 tangent_basis(const Vec3& b) {
+  double e1[3], e2[3];
+  basis_terms(b.data(), e1, e2);
+  Mat32 E;
+  E << e1[0], e2[0], e1[1], e2[1], e1[2], e2[2];
+  return E;
+}
+
+Mat2 whitening(const Observation& obs, const Mat32& E) {
+  Mat2 W;
+  noise_of(obs, E, &W, nullptr);
+  return W;
+}
 
 bool residual(const Observation& obs, const Mat32& E, const Mat2& W, const Vec6& s, double t_ref,
               Vec2* r, Mat26* J) {
@@ -123,110 +177,37 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
   return f;
 }
 
-namespace {
-using std::sqrt;  // (Eigen's, for its arrays, by argument-dependent lookup)
-
-// c ? a : b, for a double or per lane of an Eigen array; whether c holds anywhere.
-inline double pick(bool c, double a, double b) { return c ? a : b; }
-inline Eigen::Array2d pick(const Eigen::Array<bool, 2, 1>& c, const Eigen::Array2d& a, const Eigen::Array2d& b) {
-  return c.select(a, b);
-}
-inline bool any(bool c) { return c; }
-inline bool any(const Eigen::Array<bool, 2, 1>& c) { return c.any(); }
-template <class T>
-using MaskOf = std::conditional_t<std::is_same_v<T, double>, bool, Eigen::Array<bool, 2, 1>>;
-
-// prepare's arithmetic for one frame (T = double) or two (T = Eigen::Array2d, a frame per SIMD
-// lane), as tangent_basis, whitening_of(tangent_covariance) and quadratic_form have it, but with
-// as few square roots and divisions waiting on one another as the formulas allow (their latency,
-// not the arithmetic, sets the cost). R and C (the rotation and the bearing covariance) by rows;
-// out: the world bearing b, the tangent basis e1, e2, W's lower triangle (w00, w10, w11), Q's six
-// entries and the row scales.
-template <class T>
-void prepare_terms(const T* R, const T* bc, const T* C, T* b, T* e1, T* e2, T* w, T* Q, T* rw) {
-  for (int i = 0; i < 3; ++i) b[i] = (R[3 * i] * bc[0] + R[3 * i + 1] * bc[1]) + R[3 * i + 2] * bc[2];
-  // e1 = b x up, or b x east looking straight up or down; e2 = b x e1 / |b|.
-  using Mask = MaskOf<T>;
-  const T zero = 0 * b[0];
-  T h2 = b[0] * b[0] + b[1] * b[1], x = b[1], y = -b[0], z = zero;
-  if (const Mask vertical = h2 < 1e-18; any(vertical)) {  // (rare: the selects only then)
-    h2 = pick(vertical, T(b[1] * b[1] + b[2] * b[2]), h2);
-    x = pick(vertical, zero, x), y = pick(vertical, b[2], y), z = pick(vertical, T(-b[1]), z);
-  }
-  const T rh = sqrt(h2), ib = 1 / sqrt(T((b[0] * b[0] + b[1] * b[1]) + b[2] * b[2]));
-  e1[0] = x / rh, e1[1] = y / rh, e1[2] = z / rh;
-  e2[0] = ib * (b[1] * e1[2] - b[2] * e1[1]);
-  e2[1] = ib * (b[2] * e1[0] - b[0] * e1[2]);
-  e2[2] = ib * (b[0] * e1[1] - b[1] * e1[0]);
-  // S = the noise covariance of E^T b: E in the camera frame (R^T E), through C.
-  T a[3], c[3], Ca[3], Cc[3];
-  for (int j = 0; j < 3; ++j) {
-    a[j] = (R[j] * e1[0] + R[3 + j] * e1[1]) + R[6 + j] * e1[2];
-    c[j] = (R[j] * e2[0] + R[3 + j] * e2[1]) + R[6 + j] * e2[2];
-  }
-  for (int i = 0; i < 3; ++i) {
-    Ca[i] = (C[3 * i] * a[0] + C[3 * i + 1] * a[1]) + C[3 * i + 2] * a[2];
-    Cc[i] = (C[3 * i] * c[0] + C[3 * i + 1] * c[1]) + C[3 * i + 2] * c[2];
-  }
-  T s00 = (a[0] * Ca[0] + a[1] * Ca[1]) + a[2] * Ca[2];
-  T s01 = (a[0] * Cc[0] + a[1] * Cc[1]) + a[2] * Cc[2];
-  T s11 = (c[0] * Cc[0] + c[1] * Cc[1]) + c[2] * Cc[2];
-  // Floored at 1 nrad where it is zero (noise-free input would give infinite weights).
-  constexpr double kFloor = 1e-18;
-  // (Not regular: a NaN as well as a zero or negative determinant.)
-  if (const Mask regular = (s00 * s11 - s01 * s01 > kFloor * kFloor) && (s00 + s11 > 0); any(!regular)) {
-    s00 = pick(regular, s00, T(zero + kFloor)), s01 = pick(regular, s01, zero);
-    s11 = pick(regular, s11, T(zero + kFloor));
-  }
-  // W = L^-1 (whitening_of) with L(1, 1) = sqrt(det S / S00): three independent roots.
-  const T l00 = sqrt(s00), rdet = sqrt(T(s00 * s11 - s01 * s01)), r11 = sqrt(s11);
-  const T i00 = 1 / l00, i11 = l00 / rdet;
-  w[0] = i00, w[1] = -s01 * i00 * i00 * i11, w[2] = i11;
-  // Q = E (W^T W) E^T = e1 f1^T + e2 f2^T with (f1, f2) = E W^T W.
-  const T a00 = w[0] * w[0] + w[1] * w[1], a01 = w[1] * w[2], a11 = w[2] * w[2];
-  T f1[3], f2[3];
-  for (int i = 0; i < 3; ++i) f1[i] = a00 * e1[i] + a01 * e2[i], f2[i] = a01 * e1[i] + a11 * e2[i];
-  Q[0] = e1[0] * f1[0] + e2[0] * f2[0], Q[1] = e1[0] * f1[1] + e2[0] * f2[1], Q[2] = e1[0] * f1[2] + e2[0] * f2[2];
-  Q[3] = e1[1] * f1[1] + e2[1] * f2[1], Q[4] = e1[1] * f1[2] + e2[1] * f2[2], Q[5] = e1[2] * f1[2] + e2[2] * f2[2];
-  rw[0] = i00, rw[1] = 1 / r11;
-}
-
-}  // namespace
 
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
   std::vector<Prepared> out(obs.size());
-  // (Unpacks one frame's T = double results, or lane l of an Array2d's.)
-  const auto store = [](Prepared* p, const auto* b, const auto* e1, const auto* e2, const auto* w, const auto* Q,
-                        const auto* rw, auto lane) {
-    for (int i = 0; i < 3; ++i) p->b(i) = lane(b[i]), p->E(i, 0) = lane(e1[i]), p->E(i, 1) = lane(e2[i]);
-    p->W << lane(w[0]), 0, lane(w[1]), lane(w[2]);
-    p->Q = Sym3(lane(Q[0]), lane(Q[1]), lane(Q[2]), lane(Q[3]), lane(Q[4]), lane(Q[5]));
-    p->row_w = Vec2(lane(rw[0]), lane(rw[1]));
+  // One frame's terms (T = double), or two frames' (T = Eigen::Array2d, lane l for frame i + l).
+  const auto run = [&](std::size_t i, auto one) {
+    using T = decltype(one);
+    constexpr int lanes = std::is_same_v<T, double> ? 1 : 2;
+    T R[9], bc[3], C[9], b[3], e1[3], e2[3], w[3], Q[6], rw[2];
+    const auto lane = [](auto& v, int l) -> double& {
+      if constexpr (lanes == 1) return v; else return v(l);
+    };
+    for (int l = 0; l < lanes; ++l) {
+      double r[9], c[9];
+      rows_of(obs[i + l], r, c);
+      for (int k = 0; k < 9; ++k) lane(R[k], l) = r[k], lane(C[k], l) = c[k];
+      for (int k = 0; k < 3; ++k) lane(bc[k], l) = obs[i + l].b_cam(k);
+    }
+    for (int k = 0; k < 3; ++k) b[k] = (R[3 * k] * bc[0] + R[3 * k + 1] * bc[1]) + R[3 * k + 2] * bc[2];
+    basis_terms(b, e1, e2);
+    noise_terms(R, C, e1, e2, w, Q, rw);
+    for (int l = 0; l < lanes; ++l) {
+      Prepared& p = out[i + l];
+      for (int k = 0; k < 3; ++k) p.b(k) = lane(b[k], l), p.E(k, 0) = lane(e1[k], l), p.E(k, 1) = lane(e2[k], l);
+      p.W << lane(w[0], l), 0, lane(w[1], l), lane(w[2], l);
+      p.Q = Sym3(lane(Q[0], l), lane(Q[1], l), lane(Q[2], l), lane(Q[3], l), lane(Q[4], l), lane(Q[5], l));
+      p.row_w = Vec2(lane(rw[0], l), lane(rw[1], l));
+    }
   };
-  using A2 = Eigen::Array2d;
   std::size_t i = 0;
-  for (; i + 1 < obs.size(); i += 2) {
-    A2 R[9], bc[3], C[9], b[3], e1[3], e2[3], w[3], Q[6], rw[2];
-    for (int l = 0; l < 2; ++l) {
-      const Observation& o = obs[i + l];
-      for (int r = 0; r < 3; ++r) {
-        bc[r](l) = o.b_cam(r);
-        for (int k = 0; k < 3; ++k) R[3 * r + k](l) = o.T_world_cam.R(r, k), C[3 * r + k](l) = o.cov_b_cam(r, k);
-      }
-    }
-    prepare_terms(R, bc, C, b, e1, e2, w, Q, rw);
-    for (int l = 0; l < 2; ++l) store(&out[i + l], b, e1, e2, w, Q, rw, [l](const A2& v) { return v(l); });
-  }
-  if (i < obs.size()) {
-    const Observation& o = obs[i];
-    double R[9], bc[3], C[9], b[3], e1[3], e2[3], w[3], Q[6], rw[2];
-    for (int r = 0; r < 3; ++r) {
-      bc[r] = o.b_cam(r);
-      for (int k = 0; k < 3; ++k) R[3 * r + k] = o.T_world_cam.R(r, k), C[3 * r + k] = o.cov_b_cam(r, k);
-    }
-    prepare_terms(R, bc, C, b, e1, e2, w, Q, rw);
-    store(&out[i], b, e1, e2, w, Q, rw, [](double v) { return v; });
-  }
+  for (; i + 1 < obs.size(); i += 2) run(i, Eigen::Array2d());
+  if (i < obs.size()) run(i, 0.0);
   return out;
 }
 
@@ -245,8 +226,9 @@ MatS information(std::span<const Observation> obs, const Vec6& s, double t_ref,
       const double n2 = d.squaredNorm();
       if (!(n2 > 1e-24)) continue;
       const double inv = 1 / std::sqrt(n2);
-      const Mat32 E = tangent_basis(d * inv);
-      M = (inv * inv) * quadratic_form(E, whitening(obs[i], E));
+      Sym3 Q;
+      noise_of(obs[i], tangent_basis(d * inv), nullptr, &Q);
+      M = (inv * inv) * Q;
     } else if (!gauss_newton_block(prepared[i].Q, d, &M)) {
       continue;
     }
