@@ -39,6 +39,13 @@ const std::vector<std::string> kGroups{
     "all", "static", "moving", "static, camera moved >= 5 m", "pool: moving_pedestrian", "pool: moving_vehicle",
     "pool: static_vehicle", "window: 10 frames", "window: 20 frames", "window: 40 frames", "manoeuvre: yes",
     "manoeuvre: no"};
+// The model-choice groups after them, present where they have cases: auto answers the parked car
+// (0011_Car027) with a moving model and the walker (0011_Pedestrian045) with the static one; mle
+// answers everything with its constant-velocity model.
+std::vector<std::string> with(std::vector<std::string> groups, std::initializer_list<const char*> more) {
+  groups.insert(groups.end(), more.begin(), more.end());
+  return groups;
+}
 
 TEST(EvalCases, ThreeRealCasesGiveTheGroupTable) {
   REQUIRE_KITTI_DEV();
@@ -51,7 +58,9 @@ TEST(EvalCases, ThreeRealCasesGiveTheGroupTable) {
   EXPECT_TRUE(contains(r.out, "| group | cases | ok | unobservable | insufficient | failed |")) << r;
   // Rows in this order, each with its number of cases.
   std::size_t at = 0;
-  for (const auto& g : kGroups) {
+  const auto groups =
+      with(kGroups, {"static, answered with a moving model", "moving, answered with the static model"});
+  for (const auto& g : groups) {
     const int n = g == "all" ? 3 : g == "moving" || g == "manoeuvre: yes" ? 2 : 1;
     const std::string row = "| " + g + " | " + std::to_string(n) + " | ";
     const auto found = r.out.find(row, at);
@@ -74,10 +83,11 @@ TEST(EvalCases, JsonAndReportWithPassedThroughOptions) {
   EXPECT_EQ(j.at("options").at("method"), "mle");
   EXPECT_EQ(j.at("options").at("pixel_sigma_px"), 2.0);
   EXPECT_EQ(j.at("options").at("loss"), "huber");
-  ASSERT_EQ(j.at("groups").size(), kGroups.size());
-  for (std::size_t i = 0; i < kGroups.size(); ++i) {
+  const auto groups = with(kGroups, {"static, answered with a moving model"});
+  ASSERT_EQ(j.at("groups").size(), groups.size());
+  for (std::size_t i = 0; i < groups.size(); ++i) {
     const Json& g = j.at("groups")[i];
-    EXPECT_EQ(g.at("name"), kGroups[i]);
+    EXPECT_EQ(g.at("name"), groups[i]);
     EXPECT_EQ(g.at("ok").get<int>() + g.at("unobservable").get<int>() + g.at("insufficient").get<int>() +
                   g.at("failed").get<int>(),
               g.at("cases").get<int>())

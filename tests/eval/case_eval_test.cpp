@@ -141,7 +141,8 @@ TEST_F(CaseEval, MleAndLinearAnswerWithSmallErrorsAndTheExpectedGroups) {
     for (const auto& g : r.groups) names.push_back(g.name);
     EXPECT_EQ(names, (std::vector<std::string>{"all", "static", "moving", "static, camera moved >= 5 m",
                                                "pool: parked", "pool: walking", "window: 10 frames",
-                                               "window: 20 frames", "manoeuvre: yes", "manoeuvre: no"}));
+                                               "window: 20 frames", "manoeuvre: yes", "manoeuvre: no",
+                                               "static, answered with a moving model"}));
     for (const auto& g : r.groups) {
       EXPECT_EQ(g.cases, g.name == "all" ? 2 : 1) << g.name;
       EXPECT_EQ(g.ok, g.cases) << g.name;
@@ -281,6 +282,37 @@ TEST(case_eval_groups, StatisticsOfHandMadeRows) {
   EXPECT_EQ(g[2].ok, 0);
   EXPECT_TRUE(std::isnan(g[2].range_error_rel_median));
   EXPECT_TRUE(std::isnan(g[2].nees_3d_mean));
+}
+
+// The model choice's misses: answers (ok) whose model is not the truth's motion; unanswered rows
+// and rows without a model stay out.
+TEST(case_eval_groups, AnswersWithTheWrongMotionModel) {
+  std::vector<CaseRow> rows(6);
+  const struct {
+    bool is_static;
+    Status status;
+    const char* model;
+  } spec[] = {{true, Status::kOk, "static"},
+              {true, Status::kOk, "ground_constant_velocity"},
+              {true, Status::kUnobservable, "constant_velocity"},
+              {false, Status::kOk, "static"},
+              {false, Status::kOk, "static"},
+              {false, Status::kOk, ""}};
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    rows[i].labels.is_static = spec[i].is_static;
+    rows[i].status = spec[i].status;
+    rows[i].model = spec[i].model;
+    rows[i].range_error_rel = 0.1 * static_cast<double>(i + 1);
+  }
+  const auto g = group_stats(rows);
+  ASSERT_EQ(g.size(), 5u);  // all, static, moving and the two
+  EXPECT_EQ(g[3].name, "static, answered with a moving model");
+  EXPECT_EQ(g[3].cases, 1);
+  EXPECT_DOUBLE_EQ(g[3].range_error_rel_median, 0.2);
+  EXPECT_EQ(g[4].name, "moving, answered with the static model");
+  EXPECT_EQ(g[4].cases, 2);
+  EXPECT_EQ(g[4].ok, 2);
+  EXPECT_DOUBLE_EQ(g[4].range_error_rel_median, 0.45);
 }
 
 TEST(case_eval_groups, ChiSquareQuantilesMatchTables) {
