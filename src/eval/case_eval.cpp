@@ -264,8 +264,9 @@ std::vector<GroupStats> group_stats(const std::vector<CaseRow>& rows, double mov
   add("manoeuvre: yes", [](const CaseRow& r) { return r.labels.manoeuvre == true; });
   add("manoeuvre: no", [](const CaseRow& r) { return r.labels.manoeuvre == false; });
   // The model choice's misses among the answers: what a wrong motion model costs.
-  add("static, answered with a moving model",
-      [](const CaseRow& r) { return r.labels.is_static == true && r.ok() && !r.model.empty() && r.model != "static"; });
+  add("static, answered with a moving model", [](const CaseRow& r) {
+    return r.labels.is_static == true && r.ok() && !r.model.empty() && r.model != "static";
+  });
   add("moving, answered with the static model",
       [](const CaseRow& r) { return r.labels.is_static == false && r.ok() && r.model == "static"; });
   return groups;
