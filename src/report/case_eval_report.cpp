@@ -63,7 +63,12 @@ struct BarSeries {
 std::string bar_chart(const std::string& title, const std::string& cls, const std::vector<std::string>& rows,
                       const std::vector<BarSeries>& series, double reference, const std::string& reference_label,
                       bool stacked = false) {
-  const double bar_h = stacked ? 14 : 11, gap = 8, top = 40, left = 270, width = 1000, right = 200;
+  // The labels' column as wide as the longest (DejaVu Sans at 12 px: under 7 px a character); the
+  // plot keeps its width.
+  std::size_t longest = 0;
+  for (const auto& r : rows) longest = std::max(longest, r.size());
+  const double bar_h = stacked ? 14 : 11, gap = 8, top = 40, right = 200;
+  const double left = std::max(270.0, 20 + 7.0 * static_cast<double>(longest)), width = left + 730;
   const double row_h = bar_h * static_cast<double>(stacked ? 1 : series.size()) + gap;
   const double height = top + row_h * static_cast<double>(rows.size()) + 34;
   const double pw = width - left - right;
