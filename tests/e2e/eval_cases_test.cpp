@@ -40,7 +40,7 @@ const std::vector<std::string> kGroups{
     "pool: static_vehicle", "window: 10 frames", "window: 20 frames", "window: 40 frames", "manoeuvre: yes",
     "manoeuvre: no"};
 // The model-choice groups after them, present where they have cases: auto answers the parked car
-// (0011_Car027) with a moving model and the walker (0011_Pedestrian045) with the static one; mle
+// (0011_Car027) with a moving model and the moving car (0011_Car000) with the static one; mle
 // answers everything with its constant-velocity model.
 std::vector<std::string> with(std::vector<std::string> groups, std::initializer_list<const char*> more) {
   groups.insert(groups.end(), more.begin(), more.end());
