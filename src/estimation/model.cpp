@@ -177,7 +177,6 @@ BearingTerm bearing_term(const Observation& obs, const Prepared& prep, double t_
   return f;
 }
 
-
 std::vector<Prepared> prepare(std::span<const Observation> obs) {
   std::vector<Prepared> out(obs.size());
   // One frame's terms (T = double), or two frames' (T = Eigen::Array2d, lane l for frame i + l).
