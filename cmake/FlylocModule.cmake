@@ -18,9 +18,12 @@ function(flyloc_module)
   set_property(GLOBAL APPEND PROPERTY FLYLOC_MODULES ${M_NAME})
 endfunction()
 
-# flyloc_test(NAME <n> LABELS <l...> SOURCES <glob or files> DEPS <targets> [FIXTURES_REQUIRED <f...>])
+# flyloc_test(NAME <n> LABELS <l...> SOURCES <glob or files> DEPS <targets> [FIXTURES_REQUIRED <f...>]
+#             [SERIAL])
+# SERIAL: its tests run alone (RUN_SERIAL), for those that hold real-time bounds (a setpoint
+# stream's gaps, a failsafe's delay), which a parallel test loading both cores would break.
 function(flyloc_test)
-  cmake_parse_arguments(T "" "NAME" "LABELS;SOURCES;DEPS;FIXTURES_REQUIRED" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "NAME" "LABELS;SOURCES;DEPS;FIXTURES_REQUIRED" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
@@ -34,6 +37,9 @@ function(flyloc_test)
   set(_fixtures "")
   if(T_FIXTURES_REQUIRED)
     set(_fixtures " FIXTURES_REQUIRED \"${T_FIXTURES_REQUIRED}\"")
+  endif()
+  if(T_SERIAL)
+    string(APPEND _fixtures " RUN_SERIAL TRUE")
   endif()
   set(_labels_file "${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake")
   file(WRITE "${_labels_file}" "foreach(_t IN LISTS ${T_NAME}_TESTS)\n"

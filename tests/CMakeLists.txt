@@ -78,14 +78,14 @@ target_compile_definitions(peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer
 
 # The MAVLink offboard vehicle against the node-mavlink autopilot on 127.0.0.1 (label peers;
 # docs/mavlink.md, "The test autopilot"), on the same fixture.
-flyloc_test(NAME vehicle_peers_test LABELS peers
+flyloc_test(NAME vehicle_peers_test LABELS peers SERIAL
             SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/vehicle_node_test.cpp
             DEPS flyloc::vehicle nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
 target_compile_definitions(vehicle_peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}")
 
 # flyloc mission --mavlink, the real binary, against the same autopilot (label peers;
 # docs/mission.md, "Next to an autopilot (MAVLink)").
-flyloc_test(NAME mission_peers_test LABELS peers
+flyloc_test(NAME mission_peers_test LABELS peers SERIAL
             SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/peers/mission_node_test.cpp
             DEPS nlohmann_json::nlohmann_json FIXTURES_REQUIRED node_mavlink)
 target_compile_definitions(mission_peers_test PRIVATE FLYLOC_NODE_PEER_DIR="${_node_peer_dir}"
