@@ -123,28 +123,38 @@ Selection default_selection(Method m, std::size_t n) {
 // distance flown (plus 1e-9 m).
 bool constant_camera_velocity(std::span<const Observation> obs, double tol = 1e-3) {
   if (obs.size() < 3) return true;
-  // Least-squares line c0 + v (t - tm) through the camera centres, by sums.
-  double tm = 0;
-  Vec3 cm = Vec3::Zero();
+  // Least-squares line c0 + v (t - tm) through the camera centres, by sums taken from the first
+  // frame (one pass).
+  const double t0 = obs.front().time_s;
+  const Vec3& c0 = obs.front().camera_position();
+  double st = 0, stt = 0, scc = 0;
+  Vec3 sc = Vec3::Zero(), stc = Vec3::Zero();
   for (const auto& o : obs) {
-    tm += o.time_s;
-    cm += o.camera_position();
+    const double dt = o.time_s - t0;
+    const Vec3 dc = o.camera_position() - c0;
+    st += dt;
+    stt += dt * dt;
+    sc += dc;
+    stc += dt * dc;
+    scc += dc.squaredNorm();
   }
-  tm /= static_cast<double>(obs.size());
-  cm /= static_cast<double>(obs.size());
-  double stt = 0;
-  Vec3 stc = Vec3::Zero();
-  for (const auto& o : obs) {
-    stt += (o.time_s - tm) * (o.time_s - tm);
-    stc += (o.time_s - tm) * (o.camera_position() - cm);
-  }
-  const Vec3 v = stc / stt;
-  const double extent = (obs.back().camera_position() - obs.front().camera_position()).norm();
+  const auto n = static_cast<double>(obs.size());
+  const double tm = st / n;
+  const Vec3 cm = sc / n;
+  const double Stt = stt - st * tm;
+  const Vec3 Stc = stc - tm * sc;
+  const Vec3 v = Stc / Stt;
+  const double extent = (obs.back().camera_position() - c0).norm();
+  const double thr = tol * extent + 1e-9;
+  // The line's residual sum of squares: where it exceeds 3 n thr^2 (and a bound on its rounding),
+  // some frame's largest coordinate residual exceeds thr, and the worst need not be found.
+  const double rss = (scc - cm.dot(sc)) - v.dot(Stc);
+  if (rss > 3 * n * thr * thr + 1e-12 * scc) return false;
   double worst = 0;
   for (const auto& o : obs) {
-    worst = std::max(worst, (cm + v * (o.time_s - tm) - o.camera_position()).cwiseAbs().maxCoeff());
+    worst = std::max(worst, (cm + v * (o.time_s - t0 - tm) - (o.camera_position() - c0)).cwiseAbs().maxCoeff());
   }
-  return worst <= tol * extent + 1e-9;
+  return worst <= thr;
 }
 
 // Whether the bearings could fix the range anywhere along the last ray: the information of the
@@ -211,9 +221,9 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     return e;
   }
   const auto& opt = *p.options;
-  const detail::MatS info =
-      sol.information ? *sol.information
-                      : detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
+  std::optional<detail::MatS> computed;
+  if (!sol.information) computed = detail::information(p.obs, sol.s, p.ref.time_s, sol.model, sol.weights, p.prep);
+  const detail::MatS& info = sol.information ? *sol.information : *computed;
   double rc = 0;
   const auto info_inv = detail::inverse_above(info, opt.min_rcond, &rc);
   if (!info_inv) {
@@ -227,7 +237,7 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
     }
     return e;
   }
-  const detail::MatS cov_theta = sol.cov_theta ? *sol.cov_theta : *info_inv;
+  const detail::MatS& cov_theta = sol.cov_theta ? *sol.cov_theta : *info_inv;
   // (The full model's G is the identity: the dynamic-size product costs more than the rest.)
   const Mat6 cov = sol.model.identity() ? Mat6(cov_theta) : Mat6(sol.model.G * cov_theta * sol.model.G.transpose());
   e.state.position = sol.s.head<3>();
@@ -278,6 +288,7 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   // pass: each frame's validity (the full checks only where the quick one fails) and whether the
   // frames come in time order already, as they usually do.
   bool in_order = true;
+  std::size_t same_frame = 0;  // in order: the first frame whose number repeats the one before
   for (std::size_t i = 0; i < observations.size(); ++i) {
     const Observation& o = observations[i];
     if (!detail::plainly_valid(o)) {
@@ -287,7 +298,10 @@ Estimate estimate(Method method, std::span<const Observation> observations,
         return e;
       }
     }
-    if (i > 0 && !(observations[i - 1].time_s < o.time_s)) in_order = false;
+    if (i > 0) {
+      if (!(observations[i - 1].time_s < o.time_s)) in_order = false;
+      if (same_frame == 0 && observations[i - 1].frame == o.frame) same_frame = i;
+    }
   }
   // Out of order: sorted through pointers (stable, so that equal times keep their order).
   std::vector<const Observation*> sorted;
@@ -299,7 +313,8 @@ Estimate estimate(Method method, std::span<const Observation> observations,
   }
   const auto at = [&](std::size_t i) -> const Observation& { return in_order ? observations[i] : *sorted[i]; };
   const std::size_t count = observations.size();
-  for (std::size_t i = 1; i < count; ++i) {
+  // (In order, the times increase: only a repeated number can fail, found above.)
+  for (std::size_t i = in_order ? (same_frame ? same_frame : count) : 1; i < count; ++i) {
     if (at(i).frame == at(i - 1).frame || !(at(i).time_s > at(i - 1).time_s)) {
       e.status = Status::kFailed;
       e.message = fmt::format("frames {} and {} have the same time or number", at(i - 1).frame, at(i).frame);

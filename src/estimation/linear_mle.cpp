@@ -192,100 +192,83 @@ Solution solve_mle(const Problem& p) {
   Solution sol;
   sol.model = MotionModel::full();
   const EstimateOptions& opt = *p.options;
-  int bad = 0;
-  if (!in_front(p, start.s, &bad)) {
-    // The pseudo-linear fit is biased towards the camera and can put the early track behind
-    // it. Start instead from the stationary two-view triangulation of the first and last rays.
-    const auto mid = midpoint_start(p);
-    if (!mid || !in_front(p, *mid, nullptr)) {
-      sol.status = Status::kFailed;
-      sol.message = fmt::format(
-          "no starting point in front of the camera (the linear fit is behind it at frame {})", bad);
-      return sol;
-    }
-    start.s = *mid;
-  }
-
   const int n = static_cast<int>(p.obs.size());
   const bool robust = opt.loss != RobustLoss::kNone;
   const double kscale = opt.loss_scale;
   // Robust weights per frame and the squared residuals they are taken from (robust losses only).
   std::vector<double> weights(robust ? n : 0, 1.0), sq(robust ? n : 0, 0.0);
 
-  // The frames in pairs, structure of arrays (bearing_term's c, tau, b and Q): each quantity of
-  // two frames in one Array2d, so that the per-frame arithmetic below runs on both SIMD lanes
-  // (SSE2 or NEON) at once. An odd count is padded with a frame of zero weight (Q = 0: it adds
-  // exact zeros) far from any target, its bearing pointing at any point in front of the others.
-  using A2 = Eigen::Array2d;
-  struct Pair {
+  // The frames in groups of four, structure of arrays (bearing_term's c, tau, b and Q): each
+  // quantity of four frames in one array, so that the per-frame arithmetic below runs on the SIMD
+  // lanes (SSE2 or NEON: two packets, whose chains overlap; faster than pairs) at once. A count
+  // that is not a multiple of four is padded with frames of zero weight (Q = 0: they add exact
+  // zeros) far from any target, their bearings pointing at any point in front of the others.
+  constexpr int kLanes = 4;
+  using A2 = Eigen::Array<double, kLanes, 1>;
+  struct Group {
+    Group() {}  // (not zero-filled: every lane is written below)
     A2 cx, cy, cz, tau, bx, by, bz, Q[6];
+    A2 ux, uy, uz, inv;  // at the latest evaluation: u = d / |d| and 1 / |d|
   };
-  const int np = (n + 1) / 2;
-  std::vector<Pair> pairs(np);
-  for (int i = 0; i < 2 * np; ++i) {
-    Pair& P = pairs[i / 2];
-    const int l = i % 2;
-    const int src = i < n ? i : 0;
-    const Vec3& c = p.obs[src].camera_position();
-    const Prepared& f = p.prep[src];
-    P.cx(l) = c.x(), P.cy(l) = c.y(), P.tau(l) = i < n ? p.obs[i].time_s - p.ref.time_s : 0.0;
-    P.cz(l) = i < n ? c.z() : c.z() + 1e9;
-    P.bx(l) = i < n ? f.b.x() : 0.0, P.by(l) = i < n ? f.b.y() : 0.0, P.bz(l) = i < n ? f.b.z() : -1.0;
-    for (int k = 0; k < 6; ++k) P.Q[k](l) = i < n ? f.Q(k) : 0.0;
-  }
-  // Every frame sees the track at s in front of its camera (the pad's looks down at it from 1e9 m).
-  const auto in_front_all = [&](const Vec6& s) {
-    for (const Pair& P : pairs) {
-      const A2 dx = s(0) + P.tau * s(3) - P.cx, dy = s(1) + P.tau * s(4) - P.cy, dz = s(2) + P.tau * s(5) - P.cz;
-      if (!(P.bx * dx + P.by * dy + P.bz * dz > 0).all()) return false;
+  const int np = (n + kLanes - 1) / kLanes;
+  std::vector<Group> groups(np);
+  for (int i = 0; i < kLanes * np; ++i) {
+    Group& G = groups[i / kLanes];
+    const int l = i % kLanes;
+    const Vec3& c = p.obs[i < n ? i : 0].camera_position();
+    G.cx(l) = c.x(), G.cy(l) = c.y();
+    if (i < n) {
+      const Prepared& f = p.prep[i];
+      G.cz(l) = c.z(), G.tau(l) = p.obs[i].time_s - p.ref.time_s;
+      G.bx(l) = f.b.x(), G.by(l) = f.b.y(), G.bz(l) = f.b.z();
+      for (int k = 0; k < 6; ++k) G.Q[k](l) = f.Q(k);
+    } else {
+      G.cz(l) = c.z() + 1e9, G.tau(l) = 0.0;
+      G.bx(l) = 0.0, G.by(l) = 0.0, G.bz(l) = -1.0;
+      for (int k = 0; k < 6; ++k) G.Q[k](l) = 0.0;
     }
-    return true;
-  };
-  struct Unit {
-    A2 x, y, z, inv;  // u = d / |d| and 1 / |d|
-  };
-  std::vector<Unit> unit(np);
-  std::vector<A2> wpair(robust ? np : 0, A2::Ones());  // the robust weights, paired
+  }
+  std::vector<A2> wgroup(robust ? np : 0, A2::Ones());  // the robust weights, grouped
   // At s: the robust cost, the gradient g and the curvature matrix H: the Gauss-Newton normal
   // matrix (weighted by the robust weights of the previous iterate) or, `exact`, the Hessian of
   // the plain cost (math.md §6.3), as bearing_terms has them, per lane. J = [A, tau A]
   // per frame, so H is three 3x3 blocks, the sums of A^T A, tau A^T A and tau^2 A^T A. False if a
-  // point coincides with a camera. Two passes: the square roots and divisions first, where those
-  // of all the frames overlap (a third faster than one pass, whose every frame waits on its own).
-  auto evaluate = [&](const Vec6& s, bool exact, Mat6* H, Vec6* g, double* cost) {
-    for (int k = 0; k < np; ++k) {
-      const Pair& P = pairs[k];
-      const A2 dx = s(0) + P.tau * s(3) - P.cx, dy = s(1) + P.tau * s(4) - P.cy, dz = s(2) + P.tau * s(5) - P.cz;
+  // point coincides with a camera, or, `front`, if a frame sees the track at s behind its camera
+  // (a pad's looks down at it from 1e9 m). Two passes: the square roots and divisions first,
+  // where those of all the frames overlap (a third faster than one pass, whose every frame waits
+  // on its own).
+  auto evaluate = [&](const Vec6& s, bool exact, Mat6* H, Vec6* g, double* cost, bool front = false) {
+    for (Group& G : groups) {
+      const A2 dx = s(0) + G.tau * s(3) - G.cx, dy = s(1) + G.tau * s(4) - G.cy, dz = s(2) + G.tau * s(5) - G.cz;
+      if (front && !(G.bx * dx + G.by * dy + G.bz * dz > 0).all()) return false;
       const A2 n2 = dx * dx + dy * dy + dz * dz;
       if (!(n2 > 1e-24).all()) return false;
       const A2 inv = n2.rsqrt();
-      unit[k] = {dx * inv, dy * inv, dz * inv, inv};
+      G.ux = dx * inv, G.uy = dy * inv, G.uz = dz * inv, G.inv = inv;
     }
     A2 H00[6], H01[6], H11[6], g0[3], g1[3];
     for (int j = 0; j < 6; ++j) H00[j] = H01[j] = H11[j] = A2::Zero();
     for (int j = 0; j < 3; ++j) g0[j] = g1[j] = A2::Zero();
     A2 c = A2::Zero();
     for (int k = 0; k < np; ++k) {
-      const Pair& P = pairs[k];
-      const A2* Q = P.Q;
-      const Unit& u = unit[k];
+      const Group& G = groups[k];
       A2 a, t[3], M[6];
-      bearing_terms(Q, u.x, u.y, u.z, exact, &a, t, M);
-      A2 w = u.inv * u.inv, gw = u.inv;
+      bearing_terms(G.Q, G.ux, G.uy, G.uz, exact, &a, t, M);
+      A2 w = G.inv * G.inv, gw = G.inv;
       if (robust) {
-        for (int l = 0; l < 2; ++l) {
-          const int i = 2 * k + l;
+        for (int l = 0; l < kLanes; ++l) {
+          const int i = kLanes * k + l;
           if (i < n) {
             sq[i] = a(l);
             c(l) += robust_cost(opt.loss, kscale, a(l));
           }
         }
-        w *= wpair[k];
-        gw *= wpair[k];
+        w *= wgroup[k];
+        gw *= wgroup[k];
       } else {
         c += a;
       }
-      const A2 tw = P.tau * w, ttw = P.tau * tw;
+      const A2 tw = G.tau * w, ttw = G.tau * tw;
       for (int j = 0; j < 6; ++j) {
         H00[j] += w * M[j];
         H01[j] += tw * M[j];
@@ -294,7 +277,7 @@ Solution solve_mle(const Problem& p) {
       const A2 gr[3] = {gw * t[0], gw * t[1], gw * t[2]};
       for (int j = 0; j < 3; ++j) {
         g0[j] += gr[j];
-        g1[j] += P.tau * gr[j];
+        g1[j] += G.tau * gr[j];
       }
     }
     const auto sum6 = [](const A2* x) { return Sym3(x[0].sum(), x[1].sum(), x[2].sum(), x[3].sum(), x[4].sum(), x[5].sum()); };
@@ -306,7 +289,7 @@ Solution solve_mle(const Problem& p) {
   auto reweight = [&] {
     for (int i = 0; i < n; ++i) {
       weights[i] = robust_weight(opt.loss, kscale, sq[i]);
-      wpair[i / 2](i % 2) = weights[i];
+      wgroup[i / kLanes](i % kLanes) = weights[i];
     }
   };
 
@@ -329,7 +312,25 @@ Solution solve_mle(const Problem& p) {
     exact = false;
     return evaluate(s, false, &H, &g, &cost);
   };
-  if (!evaluate(s, exact, &H, &g, &cost)) return at_camera();
+  // The start's evaluation checks that every frame sees it in front of its camera.
+  if (!evaluate(s, exact, &H, &g, &cost, true)) {
+    int bad = 0;
+    if (in_front(p, s, &bad)) {
+      if (!evaluate(s, exact, &H, &g, &cost)) return at_camera();
+    } else {
+      // The pseudo-linear fit is biased towards the camera and can put the early track behind
+      // it. Start instead from the stationary two-view triangulation of the first and last rays.
+      const auto mid = midpoint_start(p);
+      if (!mid || !in_front(p, *mid, nullptr)) {
+        sol.status = Status::kFailed;
+        sol.message = fmt::format(
+            "no starting point in front of the camera (the linear fit is behind it at frame {})", bad);
+        return sol;
+      }
+      s = *mid;
+      if (!evaluate(s, exact, &H, &g, &cost)) return at_camera();
+    }
+  }
   if (robust) {
     reweight();
     if (!evaluate(s, false, &H, &g, &cost)) return at_camera();
@@ -337,17 +338,44 @@ Solution solve_mle(const Problem& p) {
   double lambda = 1e-4;
   bool converged = false;
   std::optional<double> stalled;  // the decrement where no step was accepted away from a minimum
+  // Newton's predicted decreases go as pd_{k+1} ~ pd_k^3 / pd_{k-1}^2 (the error squares at each
+  // step). Where that puts the next step's far below what the cost resolves, the step's end is
+  // evaluated with the Gauss-Newton matrix (the information) instead of the Hessian, and the step
+  // from there (`last`) is taken without another evaluation, by the Hessian of the step before
+  // (H_newton: within that step, ~1e-4 of the range, of this point's, so that the error it leaves
+  // is that fraction of this step's). A prediction that fails costs the Hessian there.
+  double pd_before = 0;  // the predicted decrease of the last accepted Newton step
+  bool last = false;
+  Mat6 H_newton;
   int it = 0;
   for (; it < opt.max_iterations && !converged; ++it) {
     // Levenberg-Marquardt: retry with more damping until the cost goes down.
     bool accepted = false;
     while (!accepted && lambda < 1e12) {
+      if (last) {
+        Mat6 Hn = H_newton;
+        Hn.diagonal() *= (1.0 + lambda);
+        Vec6 delta;
+        if (block_solve6(Hn, Vec6(-g), &delta) && delta.allFinite()) {
+          const double pd = -g.dot(delta) - 0.5 * delta.dot(H_newton * delta);
+          const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
+          if (small || pd <= kUnresolvedDecrease * (1.0 + cost)) {
+            s += delta;  // H, g and cost stay those of the point before (see above)
+            converged = accepted = true;
+            break;
+          }
+        }
+        // The prediction failed: the Hessian at s, and on as before.
+        last = false;
+        exact = true;
+        if (!evaluate(s, true, &H, &g, &cost)) return at_camera();
+      }
       Mat6 Hd = H;
       Hd.diagonal() *= (1.0 + lambda);
       Vec6 delta;
       // The Hessian by an unpivoted LDL^T (cheaper than pivoting), which fails where it is not positive
       // definite, away from a minimum; then Gauss-Newton there.
-      if (!exact || !ldlt_solve<6>(Hd, Vec6(-g), &delta)) {
+      if (!exact || !block_solve6(Hd, Vec6(-g), &delta)) {
         if (!gauss_newton_at_s()) return at_camera();
         Hd = H;
         Hd.diagonal() *= (1.0 + lambda);
@@ -356,17 +384,23 @@ Solution solve_mle(const Problem& p) {
       const Vec6 s_new = s + delta;
       // A Newton step whose predicted decrease the cost cannot resolve is taken without the
       // comparison, and is the last: the quadratic model is exact to far below it.
-      const bool unresolved =
-          exact && -g.dot(delta) - 0.5 * delta.dot(H * delta) <= kUnresolvedDecrease * (1.0 + cost);
+      const double pd = -g.dot(delta) - 0.5 * delta.dot(H * delta);
+      const bool unresolved = exact && pd <= kUnresolvedDecrease * (1.0 + cost);
       const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
+      const double ratio = pd / pd_before;
+      const bool next_unresolved = exact && pd_before > 0 && !(small || unresolved) &&
+                                   pd * ratio * ratio <= 1e-3 * kUnresolvedDecrease * (1.0 + cost);
       // The last point needs the Gauss-Newton matrix (the information, for the covariance).
-      const bool exact_new = !robust && !(small || unresolved);
+      const bool exact_new = !robust && !(small || unresolved || next_unresolved);
       Mat6 H_new;
       Vec6 g_new;
       double cost_new = 0;
-      if (delta.allFinite() && in_front_all(s_new) &&
-          evaluate(s_new, exact_new, &H_new, &g_new, &cost_new) && (cost_new <= cost || unresolved)) {
+      if (delta.allFinite() && evaluate(s_new, exact_new, &H_new, &g_new, &cost_new, true) &&
+          (cost_new <= cost || unresolved)) {
         converged = small || unresolved || (!exact && cost - cost_new <= 1e-14 * cost);
+        if (exact) pd_before = pd;
+        last = next_unresolved && !converged;
+        if (last) H_newton = H;
         s = s_new;
         H = H_new;
         g = g_new;

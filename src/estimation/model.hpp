@@ -87,6 +87,7 @@ using Sym3 = Eigen::Matrix<double, 6, 1>;
 /// through which the whitened residual enters every quadratic form (|r|^2 = u^T Q u, J^T J), and
 /// `row_w`, the inverse 1-sigma of each tangent component alone (the pseudo-linear rows' scales).
 struct Prepared {
+  Prepared() {}  // (user-provided: a vector of them is not zero-filled before prepare fills it)
   Mat32 E;
   Mat2 W;
   Vec3 b;
@@ -121,10 +122,10 @@ struct BearingTerm {
 ///   grad f = t / |d|                                             (= A^T r)
 ///   A^T A  = (Q - u m^T - m u^T) / |d|^2,  m = q - a u / 2         (Gauss-Newton, exact = false)
 ///   hess f = (Q - a I - 2 (u t^T + t u^T)) / |d|^2                 (exact = true)
-/// into *curvature. False when d is (nearly) zero: no bearing. (mle runs bearing_terms on frame
-/// pairs; this is its one-frame form, which the derivative tests check.)
+/// into *curvature. False when d is (nearly) zero: no bearing. (mle runs bearing_terms on groups
+/// of four frames; this is its one-frame form, which the derivative tests check.)
 /// The arithmetic of bearing_derivatives at u = d / |d| for any scalar type T: double, or an
-/// Eigen::Array2d holding two frames (mle's inner loop runs on the SIMD lanes): Q and M by the six
+/// Eigen array holding several frames (mle's inner loop runs on the SIMD lanes): Q and M by the six
 /// entries of Sym3, *a = |r|^2, t as above (grad f = t / |d|), M the curvature times |d|^2.
 template <class T>
 [[gnu::always_inline]] inline void bearing_terms(const T* Q, const T& ux, const T& uy, const T& uz, bool exact,
@@ -247,6 +248,37 @@ bool ldlt_solve(const Eigen::Matrix<double, K, K>& A, const Eigen::Matrix<double
     for (int k = i + 1; k < K; ++k) v -= L[k][i] * (*x)(k);
     (*x)(i) = v;
   }
+  return true;
+}
+
+/// The inverse of a symmetric 3x3 matrix by its cofactors (one division), from its upper
+/// triangle; false where it is not positive definite (a leading minor <= 0; a NaN passes, as in
+/// ldlt_solve).
+inline bool cofactor_inverse3(const Mat3& m, Mat3* inv) {
+  const double c00 = m(1, 1) * m(2, 2) - m(1, 2) * m(1, 2), c01 = m(0, 2) * m(1, 2) - m(0, 1) * m(2, 2),
+               c02 = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1), c11 = m(0, 0) * m(2, 2) - m(0, 2) * m(0, 2),
+               c12 = m(0, 1) * m(0, 2) - m(0, 0) * m(1, 2), c22 = m(0, 0) * m(1, 1) - m(0, 1) * m(0, 1);
+  const double det = (m(0, 0) * c00 + m(0, 1) * c01) + m(0, 2) * c02;
+  if (m(0, 0) <= 0 || c22 <= 0 || det <= 0) return false;
+  const double id = 1 / det;
+  *inv << c00 * id, c01 * id, c02 * id, c01 * id, c11 * id, c12 * id, c02 * id, c12 * id, c22 * id;
+  return true;
+}
+
+/// The solution of A x = b for a symmetric 6x6 A by its 3x3 blocks [[P, B], [B^T, R]]: P^-1 and
+/// the inverse of the Schur complement R - B^T P^-1 B by cofactors, two divisions waiting on each
+/// other where LDL^T has six (their latency is most of a small solve's cost); false where A is
+/// not positive definite (a NaN passes and gives a non-finite x, as in ldlt_solve): mle's steps.
+inline bool block_solve6(const Mat6& A, const Vec6& b, Vec6* x) {
+  const Mat3 P = A.topLeftCorner<3, 3>(), B = A.topRightCorner<3, 3>(), R = A.bottomRightCorner<3, 3>();
+  Mat3 Pi, Si;
+  if (!cofactor_inverse3(P, &Pi)) return false;
+  const Mat3 PiB = Pi * B;
+  if (!cofactor_inverse3(Mat3(R - B.transpose() * PiB), &Si)) return false;
+  const Vec3 Pia = Pi * b.head<3>();
+  const Vec3 y = Si * (b.tail<3>() - B.transpose() * Pia);
+  x->head<3>() = Pia - PiB * y;
+  x->tail<3>() = y;
   return true;
 }
 

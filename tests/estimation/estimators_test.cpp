@@ -338,6 +338,36 @@ TEST(Estimators, TheFramesMayComeInAnyOrder) {
   }
 }
 
+// mle ends at the optimum of its cost, not one step short of it: at its answer a Gauss-Newton step
+// on the same whitened residuals (residual(), the measured bearings' bases) moves it by less than
+// 1e-10 of the state (docs/math.md §6.3: the last step is taken from a point evaluated for the
+// information, by the Hessian of the step before; skipping that step would leave ~1e-9).
+TEST(Estimators, MleEndsAtTheOptimum) {
+  const Geometry g;
+  std::mt19937_64 rng(44);
+  for (int k = 0; k < 20; ++k) {
+    const double dir = 22.5 * (k % 5);
+    const auto truth = testing::paper_target(g, dir, 10, 1.4, false, 21, 40);
+    const auto obs = testing::observe(g, truth, kCam, 3.0, &rng);
+    const Estimate e = estimate(Method::kMle, obs);
+    ASSERT_TRUE(e.ok()) << k << ": " << e.message;
+    Vec6 s;
+    s << e.state.position, e.state.velocity;
+    const auto prep = detail::prepare(obs);
+    Mat6 N = Mat6::Zero();
+    Vec6 grad = Vec6::Zero();
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      Vec2 r;
+      detail::Mat26 J;
+      ASSERT_TRUE(detail::residual(obs[i], prep[i].E, prep[i].W, s, e.state.time_s, &r, &J));
+      N += J.transpose() * J;
+      grad += J.transpose() * r;
+    }
+    const Vec6 step = N.ldlt().solve(grad);
+    EXPECT_LT(step.norm(), 1e-10 * (1 + s.norm())) << k << " (direction " << dir << " deg)";
+  }
+}
+
 TEST(Model, ResidualJacobianMatchesNumeric) {
   Geometry g;
   g.yaw_deg = 20;
@@ -525,6 +555,43 @@ TEST(Model, UnrolledLdltMatchesEigen) {
   EXPECT_FALSE(detail::ldlt_inverse<6>(nan, &inv));  // the inverse refuses a NaN pivot
   // The solve lets it through, as Eigen's LLT does; its answer is not finite (mle then damps).
   EXPECT_TRUE(detail::ldlt_solve<6>(nan, Vec6::Ones(), &x));
+  EXPECT_FALSE(x.allFinite());
+}
+
+// mle's steps by 3x3 blocks (cofactor inverses of the leading block and its Schur complement)
+// solve as Eigen's LDLT does, to rounding times the condition, and refuse what is not positive
+// definite, the leading block or the complement.
+TEST(Model, BlockSolveMatchesEigen) {
+  std::mt19937_64 rng(10);
+  std::normal_distribution<double> n(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Mat6 B;
+    for (int i = 0; i < 36; ++i) B(i) = n(rng);
+    B.col(trial % 6) *= std::pow(10.0, -2.0 * (trial % 4));  // conditions ~1 to ~1e-12
+    const Mat6 A = B * B.transpose() + 1e-12 * Mat6::Identity();
+    const Vec6 rhs = Vec6::NullaryExpr([&] { return n(rng); });
+    const Eigen::LDLT<Mat6> ref(A);
+    const double cond = 1 / ref.rcond();
+    Vec6 x;
+    ASSERT_TRUE(detail::block_solve6(A, rhs, &x)) << trial;
+    const Vec6 x_ref = ref.solve(rhs);
+    EXPECT_LT((x - x_ref).norm(), 1e-13 * cond * x_ref.norm()) << trial;
+  }
+  Vec6 x;
+  for (const int k : {1, 4}) {  // indefinite in the leading block, then only in the complement
+    Mat6 indefinite = Mat6::Identity();
+    indefinite(k, k) = -1;
+    EXPECT_FALSE(detail::block_solve6(indefinite, Vec6::Ones(), &x)) << k;
+  }
+  Mat6 coupled = Mat6::Identity();  // positive blocks, but [[1, 2], [2, 1]] couples them
+  coupled(0, 3) = coupled(3, 0) = 2;
+  EXPECT_FALSE(detail::block_solve6(coupled, Vec6::Ones(), &x));
+  Mat6 singular = Mat6::Identity();
+  singular(5, 5) = 0;
+  EXPECT_FALSE(detail::block_solve6(singular, Vec6::Ones(), &x));
+  Mat6 nan = Mat6::Identity();
+  nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(detail::block_solve6(nan, Vec6::Ones(), &x));  // as ldlt_solve: mle then damps
   EXPECT_FALSE(x.allFinite());
 }
 
