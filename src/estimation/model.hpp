@@ -204,21 +204,20 @@ bool positive_pivots(const L& ldlt) {
   return ldlt.info() == Eigen::Success && (ldlt.vectorD().array() > 0).all();
 }
 
-/// The inverse of a symmetric positive definite K x K matrix S, and solves with it, by an
-/// unpivoted LDL^T factorization unrolled at compile time (Eigen's LDLT solve against the
-/// identity goes through its general blocked triangular solver, which costs more than the
-/// arithmetic at these sizes; and LDL^T has no square root: one division per column is the
-/// chain that sets the cost, where a Cholesky factor waits on a root and a division).
+/// The inverse of a symmetric positive definite K x K matrix S by an unpivoted LDL^T
+/// factorization unrolled at compile time (Eigen's LDLT solve against the identity goes through
+/// its general blocked triangular solver, which costs more than the arithmetic at these sizes;
+/// and LDL^T has no square root: one division per column is the chain that sets the cost, where a
+/// Cholesky factor waits on a root and a division).
 /// S = L D L^T with L unit lower triangular (below the diagonal in L) and id[j] = 1 / D(j); false
-/// at a pivot <= 0 (S is not positive definite to rounding), and at a NaN one where `nan_fails`
-/// (Eigen's LLT lets NaN through).
-template <int K, bool nan_fails = true>
+/// at a pivot <= 0 or NaN (S is not positive definite to rounding).
+template <int K>
 bool ldlt_factor(const Eigen::Matrix<double, K, K>& S, double (&L)[K][K], double (&id)[K]) {
   double LD[K][K];  // L(i, k) D(k)
   for (int j = 0; j < K; ++j) {
     double d = S(j, j);
     for (int k = 0; k < j; ++k) d -= L[j][k] * LD[j][k];
-    if (nan_fails ? !(d > 0) : d <= 0) return false;
+    if (!(d > 0)) return false;
     id[j] = 1 / d;
     for (int i = j + 1; i < K; ++i) {
       double v = S(i, j);
@@ -230,30 +229,9 @@ bool ldlt_factor(const Eigen::Matrix<double, K, K>& S, double (&L)[K][K], double
   return true;
 }
 
-/// The solution of A x = b by ldlt_factor; false where A is not positive definite (a NaN pivot
-/// passes, as in Eigen's LLT, and gives a non-finite x): for mle's 6x6 steps.
-template <int K>
-bool ldlt_solve(const Eigen::Matrix<double, K, K>& A, const Eigen::Matrix<double, K, 1>& b,
-                    Eigen::Matrix<double, K, 1>* x) {
-  double L[K][K], id[K];
-  if (!ldlt_factor<K, false>(A, L, id)) return false;
-  double y[K];
-  for (int i = 0; i < K; ++i) {
-    double v = b(i);
-    for (int k = 0; k < i; ++k) v -= L[i][k] * y[k];
-    y[i] = v;
-  }
-  for (int i = K - 1; i >= 0; --i) {
-    double v = y[i] * id[i];
-    for (int k = i + 1; k < K; ++k) v -= L[k][i] * (*x)(k);
-    (*x)(i) = v;
-  }
-  return true;
-}
-
 /// The inverse of a symmetric 3x3 matrix by its cofactors (one division), from its upper
 /// triangle; false where it is not positive definite (a leading minor <= 0; a NaN passes, as in
-/// ldlt_solve).
+/// Eigen's LLT).
 inline bool cofactor_inverse3(const Mat3& m, Mat3* inv) {
   const double c00 = m(1, 1) * m(2, 2) - m(1, 2) * m(1, 2), c01 = m(0, 2) * m(1, 2) - m(0, 1) * m(2, 2),
                c02 = m(0, 1) * m(1, 2) - m(0, 2) * m(1, 1), c11 = m(0, 0) * m(2, 2) - m(0, 2) * m(0, 2),
@@ -268,7 +246,8 @@ inline bool cofactor_inverse3(const Mat3& m, Mat3* inv) {
 /// The solution of A x = b for a symmetric 6x6 A by its 3x3 blocks [[P, B], [B^T, R]]: P^-1 and
 /// the inverse of the Schur complement R - B^T P^-1 B by cofactors, two divisions waiting on each
 /// other where LDL^T has six (their latency is most of a small solve's cost); false where A is
-/// not positive definite (a NaN passes and gives a non-finite x, as in ldlt_solve): mle's steps.
+/// not positive definite (a NaN passes and gives a non-finite x, which mle's damping rejects):
+/// mle's steps.
 inline bool block_solve6(const Mat6& A, const Vec6& b, Vec6* x) {
   const Mat3 P = A.topLeftCorner<3, 3>(), B = A.topRightCorner<3, 3>(), R = A.bottomRightCorner<3, 3>();
   Mat3 Pi, Si;

@@ -519,64 +519,53 @@ TEST(Model, PreparedFramesMatchTheOneFrameFormulas) {
   EXPECT_NEAR(prep[5].W(0, 0), 1e9, 1);  // the floor: 1 nrad
 }
 
-// The unrolled LDL^T (fixed-size inverses, mle's steps) solves and inverts as Eigen's LDLT does,
-// to rounding times the condition, and refuses what is not positive definite.
-TEST(Model, UnrolledLdltMatchesEigen) {
-  std::mt19937_64 rng(9);
+// Random symmetric positive definite 6x6 systems of reciprocal conditions ~1 to ~1e-12, with
+// Eigen's LDLT of each, for the fixed-size kernels below.
+template <class Fn>
+void for_random_spd(std::uint64_t seed, Fn&& fn) {
+  std::mt19937_64 rng(seed);
   std::normal_distribution<double> n(0.0, 1.0);
   for (int trial = 0; trial < 200; ++trial) {
     Mat6 B;
     for (int i = 0; i < 36; ++i) B(i) = n(rng);
-    B.col(trial % 6) *= std::pow(10.0, -2.0 * (trial % 4));  // conditions ~1 to ~1e-12
+    B.col(trial % 6) *= std::pow(10.0, -2.0 * (trial % 4));
     const Mat6 A = B * B.transpose() + 1e-12 * Mat6::Identity();
     const Vec6 rhs = Vec6::NullaryExpr([&] { return n(rng); });
-    const Eigen::LDLT<Mat6> ref(A);
-    const double cond = 1 / ref.rcond();
-    Vec6 x;
-    ASSERT_TRUE(detail::ldlt_solve<6>(A, rhs, &x)) << trial;
-    const Vec6 x_ref = ref.solve(rhs);
-    EXPECT_LT((x - x_ref).norm(), 1e-13 * cond * x_ref.norm()) << trial;
+    fn(trial, A, rhs, Eigen::LDLT<Mat6>(A));
+  }
+}
+
+// The unrolled LDL^T (fixed-size inverses) inverts as Eigen's LDLT does, to rounding times the
+// condition, and refuses what is not positive definite, a NaN pivot included.
+TEST(Model, UnrolledLdltMatchesEigen) {
+  for_random_spd(9, [](int trial, const Mat6& A, const Vec6&, const Eigen::LDLT<Mat6>& ref) {
     Mat6 inv;
     ASSERT_TRUE(detail::ldlt_inverse<6>(A, &inv)) << trial;
     const Mat6 inv_ref = ref.solve(Mat6::Identity());
-    EXPECT_LT((inv - inv_ref).norm(), 1e-13 * cond * inv_ref.norm()) << trial;
-  }
+    EXPECT_LT((inv - inv_ref).norm(), 1e-13 / ref.rcond() * inv_ref.norm()) << trial;
+  });
   Mat6 indefinite = Mat6::Identity();
   indefinite(3, 3) = -1;
   Mat6 inv;
-  Vec6 x;
   EXPECT_FALSE(detail::ldlt_inverse<6>(indefinite, &inv));
-  EXPECT_FALSE(detail::ldlt_solve<6>(indefinite, Vec6::Ones(), &x));
   Mat6 singular = Mat6::Identity();
   singular(5, 5) = 0;
   EXPECT_FALSE(detail::ldlt_inverse<6>(singular, &inv));
   Mat6 nan = Mat6::Identity();
   nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_FALSE(detail::ldlt_inverse<6>(nan, &inv));  // the inverse refuses a NaN pivot
-  // The solve lets it through, as Eigen's LLT does; its answer is not finite (mle then damps).
-  EXPECT_TRUE(detail::ldlt_solve<6>(nan, Vec6::Ones(), &x));
-  EXPECT_FALSE(x.allFinite());
+  EXPECT_FALSE(detail::ldlt_inverse<6>(nan, &inv));
 }
 
 // mle's steps by 3x3 blocks (cofactor inverses of the leading block and its Schur complement)
 // solve as Eigen's LDLT does, to rounding times the condition, and refuse what is not positive
 // definite, the leading block or the complement.
 TEST(Model, BlockSolveMatchesEigen) {
-  std::mt19937_64 rng(10);
-  std::normal_distribution<double> n(0.0, 1.0);
-  for (int trial = 0; trial < 200; ++trial) {
-    Mat6 B;
-    for (int i = 0; i < 36; ++i) B(i) = n(rng);
-    B.col(trial % 6) *= std::pow(10.0, -2.0 * (trial % 4));  // conditions ~1 to ~1e-12
-    const Mat6 A = B * B.transpose() + 1e-12 * Mat6::Identity();
-    const Vec6 rhs = Vec6::NullaryExpr([&] { return n(rng); });
-    const Eigen::LDLT<Mat6> ref(A);
-    const double cond = 1 / ref.rcond();
+  for_random_spd(10, [](int trial, const Mat6& A, const Vec6& rhs, const Eigen::LDLT<Mat6>& ref) {
     Vec6 x;
     ASSERT_TRUE(detail::block_solve6(A, rhs, &x)) << trial;
     const Vec6 x_ref = ref.solve(rhs);
-    EXPECT_LT((x - x_ref).norm(), 1e-13 * cond * x_ref.norm()) << trial;
-  }
+    EXPECT_LT((x - x_ref).norm(), 1e-13 / ref.rcond() * x_ref.norm()) << trial;
+  });
   Vec6 x;
   for (const int k : {1, 4}) {  // indefinite in the leading block, then only in the complement
     Mat6 indefinite = Mat6::Identity();
@@ -589,13 +578,13 @@ TEST(Model, BlockSolveMatchesEigen) {
   Mat6 singular = Mat6::Identity();
   singular(5, 5) = 0;
   EXPECT_FALSE(detail::block_solve6(singular, Vec6::Ones(), &x));
+  // A NaN passes, as in Eigen's LLT; the answer is not finite (mle then damps).
   Mat6 nan = Mat6::Identity();
   nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_TRUE(detail::block_solve6(nan, Vec6::Ones(), &x));  // as ldlt_solve: mle then damps
+  EXPECT_TRUE(detail::block_solve6(nan, Vec6::Ones(), &x));
   EXPECT_FALSE(x.allFinite());
 }
 
-// The CRLB of docs/math.md §7 (angle noise 5 px / 516.49 px, isotropic), paper profile.
 TEST(Crlb, MatchesPaperMathTable) {
   Geometry g;
   const auto truth40 = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
