@@ -1369,8 +1369,12 @@ Estimate to_estimate(const Problem& p, const ModelFit& m, const std::vector<Meas
   const Mat6P G = shown.G(m.layout.slope_of(m.th), e.state.velocity);
   const Mat6 cov6 = G * C * G.transpose();
   e.state.covariance = 0.5 * (cov6 + cov6.transpose());
+  // With the ground cue the answer's height is the ground's under it plus H / 2, whose
+  // uncertainties the covariance has: a box edge off the object's (a car's near bottom edge) moves
+  // the range along the ground, not the height, so the offset is horizontal (math.md §11.9).
   const double aim = aim_sigma(p, e.state.position, e.state.velocity);
-  e.state.covariance.topLeftCorner<3, 3>() += aim * aim * Mat3::Identity();
+  e.state.covariance.topLeftCorner<2, 2>() += aim * aim * Mat2::Identity();
+  if (!m.layout.cues.ground) e.state.covariance(2, 2) += aim * aim;
   e.range_m = (e.state.position - p.ref.camera_position).norm();
   // The range's likelihood interval, where it is wider than the curvature's (math.md §11.14). A
   // static answer's is that of the moving model with the speed prior, the motion its test could

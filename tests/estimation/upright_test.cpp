@@ -288,6 +288,26 @@ TEST(Upright, TheAimPointAddsToThePositionCovariance) {
   EXPECT_TRUE(added.isApprox(0.17 * 0.17 * Mat3::Identity(), 1e-3)) << added;
 }
 
+// With the ground cue the aim point's offset is horizontal only: the height comes from the ground
+// under the object and H (docs/math.md §11.9).
+TEST(Upright, WithTheGroundCueTheAimPointIsHorizontal) {
+  Geometry g;
+  const Upright u = paper_target(g, 0.0);
+  std::mt19937_64 rng(18);
+  const double agl = testing::poses(g).front().second.t.z() - (u.state.position.z() - 0.5 * u.height);
+  const auto obs = boxes(g, u, 0.01, 0.01, rng, agl);
+  EstimateOptions with = exact_model();
+  with.aim_sigma_fraction = 0.25;
+  const Estimate a = estimate(Method::kStatic, obs, exact_model());
+  const Estimate b = estimate(Method::kStatic, obs, with);
+  ASSERT_TRUE(a.ok() && b.ok()) << a.message << " / " << b.message;
+  ASSERT_NE(std::find_if(b.cues.begin(), b.cues.end(), [](const CueShare& c) { return c.cue == "ground"; }),
+            b.cues.end());
+  EXPECT_EQ(a.state.position, b.state.position);
+  const Mat3 added = b.state.covariance.topLeftCorner<3, 3>() - a.state.covariance.topLeftCorner<3, 3>();
+  EXPECT_TRUE(added.isApprox(Vec3(0.17 * 0.17, 0.17 * 0.17, 0).asDiagonal().toDenseMatrix(), 1e-3)) << added;
+}
+
 // At constant camera speed w, a target moving along the flight line at u looks exactly like a
 // static one at w / (w - u) of its range (math.md §11.12): the test keeps the static model and
 // the answer is off along the line of sight by about u / w of the range. With u drawn from auto's

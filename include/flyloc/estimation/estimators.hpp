@@ -81,7 +81,8 @@ struct EstimateOptions {
   /// the target's distance as well as the pixel noise.
   double camera_sigma_m = 0.1;
   /// The box centre is on the object's visible side, not at its centre: the position covariance
-  /// gains (this fraction of the object's width)^2 per axis. 0: the box centre is the centre.
+  /// gains (this fraction of the object's width)^2 per axis (the horizontal ones where the ground
+  /// cue gives the height). 0: the box centre is the centre.
   double aim_sigma_fraction = 0.25;
   /// Significance of the fit test: a fit's residuals reject the assumed noise (then the covariance
   /// is inflated) below this p-value.
