@@ -373,7 +373,7 @@ Solution solve_mle(const Problem& p) {
       Mat6 Hd = H;
       Hd.diagonal() *= (1.0 + lambda);
       Vec6 delta;
-      // The Hessian by an unpivoted LDL^T (cheaper than pivoting), which fails where it is not positive
+      // The Hessian by its 3x3 blocks (block_solve6), which fails where it is not positive
       // definite, away from a minimum; then Gauss-Newton there.
       if (!exact || !block_solve6(Hd, Vec6(-g), &delta)) {
         if (!gauss_newton_at_s()) return at_camera();
@@ -387,9 +387,9 @@ Solution solve_mle(const Problem& p) {
       const double pd = -g.dot(delta) - 0.5 * delta.dot(H * delta);
       const bool unresolved = exact && pd <= kUnresolvedDecrease * (1.0 + cost);
       const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
-      const double ratio = pd / pd_before;
-      const bool next_unresolved = exact && pd_before > 0 && !(small || unresolved) &&
-                                   pd * ratio * ratio <= 1e-3 * kUnresolvedDecrease * (1.0 + cost);
+      const bool next_unresolved =
+          exact && pd_before > 0 && !(small || unresolved) &&
+          pd * (pd / pd_before) * (pd / pd_before) <= 1e-3 * kUnresolvedDecrease * (1.0 + cost);
       // The last point needs the Gauss-Newton matrix (the information, for the covariance).
       const bool exact_new = !robust && !(small || unresolved || next_unresolved);
       Mat6 H_new;
