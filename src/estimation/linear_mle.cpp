@@ -347,6 +347,10 @@ Solution solve_mle(const Problem& p) {
   double pd_before = 0;  // the predicted decrease of the last accepted Newton step
   bool last = false;
   Mat6 H_newton;
+  // A step too small to move s at all.
+  const auto negligible = [&](const Vec6& delta) {
+    return delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
+  };
   int it = 0;
   for (; it < opt.max_iterations && !converged; ++it) {
     // Levenberg-Marquardt: retry with more damping until the cost goes down.
@@ -358,8 +362,7 @@ Solution solve_mle(const Problem& p) {
         Vec6 delta;
         if (block_solve6(Hn, Vec6(-g), &delta) && delta.allFinite()) {
           const double pd = -g.dot(delta) - 0.5 * delta.dot(H_newton * delta);
-          const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
-          if (small || pd <= kUnresolvedDecrease * (1.0 + cost)) {
+          if (negligible(delta) || pd <= kUnresolvedDecrease * (1.0 + cost)) {
             s += delta;  // H, g and cost stay those of the point before (see above)
             converged = accepted = true;
             break;
@@ -386,7 +389,7 @@ Solution solve_mle(const Problem& p) {
       // comparison, and is the last: the quadratic model is exact to far below it.
       const double pd = -g.dot(delta) - 0.5 * delta.dot(H * delta);
       const bool unresolved = exact && pd <= kUnresolvedDecrease * (1.0 + cost);
-      const bool small = delta.cwiseAbs().maxCoeff() <= 1e-10 * (1.0 + s.cwiseAbs().maxCoeff());
+      const bool small = negligible(delta);
       const bool next_unresolved =
           exact && pd_before > 0 && !(small || unresolved) &&
           pd * (pd / pd_before) * (pd / pd_before) <= 1e-3 * kUnresolvedDecrease * (1.0 + cost);
@@ -399,7 +402,7 @@ Solution solve_mle(const Problem& p) {
           (cost_new <= cost || unresolved)) {
         converged = small || unresolved || (!exact && cost - cost_new <= 1e-14 * cost);
         if (exact) pd_before = pd;
-        last = next_unresolved && !converged;
+        last = next_unresolved;  // (which implies not converged)
         if (last) H_newton = H;
         s = s_new;
         H = H_new;
