@@ -265,9 +265,16 @@ Estimate finalize(Method method, const Problem& p, Solution sol) {
       return e;
     }
   }
-  // (Compiled: every ok answer formats it.)
-  e.message = fmt::format(FMT_COMPILE("{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}"), p.obs.size(),
-                          e.range_m, sigma_r, sol.message);
+  // "{} frames; range {:.2f} m +- {:.2f} m (1 sigma); {}", assembled by hand: every ok answer
+  // formats it, and fmt's fixed-precision numbers cost more than a closed-form solve.
+  e.message.reserve(48 + sol.message.size());
+  e.message += std::to_string(p.obs.size());
+  e.message += " frames; range ";
+  detail::append_number(&e.message, e.range_m, std::chars_format::fixed, 2);
+  e.message += " m +- ";
+  detail::append_number(&e.message, sigma_r, std::chars_format::fixed, 2);
+  e.message += " m (1 sigma); ";
+  e.message += sol.message;
   return e;
 }
 
@@ -284,24 +291,25 @@ Estimate estimate(Method method, std::span<const Observation> observations,
     e.message = "invalid options: " + bad;
     return e;
   }
-  // Non-finite input would otherwise end as a geometric diagnosis ("constant velocity"). One
-  // pass: each frame's validity (the full checks only where the quick one fails) and whether the
-  // frames come in time order already, as they usually do.
-  bool in_order = true;
-  std::size_t same_frame = 0;  // in order: the first frame whose number repeats the one before
-  for (std::size_t i = 0; i < observations.size(); ++i) {
-    const Observation& o = observations[i];
-    if (!detail::plainly_valid(o)) {
-      if (const auto bad = observation_problem(o); !bad.empty()) {
+  // Non-finite input would otherwise end as a geometric diagnosis ("constant velocity"). Each
+  // frame's validity, two at a time (the full checks only where the quick one fails), then whether
+  // the frames come in time order already, as they usually do.
+  for (std::size_t i = 0; i < observations.size(); i += 2) {
+    const std::size_t last = std::min(i + 2, observations.size());
+    if (last == i + 2 && detail::plainly_valid_pair(observations[i], observations[i + 1])) continue;
+    for (std::size_t k = i; k < last; ++k) {
+      if (const auto bad = observation_problem(observations[k]); !bad.empty()) {
         e.status = Status::kFailed;
-        e.message = fmt::format("invalid input at frame {}: {}", o.frame, bad);
+        e.message = fmt::format("invalid input at frame {}: {}", observations[k].frame, bad);
         return e;
       }
     }
-    if (i > 0) {
-      if (!(observations[i - 1].time_s < o.time_s)) in_order = false;
-      if (same_frame == 0 && observations[i - 1].frame == o.frame) same_frame = i;
-    }
+  }
+  bool in_order = true;
+  std::size_t same_frame = 0;  // in order: the first frame whose number repeats the one before
+  for (std::size_t i = 1; i < observations.size(); ++i) {
+    if (!(observations[i - 1].time_s < observations[i].time_s)) in_order = false;
+    if (same_frame == 0 && observations[i - 1].frame == observations[i].frame) same_frame = i;
   }
   // Out of order: sorted through pointers (stable, so that equal times keep their order).
   std::vector<const Observation*> sorted;

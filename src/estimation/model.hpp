@@ -39,6 +39,27 @@ using Mat26 = Eigen::Matrix<double, 2, 6>;
   return dev < 1e-6 && std::isfinite(sum) && std::abs(o.b_cam.squaredNorm() - 1) < 1.9e-9;
 }
 
+/// plainly_valid of two frames at once, each in a lane of SSE2 packets (the scalar test is bound by
+/// its multiplications); false where either fails it.
+[[nodiscard]] inline bool plainly_valid_pair(const Observation& o0, const Observation& o1) {
+  if (o0.box_rays || o0.agl_m || o1.box_rays || o1.agl_m) return false;
+  using A2 = Eigen::Array2d;
+  const double* r0 = o0.T_world_cam.R.data();
+  const double* r1 = o1.T_world_cam.R.data();
+  A2 r[9];
+  for (int k = 0; k < 9; ++k) r[k] = A2(r0[k], r1[k]);
+  const A2 aa = (r[0] * r[0] + r[1] * r[1]) + r[2] * r[2] - 1.0, bb = (r[3] * r[3] + r[4] * r[4]) + r[5] * r[5] - 1.0,
+           cc = (r[6] * r[6] + r[7] * r[7]) + r[8] * r[8] - 1.0, ab = (r[0] * r[3] + r[1] * r[4]) + r[2] * r[5],
+           ac = (r[0] * r[6] + r[1] * r[7]) + r[2] * r[8], bc = (r[3] * r[6] + r[4] * r[7]) + r[5] * r[8];
+  const A2 dev = (aa.abs() + bb.abs()) + (cc.abs() + ab.abs()) + (ac.abs() + bc.abs());
+  const A2 b0(o0.b_cam(0), o1.b_cam(0)), b1(o0.b_cam(1), o1.b_cam(1)), b2(o0.b_cam(2), o1.b_cam(2));
+  const A2 bn = ((b0 * b0 + b1 * b1) + b2 * b2 - 1.0).abs();
+  // (As plainly_valid's: a NaN or an infinity in either frame makes the sum NaN or infinite.)
+  const double sum = ((o0.time_s + o1.time_s) + (o0.T_world_cam.t + o1.T_world_cam.t).sum()) +
+                     ((o0.cov_b_cam + o1.cov_b_cam).sum() + (o0.pixel + o1.pixel).sum());
+  return (dev < 1e-6).all() && (bn < 1.9e-9).all() && std::isfinite(sum);
+}
+
 /// state (p, v) at t_ref = G * theta. Full: G = I6; stationary: v = 0; along: v = w * dir.
 struct MotionModel {
   Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 6> G = Mat6::Identity();
@@ -261,6 +282,26 @@ inline bool block_solve6(const Mat6& A, const Vec6& b, Vec6* x) {
   return true;
 }
 
+/// The inverse of a symmetric 6x6 A by its 3x3 blocks, as block_solve6: with P^-1 and S^-1 (S
+/// the Schur complement R - B^T P^-1 B), A^-1 = [[P^-1 + W S^-1 W^T, -W S^-1], [., S^-1]], W =
+/// P^-1 B, exactly symmetric. False where A is not positive definite (NaN passes: the caller
+/// tests finiteness).
+inline bool block_inverse6(const Mat6& A, Mat6* inv) {
+  const Mat3 P = A.topLeftCorner<3, 3>(), B = A.topRightCorner<3, 3>(), R = A.bottomRightCorner<3, 3>();
+  Mat3 Pi, Si;
+  if (!cofactor_inverse3(P, &Pi)) return false;
+  const Mat3 W = Pi * B;
+  if (!cofactor_inverse3(Mat3(R - B.transpose() * W), &Si)) return false;
+  const Mat3 WS = W * Si;
+  Mat3 top = Pi + WS * W.transpose();
+  top(1, 0) = top(0, 1), top(2, 0) = top(0, 2), top(2, 1) = top(1, 2);  // exactly symmetric, as LDL^T's
+  inv->topLeftCorner<3, 3>() = top;
+  inv->topRightCorner<3, 3>() = -WS;
+  inv->bottomLeftCorner<3, 3>() = -WS.transpose();
+  inv->bottomRightCorner<3, 3>() = Si;
+  return true;
+}
+
 /// S^-1 = X^T D^-1 X with X = L^-1 (unit lower triangular: no division), by ldlt_factor.
 template <int K>
 bool ldlt_inverse(const Eigen::Matrix<double, K, K>& S, Eigen::Matrix<double, K, K>* inv) {
@@ -296,11 +337,17 @@ struct LdltInverse {
     return true;
   }
 };
-/// The same by ldlt_inverse (fixed sizes: unrolled, cheaper), which fails at any pivot <= 0.
+/// The same by ldlt_inverse (fixed sizes: unrolled, cheaper), which fails at any pivot <= 0; 6x6
+/// by block_inverse6 (two divisions on the chain where LDL^T has six), which fails where a leading
+/// minor of either block is <= 0: a positive definiteness test as strict.
 struct UnrolledLdltInverse {
   template <class M>
   static bool invert(const M& S, M* S_inv, bool /*strict*/) {
-    return ldlt_inverse(S, S_inv);
+    if constexpr (M::RowsAtCompileTime == 6) {
+      return block_inverse6(S, S_inv);
+    } else {
+      return ldlt_inverse(S, S_inv);
+    }
   }
 };
 

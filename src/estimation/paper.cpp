@@ -173,7 +173,8 @@ Solution solve_paper(const Problem& p) {
         pl.vx = (x4 - x1) / (t[3] - t[0]);
         pl.vy = a * pl.vx;
         solved = true;
-        path = fmt::format(FMT_COMPILE("genuine root of the corrected cubic, slope a = {:.6g}"), a);
+        path = "genuine root of the corrected cubic, slope a = ";
+        append_number(&path, a, std::chars_format::general, 6);
       }
     } else if (!(cmax > 0)) {
       return fail(Status::kUnobservable,

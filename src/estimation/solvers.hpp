@@ -1,9 +1,12 @@
 #pragma once
 // Internal: the selected problem handed to each solver, and what a solver returns.
+#include <charconv>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "flyloc/estimation/estimators.hpp"
 #include "model.hpp"
@@ -53,6 +56,19 @@ struct Solution {
   /// the back-extrapolated track is not required to be in front at every frame.
   bool require_in_front_everywhere = true;
 };
+
+/// Appends v as printf's "%.{precision}f" (fixed) or "%.{precision}g" (general) would: to_chars
+/// (Ryu), where fmt's fixed-precision path costs as much as a closed-form solve.
+inline void append_number(std::string* out, double v, std::chars_format format, int precision) {
+  char buf[48];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v, format, precision);
+  if (r.ec == std::errc()) {
+    out->append(buf, r.ptr);
+  } else {  // (a fixed number beyond 1e40 or so)
+    out->append(format == std::chars_format::fixed ? fmt::format("{:.{}f}", v, precision)
+                                                   : fmt::format("{:.{}g}", v, precision));
+  }
+}
 
 [[nodiscard]] Solution solve_linear(const Problem& p);
 [[nodiscard]] Solution solve_mle(const Problem& p);

@@ -565,24 +565,37 @@ TEST(Model, BlockSolveMatchesEigen) {
     ASSERT_TRUE(detail::block_solve6(A, rhs, &x)) << trial;
     const Vec6 x_ref = ref.solve(rhs);
     EXPECT_LT((x - x_ref).norm(), 1e-13 / ref.rcond() * x_ref.norm()) << trial;
+    // The inverse by the same blocks (the covariances' kernel): A^-1 e_j is the solve of e_j.
+    Mat6 inv;
+    ASSERT_TRUE(detail::block_inverse6(A, &inv)) << trial;
+    const Mat6 inv_ref = ref.solve(Mat6::Identity());
+    EXPECT_LT((inv - inv_ref).norm(), 1e-13 / ref.rcond() * inv_ref.norm()) << trial;
+    EXPECT_EQ(inv, inv.transpose()) << trial;
   });
   Vec6 x;
+  Mat6 inv;
   for (const int k : {1, 4}) {  // indefinite in the leading block, then only in the complement
     Mat6 indefinite = Mat6::Identity();
     indefinite(k, k) = -1;
     EXPECT_FALSE(detail::block_solve6(indefinite, Vec6::Ones(), &x)) << k;
+    EXPECT_FALSE(detail::block_inverse6(indefinite, &inv)) << k;
   }
   Mat6 coupled = Mat6::Identity();  // positive blocks, but [[1, 2], [2, 1]] couples them
   coupled(0, 3) = coupled(3, 0) = 2;
   EXPECT_FALSE(detail::block_solve6(coupled, Vec6::Ones(), &x));
+  EXPECT_FALSE(detail::block_inverse6(coupled, &inv));
   Mat6 singular = Mat6::Identity();
   singular(5, 5) = 0;
   EXPECT_FALSE(detail::block_solve6(singular, Vec6::Ones(), &x));
-  // A NaN passes, as in Eigen's LLT; the answer is not finite (mle then damps).
+  EXPECT_FALSE(detail::block_inverse6(singular, &inv));
+  // A NaN passes, as in Eigen's LLT; the answer is not finite (mle then damps; the covariance's
+  // rcond bound rejects it).
   Mat6 nan = Mat6::Identity();
   nan(2, 2) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(detail::block_solve6(nan, Vec6::Ones(), &x));
   EXPECT_FALSE(x.allFinite());
+  EXPECT_TRUE(detail::block_inverse6(nan, &inv));
+  EXPECT_FALSE(inv.allFinite());
 }
 
 TEST(Crlb, MatchesPaperMathTable) {

@@ -2,7 +2,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fmt/format.h>
 #include <limits>
+#include <utility>
 
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/metrics.hpp"
@@ -29,15 +31,21 @@ TEST(EstimateInput, NonFiniteOrBrokenPosesAreFailedInputNotUnobservableGeometry)
       {"bearing is not a unit vector", [](Observation& o) { o.b_cam = Vec3(0, 0, 2); }},
       {"bearing covariance is not finite", [](Observation& o) { o.cov_b_cam(0, 0) = std::numeric_limits<double>::quiet_NaN(); }},
   };
+  // Frames are checked two at a time: the spoiled one first or second of its pair, or the last
+  // of an odd count, alone; the message names it.
   for (const Method m : {Method::kPaper, Method::kStereo, Method::kParallel, Method::kLinear, Method::kMle}) {
     for (const Case& c : cases) {
-      auto obs = clean;
-      c.spoil(obs[obs.size() / 2]);
-      const Estimate e = estimate(m, obs);
-      EXPECT_EQ(e.status, Status::kFailed) << to_string(m) << ": " << c.says << ": " << e.message;
-      EXPECT_NE(e.message.find(c.says), std::string::npos) << e.message;
-      EXPECT_NE(e.message.find("invalid input at frame"), std::string::npos) << e.message;
-      EXPECT_EQ(e.message.find("constant velocity"), std::string::npos) << e.message;
+      for (const auto& [count, spoiled] : {std::pair<std::size_t, std::size_t>{40, 20}, {40, 21}, {39, 38}}) {
+        auto obs = clean;
+        obs.resize(count);
+        c.spoil(obs[spoiled]);
+        const Estimate e = estimate(m, obs);
+        EXPECT_EQ(e.status, Status::kFailed) << to_string(m) << ": " << c.says << ": " << e.message;
+        EXPECT_NE(e.message.find(c.says), std::string::npos) << e.message;
+        EXPECT_NE(e.message.find(fmt::format("invalid input at frame {}:", obs[spoiled].frame)), std::string::npos)
+            << e.message;
+        EXPECT_EQ(e.message.find("constant velocity"), std::string::npos) << e.message;
+      }
     }
   }
 }
