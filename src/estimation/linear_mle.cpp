@@ -1,5 +1,6 @@
 // The all-frames estimators: pseudo-linear least squares and maximum likelihood (docs/math.md
 // §5-6; docs/method.md).
+#include <atomic>
 #include <cmath>
 #include <optional>
 #include <span>
@@ -186,6 +187,11 @@ constexpr double kStallDecrement = 1e-9;
 // to rounding), so a smaller decrease cannot be verified (docs/math.md §6.3).
 constexpr double kUnresolvedDecrease = 1e-12;
 
+namespace {
+// How often mle's `last` prediction failed (mle_failed_predictions: its tests reach that path).
+std::atomic<long> failed_predictions{0};
+}  // namespace
+
 Solution solve_mle(const Problem& p) {
   Solution start = linear_fit(p, false);
   if (start.status != Status::kOk) return start;
@@ -369,6 +375,7 @@ Solution solve_mle(const Problem& p) {
           }
         }
         // The prediction failed: the Hessian at s, and on as before.
+        failed_predictions.fetch_add(1, std::memory_order_relaxed);
         last = false;
         exact = true;
         if (!evaluate(s, true, &H, &g, &cost)) return at_camera();
@@ -459,5 +466,7 @@ Solution solve_mle(const Problem& p) {
   sol.message = fmt::format(FMT_COMPILE("maximum likelihood, converged in {} iterations"), it);
   return sol;
 }
+
+long mle_failed_predictions() { return failed_predictions.load(std::memory_order_relaxed); }
 
 }  // namespace flyloc::detail

@@ -72,6 +72,9 @@ inline void append_number(std::string* out, double v, std::chars_format format, 
 
 [[nodiscard]] Solution solve_linear(const Problem& p);
 [[nodiscard]] Solution solve_mle(const Problem& p);
+/// How many times, in this process, solve_mle's prediction of its last step failed and it took
+/// the Hessian instead (docs/math.md §6.3): for the tests of that path.
+[[nodiscard]] long mle_failed_predictions();
 [[nodiscard]] Solution solve_paper(const Problem& p);
 [[nodiscard]] Solution solve_stereo(const Problem& p);
 [[nodiscard]] Solution solve_parallel(const Problem& p);

@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <fmt/format.h>
 #include <limits>
 #include <random>
 #include <unsupported/Eigen/Polynomials>
 
 #include "../../src/estimation/model.hpp"
+#include "../../src/estimation/solvers.hpp"
 #include "flyloc/estimation/crlb.hpp"
 #include "flyloc/estimation/estimators.hpp"
 #include "flyloc/estimation/metrics.hpp"
@@ -342,30 +344,50 @@ TEST(Estimators, TheFramesMayComeInAnyOrder) {
 // on the same whitened residuals (residual(), the measured bearings' bases) moves it by less than
 // 1e-10 of the state (docs/math.md §6.3: the last step is taken from a point evaluated for the
 // information, by the Hessian of the step before; skipping that step would leave ~1e-9).
+// mle's answer is the optimum: a Gauss-Newton step there moves it by < 1e-10 of the state.
+void expect_mle_at_optimum(const std::vector<Observation>& obs, const std::string& what) {
+  const Estimate e = estimate(Method::kMle, obs);
+  ASSERT_TRUE(e.ok()) << what << ": " << e.message;
+  Vec6 s;
+  s << e.state.position, e.state.velocity;
+  const auto prep = detail::prepare(obs);
+  Mat6 N = Mat6::Zero();
+  Vec6 grad = Vec6::Zero();
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    Vec2 r;
+    detail::Mat26 J;
+    ASSERT_TRUE(detail::residual(obs[i], prep[i].E, prep[i].W, s, e.state.time_s, &r, &J));
+    N += J.transpose() * J;
+    grad += J.transpose() * r;
+  }
+  const Vec6 step = N.ldlt().solve(grad);
+  EXPECT_LT(step.norm(), 1e-10 * (1 + s.norm())) << what;
+}
+
 TEST(Estimators, MleEndsAtTheOptimum) {
   const Geometry g;
   std::mt19937_64 rng(44);
   for (int k = 0; k < 20; ++k) {
     const double dir = 22.5 * (k % 5);
     const auto truth = testing::paper_target(g, dir, 10, 1.4, false, 21, 40);
-    const auto obs = testing::observe(g, truth, kCam, 3.0, &rng);
-    const Estimate e = estimate(Method::kMle, obs);
-    ASSERT_TRUE(e.ok()) << k << ": " << e.message;
-    Vec6 s;
-    s << e.state.position, e.state.velocity;
-    const auto prep = detail::prepare(obs);
-    Mat6 N = Mat6::Zero();
-    Vec6 grad = Vec6::Zero();
-    for (std::size_t i = 0; i < obs.size(); ++i) {
-      Vec2 r;
-      detail::Mat26 J;
-      ASSERT_TRUE(detail::residual(obs[i], prep[i].E, prep[i].W, s, e.state.time_s, &r, &J));
-      N += J.transpose() * J;
-      grad += J.transpose() * r;
-    }
-    const Vec6 step = N.ldlt().solve(grad);
-    EXPECT_LT(step.norm(), 1e-10 * (1 + s.norm())) << k << " (direction " << dir << " deg)";
+    expect_mle_at_optimum(testing::observe(g, truth, kCam, 3.0, &rng),
+                          fmt::format("{} (direction {} deg)", k, dir));
   }
+}
+
+// Where Newton's convergence does not predict the last step (a failed prediction, in a few
+// percent of the paper's 45 deg problems at 1 px), mle takes the Hessian there and goes on; its
+// answer is still the optimum. The seeded problems reach that path (counted), so that it is
+// tested.
+TEST(Estimators, MleEndsAtTheOptimumWhereItsLastStepPredictionFails) {
+  const Geometry g;
+  std::mt19937_64 rng(45);
+  const long before = detail::mle_failed_predictions();
+  const auto truth = testing::paper_target(g, 45, 10, 1.4, false, 21, 40);
+  for (int k = 0; k < 400; ++k) {
+    expect_mle_at_optimum(testing::observe(g, truth, kCam, 1.0, &rng), fmt::format("{} (1 px)", k));
+  }
+  EXPECT_GT(detail::mle_failed_predictions() - before, 0);
 }
 
 TEST(Model, ResidualJacobianMatchesNumeric) {
