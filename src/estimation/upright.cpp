@@ -239,6 +239,7 @@ struct Context {
   double camera_var = 0;        // camera position noise per axis, m^2
   std::vector<std::array<double, 3>> row_inv_sd;  // each row's 1 / sigma, frozen per solve
   double pin_range = 0;  // > 0: the solve keeps the range from the reference camera there (the profile)
+  double pin_base_cost = 0;  // the profiled optimum's cost: a pinned solve's rise is measured from it
   double speed_prior = 0;  // > 0: each velocity state ~ N(0, speed_prior^2) (a static answer's profile)
   mutable RawRows raw;     // the latest evaluation's (a cache: evaluate sees the context as const)
 };
@@ -651,8 +652,11 @@ constexpr int kMaxRefreezes = 4;
 // The turning fit's starts: the constant-velocity solution with w = 0 and +-this, rad/s.
 constexpr double kTurnStart = 0.3;
 constexpr double kConvergedDecrement = 1e-10;
-// A profile point needs its cost to a small fraction of one unit of chi-square only.
+// A profile point needs its cost to a small fraction of one unit of chi-square only, and of its
+// rise above the optimum: far out (the floor of the range, chi-square up by hundreds) the fit is
+// poor, Gauss-Newton converges slowly, and only where the rise crosses kProfileRoot^2 is used.
 constexpr double kProfileDecrement = 1e-6;
+constexpr double kProfileRiseFraction = 1e-3;
 
 // Levenberg-Marquardt with IRLS reweighting for the robust losses (as solve_mle).
 // at_start: the terms at start with the row sigmas already taken there (c.row_inv_sd) and unit
@@ -749,8 +753,10 @@ Fit run_lm(Context& c, const VecP& start, const Terms* at_start = nullptr) {
           // only (a tiny damped step is no proof: the likelihood can be long and flat).
           complete_terms(c, th, &t);
           const double decrement = decrement_of(t);
-          converged = std::isfinite(decrement) &&
-                      decrement <= (pinned ? kProfileDecrement : kConvergedDecrement) * (1.0 + t.cost);
+          const double tolerance =
+              pinned ? std::max(kProfileDecrement * (1.0 + t.cost), kProfileRiseFraction * (t.cost - c.pin_base_cost))
+                     : kConvergedDecrement * (1.0 + t.cost);
+          converged = std::isfinite(decrement) && decrement <= tolerance;
         }
       } else {
         lambda *= 10;
@@ -1256,19 +1262,25 @@ Vec3 camera_velocity(const Problem& p) {
 // along the scale family of §11.12, which every cue but the ground and the size prior leaves
 // invariant. nullopt: no start in front of every camera.
 // c: the context of m's layout with its speed prior, shared by the profile's points.
-std::optional<double> profile_rise(const Problem& p, const ModelFit& m, Context& c, double r, double inflate) {
+// from: the side's previous point (moved along the family from there, it is the nearer start),
+// set to this point's solution; empty: none yet.
+std::optional<double> profile_rise(const Problem& p, const ModelFit& m, Context& c, double r, double inflate,
+                                   VecP* from) {
   const Layout& L = m.layout;
   const Vec3 c0 = p.ref.camera_position;
-  const double s = r / (m.th.head<3>() - c0).norm();
-  VecP th = m.th;
-  th.head<3>() = c0 + s * (m.th.head<3>() - c0);
-  if (L.cues.size) th(L.iH()) = s * m.th(L.iH());
-  const Vec3 v = s * L.velocity(m.th) + (1 - s) * camera_velocity(p);
+  const VecP& base = from->size() == m.th.size() ? *from : m.th;
+  const double s = r / (base.head<3>() - c0).norm();
+  VecP th = base;
+  th.head<3>() = c0 + s * (base.head<3>() - c0);
+  if (L.cues.size) th(L.iH()) = s * base(L.iH());
+  const Vec3 v = s * L.velocity(base) + (1 - s) * camera_velocity(p);
   for (int k = 0; k < L.nv(); ++k) th(3 + k) = v(k);
   c.pin_range = r;
+  c.pin_base_cost = m.terms.cost;
   Fit f = run_lm(c, th);
   if (!f.valid) return std::nullopt;
   settle(c, &f);
+  *from = f.th;
   return std::max(0.0, 2 * (f.terms.cost - m.terms.cost)) / inflate;
 }
 
@@ -1299,10 +1311,11 @@ RangeProfile range_profile(const Problem& p, const ModelFit& m, const std::vecto
     // First just beyond where a quadratic likelihood crosses: there one solve per side suffices.
     double delta = kProfileFirstStep * kProfileRoot * sigma_q, prev_delta = 0, prev_root = 0;
     double half = sigma_q;
+    VecP last;  // the side's previous point
     for (int k = 0;; ++k) {
       const bool floor = side < 0 && delta >= (1 - kProfileFloor) * r0;
       if (floor) delta = (1 - kProfileFloor) * r0;
-      const auto rise = profile_rise(p, m, c, r0 + side * delta, inflate);
+      const auto rise = profile_rise(p, m, c, r0 + side * delta, inflate, &last);
       if (!rise) {
         // No fit in front of every camera there: the likelihood ends within delta.
         if (side > 0) out.determined = false;
