@@ -344,7 +344,6 @@ TEST(Estimators, TheFramesMayComeInAnyOrder) {
 // on the same whitened residuals (residual(), the measured bearings' bases) moves it by less than
 // 1e-10 of the state (docs/math.md §6.3: the last step is taken from a point evaluated for the
 // information, by the Hessian of the step before; skipping that step would leave ~1e-9).
-// mle's answer is the optimum: a Gauss-Newton step there moves it by < 1e-10 of the state.
 void expect_mle_at_optimum(const std::vector<Observation>& obs, const std::string& what) {
   const Estimate e = estimate(Method::kMle, obs);
   ASSERT_TRUE(e.ok()) << what << ": " << e.message;
