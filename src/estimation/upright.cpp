@@ -1052,10 +1052,15 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     }
     const bool better = !best || (f.converged && !best->converged) ||
                         (f.converged == best->converged && f.terms.cost < best->terms.cost);
-    // Two starts that converge to the same optimum: the others are not needed.
+    // Two starts that converge to the same optimum: the others are not needed. Costs in units of
+    // the fit's own noise scale (as the likelihood ratio takes them): a fit its residuals reject
+    // by far (a moving target's static fit, chi-square in the thousands) settles each start's row
+    // sigmas to a slightly different fixed point, whose cost differences decide nothing.
+    const double scale2 =
+        best ? std::max(1.0, best->terms.chi2 / std::max(1, best->terms.rows - L.n())) : 1.0;
     const bool agree =
         best && best->converged && f.converged &&
-        std::abs(f.terms.cost - best->terms.cost) <= kAgreeCost + kAgreeCostRelative * best->terms.cost &&
+        std::abs(f.terms.cost - best->terms.cost) <= (kAgreeCost + kAgreeCostRelative * best->terms.cost) * scale2 &&
         (f.th.head<3>() - best->th.head<3>()).norm() <=
             kAgreePosition * (best->th.head<3>() - p.ref.camera_position).norm();
     if (better) {
