@@ -21,44 +21,34 @@ using MatS = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 using VecS = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1>;
 using Mat26 = Eigen::Matrix<double, 2, 6>;
 
-/// The common case of observation_problem, branch-light (every estimate checks every frame):
-/// true when none of its checks can fail. Any NaN or infinity fails a comparison here, so the
-/// full checks then name what is wrong.
-[[nodiscard]] inline bool plainly_valid(const Observation& o) {
-  if (o.box_rays || o.agl_m) return false;  // checked in full
-  const Mat3& R = o.T_world_cam.R;
-  const Vec3 a = R.col(0), b = R.col(1), c = R.col(2);
-  // A sum, not a max: NaN propagates through it (std::max would drop it); at most 6 x the max.
-  // A non-finite R makes it NaN or infinite too.
-  const double dev = (std::abs(a.dot(a) - 1) + std::abs(b.dot(b) - 1)) + (std::abs(c.dot(c) - 1) + std::abs(a.dot(b))) +
-                     (std::abs(a.dot(c)) + std::abs(b.dot(c)));
-  // One sum for the finiteness of the rest: a NaN or an infinity makes it NaN or infinite (a sum
-  // of finite values that overflows only sends the frame to the full checks).
-  const double sum = (o.time_s + o.T_world_cam.t.sum()) + (o.cov_b_cam.sum() + o.pixel.sum());
-  // |n^2 - 1| < 1.9e-9 implies |n - 1| < 1e-9 (n^2 - 1 = (n - 1)(n + 1)): no square root.
-  return dev < 1e-6 && std::isfinite(sum) && std::abs(o.b_cam.squaredNorm() - 1) < 1.9e-9;
-}
-
-/// plainly_valid of two frames at once, each in a lane of SSE2 packets (the scalar test is bound by
-/// its multiplications); false where either fails it.
+/// The common case of observation_problem for two frames at once, each in a lane of SSE2 packets
+/// (the test is bound by its multiplications; every estimate checks every frame): true when none
+/// of either frame's checks can fail. Any NaN or infinity fails a comparison here, so the full
+/// checks then name what is wrong.
 [[nodiscard]] inline bool plainly_valid_pair(const Observation& o0, const Observation& o1) {
-  if (o0.box_rays || o0.agl_m || o1.box_rays || o1.agl_m) return false;
+  if (o0.box_rays || o0.agl_m || o1.box_rays || o1.agl_m) return false;  // checked in full
   using A2 = Eigen::Array2d;
   const double* r0 = o0.T_world_cam.R.data();
   const double* r1 = o1.T_world_cam.R.data();
   A2 r[9];
   for (int k = 0; k < 9; ++k) r[k] = A2(r0[k], r1[k]);
+  // R^T R - I by its six entries, summed: NaN propagates through a sum (std::max would drop it);
+  // at most 6 x the max. A non-finite R makes it NaN or infinite too.
   const A2 aa = (r[0] * r[0] + r[1] * r[1]) + r[2] * r[2] - 1.0, bb = (r[3] * r[3] + r[4] * r[4]) + r[5] * r[5] - 1.0,
            cc = (r[6] * r[6] + r[7] * r[7]) + r[8] * r[8] - 1.0, ab = (r[0] * r[3] + r[1] * r[4]) + r[2] * r[5],
            ac = (r[0] * r[6] + r[1] * r[7]) + r[2] * r[8], bc = (r[3] * r[6] + r[4] * r[7]) + r[5] * r[8];
   const A2 dev = (aa.abs() + bb.abs()) + (cc.abs() + ab.abs()) + (ac.abs() + bc.abs());
+  // |n^2 - 1| < 1.9e-9 implies |n - 1| < 1e-9 (n^2 - 1 = (n - 1)(n + 1)): no square root.
   const A2 b0(o0.b_cam(0), o1.b_cam(0)), b1(o0.b_cam(1), o1.b_cam(1)), b2(o0.b_cam(2), o1.b_cam(2));
   const A2 bn = ((b0 * b0 + b1 * b1) + b2 * b2 - 1.0).abs();
-  // (As plainly_valid's: a NaN or an infinity in either frame makes the sum NaN or infinite.)
+  // One sum for the finiteness of the rest of both: a NaN or an infinity makes it NaN or infinite
+  // (a sum of finite values that overflows only sends the frames to the full checks).
   const double sum = ((o0.time_s + o1.time_s) + (o0.T_world_cam.t + o1.T_world_cam.t).sum()) +
                      ((o0.cov_b_cam + o1.cov_b_cam).sum() + (o0.pixel + o1.pixel).sum());
   return (dev < 1e-6).all() && (bn < 1.9e-9).all() && std::isfinite(sum);
 }
+/// The same for one frame.
+[[nodiscard]] inline bool plainly_valid(const Observation& o) { return plainly_valid_pair(o, o); }
 
 /// state (p, v) at t_ref = G * theta. Full: G = I6; stationary: v = 0; along: v = w * dir.
 struct MotionModel {
