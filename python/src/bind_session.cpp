@@ -139,7 +139,15 @@ class PySession {
                                      quaternion, py::none());
     AttitudeSample a;
     a.time_s = one.time_s;
-    a.q_world_cam = Quat(one.T_world_cam.R).normalized();
+    if (quaternion.is_none()) {
+      a.q_world_cam = Quat(one.T_world_cam.R).normalized();
+    } else {
+      // The quaternion itself, normalized as the stream files' readers do (one_row checked it):
+      // through R and back it would differ from theirs in the last bits.
+      const auto q = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(quaternion);
+      const auto u = q.unchecked<1>();
+      a.q_world_cam = Quat(u(0), u(1), u(2), u(3)).normalized();
+    }
     return answers([&] { return session_->push_attitude(a); });
   }
 

@@ -60,9 +60,10 @@ def rendered(tmp_path_factory) -> Path:
     return out
 
 
-def assert_same(a, b, path: str = "", rel: float = 1e-12) -> None:
-    """Recursive equality of parsed JSON: the same keys, lists and strings; numbers equal to `rel`
-    relative (exactly equal when one is zero)."""
+def assert_same(a, b, path: str = "", rel: float = 0.0) -> None:
+    """Recursive equality of parsed JSON: the same keys, lists and strings; numbers bit for bit
+    (the module and the CLI given the same input bits compute the same), or to `rel` relative
+    where a test's inputs differ in their last bits and it says so."""
     if isinstance(a, dict):
         assert isinstance(b, dict) and set(a) == set(b), f"{path}: keys {sorted(a)} != {sorted(b)}"
         for k in a:

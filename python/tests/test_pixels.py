@@ -66,7 +66,9 @@ def test_a_video_gives_the_cli_result(rendered, tmp_path):
 def test_images_timed_by_frame_times_interpolate_the_telemetry(rendered, tmp_path):
     # The images at 10 frames/s on the telemetry's clock: with sync='time' the poses are interpolated
     # at those times, as the CLI's --frame-times --sync time.
-    frame_times = np.array([[f, (f - 1) * 0.1] for f in range(1, 17)])
+    # (f - 1) / 10, not (f - 1) * 0.1: the same doubles as the file's decimals, so that both runs
+    # get the same input bits.
+    frame_times = np.array([[f, (f - 1) / 10] for f in range(1, 17)])
     times_file = tmp_path / "frames.csv"
     times_file.write_text("frame,time_s\n" + "".join(f"{int(f)},{t:.1f}\n" for f, t in frame_times))
     path = cli(tmp_path, "--camera", str(rendered / "camera.yaml"), "--telemetry", str(rendered / "telemetry.csv"),

@@ -987,9 +987,11 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
   Context c = make_context(p, L, meas);
   // The starts in the order tried, each made when the loop gets to it (most fits stop at the
   // first or second): the full states given, the ground's, the prior's, the point nearest the
-  // rays, the extra ones, and a range sweep along the last centre ray, the start of last resort.
+  // rays, the extra ones, and a range sweep along the last centre ray, the start of last resort
+  // (nearest the best fit's range first).
   const Observation& last = p.obs.back();
-  constexpr std::array<double, 4> kSweep{3.0, 10.0, 30.0, 100.0};
+  std::array<double, 4> sweep{3.0, 10.0, 30.0, 100.0};
+  std::optional<Fit> best;
   const std::vector<VecP>* extra_starts = nullptr;
   int stage = 0;
   std::size_t k = 0;
@@ -1027,8 +1029,16 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
           }
           break;
         case 5:
-          if (k < kSweep.size()) {
-            return make_theta(c, last.camera_position() + kSweep[k++] * last.b_world(), Vec3::Zero(), std::nullopt);
+          if (k == 0 && best) {
+            // Nearest the best fit's range first (in ratio): where that is the optimum, the
+            // agreement check converges quickest from there.
+            const double rb = (best->th.head<3>() - last.camera_position()).norm();
+            std::stable_sort(sweep.begin(), sweep.end(), [&](double a, double b) {
+              return std::abs(std::log(a / rb)) < std::abs(std::log(b / rb));
+            });
+          }
+          if (k < sweep.size()) {
+            return make_theta(c, last.camera_position() + sweep[k++] * last.b_world(), Vec3::Zero(), std::nullopt);
           }
           break;
         default: return std::nullopt;
@@ -1036,7 +1046,6 @@ ModelFit fit_model(const Problem& p, const Layout& L, const std::vector<Measured
     }
   };
 
-  std::optional<Fit> best;
   while (const std::optional<VecP> s = next_start()) {
     Fit f = run_lm(c, *s);
     if (!f.valid) continue;
