@@ -493,24 +493,22 @@ class Session:
         """The camera's pose at a frame (world ENU position, m; one attitude: ypr_deg (yaw, pitch,
         roll of the camera, as telemetry.csv), R_world_cam or quaternion (qw, qx, qy, qz)); agl_m:
         its height above the ground (the ground cue). Poses come in frame and time order."""
-        return _lines(self._s.push_pose(frame, time_s, list(position), ypr_deg=_list_or(ypr_deg),
-                                        R_world_cam=None if R_world_cam is None else np.asarray(R_world_cam, float),
-                                        quaternion=_list_or(quaternion), agl_m=agl_m))
+        # (Passed as given: the module checks each one's shape and numbers and names it.)
+        return _lines(self._s.push_pose(frame, time_s, position, ypr_deg=ypr_deg, R_world_cam=R_world_cam,
+                                        quaternion=quaternion, agl_m=agl_m))
 
     def push_position(self, time_s: float, position: Sequence[float], *, agl_m: Optional[float] = None
                       ) -> List[Dict[str, Any]]:
         """A sample of the position stream (streams=True): the camera's world ENU position, m, at
         time_s on the telemetry clock, and optionally its height above the ground."""
-        return _lines(self._s.push_position(time_s, list(position), agl_m=agl_m))
+        return _lines(self._s.push_position(time_s, position, agl_m=agl_m))
 
     def push_attitude(self, time_s: float, *, ypr_deg: Optional[Sequence[float]] = None,
                       R_world_cam: Optional[np.ndarray] = None, quaternion: Optional[Sequence[float]] = None
                       ) -> List[Dict[str, Any]]:
         """A sample of the attitude stream (streams=True): one of ypr_deg, R_world_cam or
         quaternion (qw, qx, qy, qz), as push_pose takes them."""
-        return _lines(self._s.push_attitude(time_s, ypr_deg=_list_or(ypr_deg),
-                                            R_world_cam=None if R_world_cam is None else np.asarray(R_world_cam, float),
-                                            quaternion=_list_or(quaternion)))
+        return _lines(self._s.push_attitude(time_s, ypr_deg=ypr_deg, R_world_cam=R_world_cam, quaternion=quaternion))
 
     def push_frame(self, image: np.ndarray, frame: int, time_s: float) -> List[Dict[str, Any]]:
         """An (H, W, 3) uint8 BGR image (OpenCV's order; the camera's size), its frame number and
@@ -544,10 +542,6 @@ class Session:
     def frames_waiting(self) -> int:
         """Frames pushed that wait for their pose."""
         return int(self._s.frames_waiting)
-
-
-def _list_or(v: Any) -> Any:
-    return None if v is None else [float(x) for x in v]
 
 
 def _lines(lines: List[str]) -> List[Dict[str, Any]]:

@@ -168,6 +168,17 @@ def test_stream_pushes_are_checked(paper_run):
         s.push_attitude(99.0, ypr_deg=(0, float("nan"), 0))
     with pytest.raises(flyloc.InputError) as caught:
         s.push_attitude(99.0)  # no attitude given
+    # Values of the wrong shape or kind name their keyword (not a TypeError from a conversion).
+    for keywords, field in [({"quaternion": [[1, 0, 0, 0]]}, "quaternion"), ({"quaternion": 1.0}, "quaternion"),
+                            ({"quaternion": "x"}, "quaternion"), ({"quaternion": (1, 0, 0)}, "quaternion"),
+                            ({"ypr_deg": "x"}, "ypr_deg"), ({"R_world_cam": [1, 0, 0]}, "R_world_cam")]:
+        with pytest.raises(flyloc.InputError) as caught:
+            s.push_attitude(99.0, **keywords)
+        assert caught.value.field == field, (keywords, str(caught.value))
+    for position in (5.0, "x", [[0, 0, 1]]):
+        with pytest.raises(flyloc.InputError) as caught:
+            s.push_position(99.0, position)
+        assert caught.value.field == "position", (position, str(caught.value))
     with pytest.raises(flyloc.InputError) as caught:
         s.push_position(99.0, (0, 0, 1), agl_m=-1.0)
     assert caught.value.field == "agl_m"
